@@ -1,0 +1,24 @@
+"""Feedback controllers (the laws whose parameters are identified)."""
+
+from motionid.controllers.base import Controller
+from motionid.controllers.linear import FPD, PD
+from motionid.errors import MotionIdError
+
+#: Controllers by their command-line name.
+CONTROLLERS: dict[str, type[Controller]] = {"pd": PD, "fpd": FPD}
+
+__all__ = ["CONTROLLERS", "FPD", "PD", "Controller", "controller_from_dict", "make_controller"]
+
+
+def make_controller(name: str, **options) -> Controller:
+    """Build a controller from its name (``"pd"``, ``"fpd"``) and options."""
+    key = str(name).lower()
+    if key not in CONTROLLERS:
+        raise MotionIdError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
+    return CONTROLLERS[key](**options)
+
+
+def controller_from_dict(data: dict) -> Controller:
+    """Rebuild a controller from :meth:`Controller.to_dict` output."""
+    options = {k: v for k, v in data.items() if k != "controller"}
+    return make_controller(data["controller"], **options)

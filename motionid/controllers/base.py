@@ -1,0 +1,121 @@
+"""The contract every feedback controller fills in.
+
+Adding a controller is one new small module with a subclass of :class:`Controller`.
+
+Rules for implementers
+----------------------
+1. ``parameter_names`` lists the unknowns P in a fixed order; ``parameter_units`` gives their
+   units (``"N m/rad"``, ``"N m s/rad"``, ``"rad"`` ...). Results and files use these names.
+2. :meth:`default_bounds` returns ``(lower, upper)`` arrays in SI units. They must be finite:
+   random starts are drawn uniformly between them.
+3. :meth:`scale` returns a typical magnitude per parameter (positive). The NLP optimizes
+   ``P / scale`` so that all unknowns are of order one.
+4. :meth:`torque` maps the plant state ``x`` (CasADi symbol, ``[q, q']``) and parameters ``p``
+   (CasADi symbol, length ``n_p``) to joint torques [N m] as a CasADi expression. It must be
+   smooth (twice continuously differentiable) in ``x`` and ``p``: IPOPT uses exact Hessians.
+5. Sign convention: a positive torque acts in the positive (counter-clockwise) direction of the
+   joint. Errors are ``e = ref - theta`` and velocity errors ``-theta'``; stabilizing gains are
+   positive.
+6. :meth:`evaluate` evaluates the law with NumPy values (for simulation and plots); the default
+   implementation compiles :meth:`torque` once, so subclasses rarely override it.
+7. :meth:`summary` returns physically meaningful quantities (gains, references, delays) by name.
+8. Controllers are immutable and cheap to pickle; ``to_dict``/``controller_from_dict`` rebuild
+   them in worker processes.
+9. The constructor validates its configuration and raises :class:`MotionIdError` naming the
+   setting and its value.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from functools import cached_property
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from motionid.errors import MotionIdError
+
+
+class Controller(ABC):
+    """Abstract feedback controller; see the module docstring for the contract."""
+
+    name: str = "controller"
+    n_x: int = 4
+    n_tau: int = 2
+
+    @property
+    @abstractmethod
+    def parameter_names(self) -> tuple[str, ...]:
+        """Names of the unknowns (rule 1)."""
+
+    @property
+    @abstractmethod
+    def parameter_units(self) -> tuple[str, ...]:
+        """Units of the unknowns (rule 1)."""
+
+    @property
+    def n_p(self) -> int:
+        """Number of unknown parameters."""
+        return len(self.parameter_names)
+
+    @abstractmethod
+    def default_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds in SI units (rule 2)."""
+
+    def scale(self) -> np.ndarray:
+        """Typical magnitude of each parameter (rule 3); default: the larger bound magnitude."""
+        lo, hi = self.default_bounds()
+        s = np.maximum(np.abs(lo), np.abs(hi))
+        return np.where(s > 0, s, 1.0)
+
+    @abstractmethod
+    def torque(self, x: Any, p: Any) -> Any:
+        """Joint torques [N m] as a CasADi expression (rule 4)."""
+
+    @cached_property
+    def _compiled(self) -> ca.Function:
+        x = ca.SX.sym("x", self.n_x)
+        p = ca.SX.sym("p", self.n_p)
+        return ca.Function(f"{self.name}_torque", [x, p], [self.torque(x, p)])
+
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Torques [N m] for states ``x`` (shape ``(n_x,)`` or ``(n, n_x)``), parameters ``p``."""
+        x = np.asarray(x, dtype=float)
+        p = self.check_parameters(p)
+        if x.ndim == 1:
+            return np.asarray(self._compiled(x, p)).ravel()
+        f = self._compiled.map(x.shape[0])
+        return np.asarray(f(x.T, np.tile(p[:, None], (1, x.shape[0])))).T
+
+    def check_parameters(self, p: Any) -> np.ndarray:
+        """Return ``p`` as a float array, from an array or a ``{name: value}`` mapping."""
+        if isinstance(p, dict):
+            missing = [n for n in self.parameter_names if n not in p]
+            extra = [k for k in p if k not in self.parameter_names]
+            if missing or extra:
+                raise MotionIdError(
+                    f"{self.name} parameters: missing {missing}, unknown {extra}"
+                )
+            p = [p[n] for n in self.parameter_names]
+        arr = np.asarray(p, dtype=float).ravel()
+        if arr.shape != (self.n_p,):
+            raise MotionIdError(
+                f"{self.name} expects {self.n_p} parameters {self.parameter_names}, got {arr.size}"
+            )
+        if not np.all(np.isfinite(arr)):
+            bad = {n: v for n, v in zip(self.parameter_names, arr, strict=True) if not np.isfinite(v)}
+            raise MotionIdError(f"{self.name} parameters must be finite, got {bad}")
+        return arr
+
+    def as_dict(self, p: Any) -> dict[str, float]:
+        """``{name: value}`` for a parameter vector."""
+        return dict(zip(self.parameter_names, map(float, self.check_parameters(p)), strict=True))
+
+    def summary(self, p: Any) -> dict[str, float]:
+        """Physically meaningful quantities (rule 7); default: the parameters by name."""
+        return self.as_dict(p)
+
+    @abstractmethod
+    def to_dict(self) -> dict:
+        """Configuration from which the controller can be rebuilt (rule 8)."""

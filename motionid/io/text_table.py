@@ -1,0 +1,64 @@
+"""Reading whitespace- or comma-separated numeric tables with errors that name file and line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from motionid.errors import MotionIdError
+
+
+def read_numeric_table(path: str | Path, n_columns: int | None = None,
+                       delimiter: str | None = None) -> np.ndarray:
+    """Read a header-less numeric table.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    n_columns : int, optional
+        Expected number of columns; every row must have it.
+    delimiter : str, optional
+        Column separator; ``None`` means any whitespace.
+
+    Returns
+    -------
+    ndarray, shape (rows, columns)
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise MotionIdError(f"{path}: file does not exist")
+    raw = path.read_bytes()
+    if b"\x00" in raw[:4096]:
+        raise MotionIdError(f"{path}: looks like a binary file, expected numeric text")
+    rows: list[list[float]] = []
+    width = n_columns
+    for lineno, line in enumerate(raw.decode("utf-8", errors="replace").splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        tokens = line.split(delimiter) if delimiter else line.split()
+        tokens = [t.strip() for t in tokens if t.strip() != ""]
+        try:
+            values = [float(t) for t in tokens]
+        except ValueError:
+            bad = next(t for t in tokens if not _is_number(t))
+            raise MotionIdError(f"{path}, line {lineno}: {bad!r} is not a number") from None
+        if width is None:
+            width = len(values)
+        if len(values) != width:
+            raise MotionIdError(
+                f"{path}, line {lineno}: expected {width} columns, found {len(values)}"
+            )
+        rows.append(values)
+    if not rows:
+        raise MotionIdError(f"{path}: file holds no data rows")
+    return np.asarray(rows, dtype=float)
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True

@@ -1,0 +1,120 @@
+"""Two-link planar standing-balance model on a translating platform (source Appendix A).
+
+The equations of motion are derived once per process by Kane's method in
+:mod:`motionid.plants.derive_standing` and turned into CasADi functions here.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import sympy as sm
+
+from motionid.plants.anthropometry import SegmentParameters
+from motionid.plants.base import Plant
+from motionid.plants.derive_standing import derive
+
+GRAVITY = 9.81
+
+
+class StandingPlant(Plant):
+    r"""Two-link pendulum (legs; head-arms-trunk) on a platform translating along x.
+
+    Conventions
+    -----------
+    * States ``x = [theta_a, theta_h, omega_a, omega_h]`` [rad, rad, rad/s, rad/s]:
+      ``theta_a`` is the leg angle from vertical, ``theta_h`` the trunk angle relative to the leg,
+      both **positive counter-clockwise** seen with +x to the right and +y up.
+    * Input ``a`` is the platform acceleration [m/s^2], **positive along +x**.
+    * Dynamics :math:`M(\theta)\ddot\theta + c(\theta,\dot\theta) + g(\theta) - b(\theta)\,a = \tau`,
+      with ``tau = [ankle, hip]`` joint torques [N m] acting on leg (from the foot) and on the trunk
+      (from the leg). The source prints ``+b a`` because its ``a`` points the other way; for the
+      shared recording ``wang2020_p5_t3`` the reader returns ``a = -(acceleration column)``.
+
+    Parameters
+    ----------
+    segments : SegmentParameters
+        Lengths [m], masses [kg] and inertias [kg m^2] of the two links.
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], default 9.81.
+    """
+
+    name = "standing"
+    coordinate_names = ("ankle", "hip")
+    torque_names = ("ankle", "hip")
+    input_names = ("platform_acceleration",)
+
+    def __init__(self, segments: SegmentParameters, gravity: float = GRAVITY) -> None:
+        if not isinstance(segments, SegmentParameters):
+            raise TypeError(f"segments must be SegmentParameters, got {type(segments).__name__}")
+        self.segments = segments
+        self.gravity = float(gravity)
+
+    def __repr__(self) -> str:
+        return f"StandingPlant({self.segments!r}, gravity={self.gravity})"
+
+    # ---- symbolic pieces -------------------------------------------------------------------
+    @cached_property
+    def _functions(self) -> dict[str, ca.Function]:
+        d = derive()
+        values = dict(zip(d["params"], [*self.segments.as_array(), self.gravity], strict=True))
+        q = ca.SX.sym("q", 2)
+        u = ca.SX.sym("v", 2)
+        a = ca.SX.sym("a")
+        subs = {d["q"][0]: q[0], d["q"][1]: q[1], d["u"][0]: u[0], d["u"][1]: u[1], d["a"]: a}
+        mods = [{"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}, "math"]
+        args = [*d["q"], *d["u"], d["a"]]
+
+        def to_casadi(expr: sm.Expr) -> ca.SX:
+            f = sm.lambdify(args, expr.subs(values), modules=mods)
+            return f(*(subs[s] for s in args)) + ca.SX(0)
+
+        mass = ca.vertcat(
+            ca.horzcat(to_casadi(d["mass_matrix"][0, 0]), to_casadi(d["mass_matrix"][0, 1])),
+            ca.horzcat(to_casadi(d["mass_matrix"][1, 0]), to_casadi(d["mass_matrix"][1, 1])),
+        )
+        bias = ca.vertcat(to_casadi(d["bias"][0]), to_casadi(d["bias"][1]))
+        energy = to_casadi(d["kinetic"] + d["potential"])
+        return {
+            "mass": ca.Function("mass", [q], [mass]),
+            "bias": ca.Function("bias", [q, u, a], [bias]),
+            "energy": ca.Function("energy", [q, u], [energy]),
+        }
+
+    def mass_matrix(self, q: Any) -> Any:
+        """Mass matrix M(q) [kg m^2]."""
+        return self._functions["mass"](q)
+
+    def bias(self, q: Any, v: Any, a: Any) -> Any:
+        """``c(q, v) + g(q) - b(q) a`` [N m]."""
+        return self._functions["bias"](q, v, a)
+
+    def residual(self, x: Any, xdot: Any, tau: Any, u: Any) -> Any:
+        """Implicit dynamics ``[q' - v; M v' + bias - tau]`` (rad/s and N m)."""
+        q, v = x[0:2], x[2:4]
+        return ca.vertcat(
+            v - xdot[0:2], self.mass_matrix(q) @ xdot[2:4] + self.bias(q, v, u[0]) - tau
+        )
+
+    def forward(self, x: Any, tau: Any, u: Any) -> Any:
+        """Explicit ``x' = [v; M^-1 (tau - bias)]``."""
+        q, v = x[0:2], x[2:4]
+        acc = ca.solve(self.mass_matrix(q), tau - self.bias(q, v, u[0]))
+        return ca.vertcat(v, acc)
+
+    def energy(self, x: np.ndarray) -> float:
+        """Kinetic + potential energy [J] with the platform at rest (zero at the ankle height)."""
+        x = np.asarray(x, dtype=float)
+        return float(self._functions["energy"](x[0:2], x[2:4]))
+
+    def to_dict(self) -> dict:
+        """Rebuild information: ``{"plant": "standing", "segments": {...}, "gravity": g}``."""
+        return {"plant": self.name, "segments": self.segments.to_dict(), "gravity": self.gravity}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> StandingPlant:
+        """Inverse of :meth:`to_dict`."""
+        return cls(SegmentParameters(**data["segments"]), gravity=data.get("gravity", GRAVITY))

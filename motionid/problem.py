@@ -1,0 +1,176 @@
+"""The immutable description of one identification problem."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from motionid.controllers.base import Controller
+from motionid.errors import MotionIdError
+from motionid.plants.base import Plant
+from motionid.recording import Recording
+from motionid.transcription.schemes import Scheme, get_scheme
+
+#: Default state bounds: angles within +-1 rad, rates within +-5 rad/s.
+ANGLE_BOUND = 1.0
+RATE_BOUND = 5.0
+
+
+@dataclass(frozen=True)
+class IdentificationProblem:
+    """What is to be identified, on which data, with which discretization.
+
+    Build it with :meth:`from_recording`; it holds only arrays and plain objects, so it can be
+    sent to worker processes. Transcribe it with :func:`motionid.transcription.nlp.transcribe`.
+
+    Attributes
+    ----------
+    plant, controller
+        Body dynamics and the control law whose parameters are unknown.
+    time : ndarray, shape (N,)
+        Collocation node times [s].
+    tracked : tuple of str
+        Coordinates whose measured angles are tracked.
+    measured : ndarray, shape (N, len(tracked))
+        Measured angles at the nodes [rad].
+    inputs : ndarray, shape (N - 1, n_u)
+        Exogenous input averaged over each interval (platform acceleration [m/s^2]).
+    initial_states : ndarray, shape (N, n_x)
+        Initial guess of the state trajectory (measured angles and rates).
+    scheme : Scheme
+        Collocation scheme.
+    process_noise : ndarray, shape (episodes, N - 1, n_tau)
+        Fixed torque noise [N m] per episode and interval (zeros for a deterministic problem).
+    lower, upper : ndarray, shape (n_p,)
+        Parameter bounds (SI units).
+    state_lower, state_upper : ndarray, shape (n_x,)
+        State bounds.
+    """
+
+    plant: Plant
+    controller: Controller
+    time: np.ndarray
+    tracked: tuple[str, ...]
+    measured: np.ndarray
+    inputs: np.ndarray
+    initial_states: np.ndarray
+    scheme: Scheme
+    process_noise: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    state_lower: np.ndarray
+    state_upper: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of collocation nodes."""
+        return self.time.size
+
+    @property
+    def episodes(self) -> int:
+        """Number of episodes (1 = deterministic)."""
+        return self.process_noise.shape[0]
+
+    @property
+    def step(self) -> float:
+        """Node spacing h [s]."""
+        return float(self.time[1] - self.time[0])
+
+    @classmethod
+    def from_recording(
+        cls,
+        recording: Recording,
+        plant: Plant,
+        controller: Controller,
+        *,
+        nodes_per_second: float = 50.0,
+        scheme: str | Scheme = "midpoint",
+        episodes: int = 1,
+        process_noise: float = 0.25,
+        noise_seed: int = 0,
+        bounds: dict[str, tuple[float, float]] | None = None,
+    ) -> IdentificationProblem:
+        """Discretize a recording for identification.
+
+        Parameters
+        ----------
+        recording : Recording
+            Measured data (already windowed and filtered as wanted).
+        plant, controller
+            The closed loop.
+        nodes_per_second : float
+            Collocation node rate [1/s] (50 in the source's standing work).
+        scheme : str or Scheme
+            ``"midpoint"`` (default) or ``"backward-euler"``.
+        episodes : int
+            Number of episodes; above 1 each gets its own fixed process-noise realization.
+        process_noise : float
+            Standard deviation [N m] of the Gaussian torque noise of each episode when
+            ``episodes > 1``.
+        noise_seed : int
+            Seed of the process noise.
+        bounds : dict, optional
+            ``{parameter name: (lower, upper)}`` overriding the controller's defaults.
+        """
+        if controller.n_x != plant.n_x or controller.n_tau != plant.n_tau:
+            raise MotionIdError(
+                f"controller {controller.name!r} (n_x={controller.n_x}, n_tau="
+                f"{controller.n_tau}) does not fit plant {plant.name!r} "
+                f"(n_x={plant.n_x}, n_tau={plant.n_tau})"
+            )
+        if not isinstance(episodes, int | np.integer) or episodes < 1:
+            raise MotionIdError(f"episodes must be an integer >= 1, got {episodes!r}")
+        if not (np.isfinite(process_noise) and process_noise >= 0):
+            raise MotionIdError(f"process noise must be >= 0 N m, got {process_noise!r}")
+        tracked = tuple(j for j in plant.coordinate_names if j in recording.angles)
+        if not tracked:
+            raise MotionIdError(
+                f"recording has none of the plant's coordinates {plant.coordinate_names}"
+            )
+        t = recording.node_times(nodes_per_second)
+        measured = recording.angles_at(t, tracked)
+        q0 = recording.angles_at(t, plant.coordinate_names)
+        v0 = recording.rates_at(t, plant.coordinate_names)
+        inputs = recording.interval_acceleration(t)[:, None]
+        rng = np.random.default_rng(noise_seed)
+        noise = np.zeros((episodes, t.size - 1, plant.n_tau))
+        if episodes > 1:
+            noise = rng.normal(0.0, process_noise, size=noise.shape)
+        lower, upper = resolve_bounds(controller, bounds)
+        nq = plant.n_q
+        state_lower = np.r_[np.full(nq, -ANGLE_BOUND), np.full(nq, -RATE_BOUND)]
+        return cls(
+            plant=plant, controller=controller, time=t, tracked=tracked, measured=measured,
+            inputs=inputs, initial_states=np.column_stack([q0, v0]),
+            scheme=get_scheme(scheme), process_noise=noise, lower=lower, upper=upper,
+            state_lower=state_lower, state_upper=-state_lower,
+            meta={"nodes_per_second": float(nodes_per_second),
+                  "process_noise_std": float(process_noise) if episodes > 1 else 0.0,
+                  "noise_seed": int(noise_seed), "recording": dict(recording.meta)},
+        )
+
+
+def resolve_bounds(controller: Controller, bounds: dict | None) -> tuple[np.ndarray, np.ndarray]:
+    """Controller default bounds, overridden by ``{name: (lower, upper)}``; validated."""
+    lower, upper = (b.astype(float).copy() for b in controller.default_bounds())
+    for name, pair in (bounds or {}).items():
+        if name not in controller.parameter_names:
+            raise MotionIdError(
+                f"bounds: {controller.name} has no parameter {name!r}; it has "
+                f"{', '.join(controller.parameter_names)}"
+            )
+        try:
+            lo, hi = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise MotionIdError(f"bounds for {name!r} must be (lower, upper), got {pair!r}") from None
+        i = controller.parameter_names.index(name)
+        lower[i], upper[i] = lo, hi
+    for i, name in enumerate(controller.parameter_names):
+        if not (np.isfinite(lower[i]) and np.isfinite(upper[i]) and lower[i] <= upper[i]):
+            raise MotionIdError(
+                f"bounds for {name!r}: lower {lower[i]} must be finite and <= upper {upper[i]}"
+            )
+    return lower, upper

@@ -1,0 +1,77 @@
+"""IPOPT options as a small validated object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from motionid.errors import MotionIdError
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Options passed to IPOPT (bundled with CasADi).
+
+    Parameters
+    ----------
+    tol : float
+        IPOPT's convergence tolerance (``tol``).
+    acceptable_tol : float
+        Tolerance of an "acceptable" point.
+    max_iter : int
+        Iteration limit.
+    max_wall_time : float
+        Wall-time limit of one solve [s].
+    hessian : {"exact", "limited-memory"}
+        Exact Hessian of the Lagrangian (CasADi AD) or L-BFGS.
+    linear_solver : str
+        IPOPT linear solver (``"mumps"`` ships with CasADi).
+    print_level : int
+        IPOPT verbosity 0-12.
+    extra : dict
+        Any other IPOPT option by its IPOPT name.
+    """
+
+    tol: float = 1e-8
+    acceptable_tol: float = 1e-6
+    max_iter: int = 1000
+    max_wall_time: float = 3600.0
+    hessian: str = "exact"
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.hessian not in {"exact", "limited-memory"}:
+            raise MotionIdError(
+                f"solver option hessian must be 'exact' or 'limited-memory', got {self.hessian!r}"
+            )
+        for name in ("tol", "acceptable_tol", "max_wall_time"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and v > 0):
+                raise MotionIdError(f"solver option {name} must be positive, got {v!r}")
+        if not (isinstance(self.max_iter, int) and self.max_iter > 0):
+            raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
+
+    def ipopt(self) -> dict[str, Any]:
+        """The ``ipopt.*`` dictionary for ``casadi.nlpsol``."""
+        opts = {
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "max_iter": self.max_iter,
+            "max_wall_time": float(self.max_wall_time),
+            "hessian_approximation": self.hessian,
+            "linear_solver": self.linear_solver,
+            "print_level": self.print_level,
+            "sb": "yes",
+        }
+        opts.update(self.extra)
+        return opts
+
+    @classmethod
+    def from_mapping(cls, data: dict | None) -> SolverOptions:
+        """Build from a mapping; unknown keys go to ``extra`` as raw IPOPT options."""
+        data = dict(data or {})
+        known = {k: data.pop(k) for k in list(data) if k in cls.__dataclass_fields__}
+        extra = {**known.pop("extra", {}), **data}
+        return cls(**known, extra=extra)

@@ -1,0 +1,237 @@
+"""Transcription of an identification problem into a sparse NLP solved by IPOPT.
+
+The closed-loop residual of one interval is a function of ``v = [x_k, x_k+1, P]`` only. Three
+small CasADi functions give its value, its Jacobian nonzeros and the nonzeros of its
+multiplier-weighted Hessian (exact, by automatic differentiation); they are mapped over all
+intervals of all episodes and scattered into the global sparse constraint Jacobian and Hessian
+of the Lagrangian (:mod:`motionid.transcription.assembly`), which are handed to IPOPT. Cost of
+construction and of every evaluation grows linearly with the number of nodes.
+
+All unknowns are scaled (see :class:`~motionid.transcription.layout.Layout`); the objective
+handed to IPOPT is the mean squared tracking error in degrees squared; dynamic residual rows are
+divided by a torque scale and kinematic rows by the rate scales.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from motionid.problem import IdentificationProblem
+from motionid.solution import Solution
+from motionid.solver import SolverOptions
+from motionid.transcription.assembly import Scatter
+from motionid.transcription.layout import Layout
+
+DEG = 180.0 / np.pi
+
+
+@dataclass
+class TranscribedProblem:
+    """A problem turned into a CasADi/IPOPT solver; reusable for many starts.
+
+    ``functions`` holds ``objective``, ``gradient``, ``constraints``, ``jacobian`` and
+    ``hessian`` (upper triangle of the Hessian of ``lam_f f + lam_g' g``) of the scaled NLP,
+    as CasADi functions of ``z`` (and multipliers), for checks and benchmarks.
+    """
+
+    problem: IdentificationProblem
+    layout: Layout
+    solver: ca.Function
+    z_lower: np.ndarray
+    z_upper: np.ndarray
+    n_constraints: int
+    build_seconds: float
+    functions: dict[str, ca.Function]
+
+    def initial_guess(self, parameters: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
+        """Scaled ``z``: states from the data (or ``states``), the given parameters."""
+        pb = self.problem
+        if states is None:
+            states = np.broadcast_to(pb.initial_states, (pb.episodes, *pb.initial_states.shape))
+        z = self.layout.pack(states, parameters)
+        return np.clip(z, self.z_lower, self.z_upper)
+
+    def solve(self, parameters: np.ndarray, seed: int = 0,
+              states: np.ndarray | None = None) -> Solution:
+        """Solve from a parameter guess; a failure is returned as data, not raised."""
+        pb = self.problem
+        ctrl = pb.controller
+        p0 = ctrl.check_parameters(parameters)
+        z0 = self.initial_guess(p0, states)
+        start = _time.perf_counter()
+        try:
+            out = self.solver(x0=z0, lbx=self.z_lower, ubx=self.z_upper, lbg=0.0, ubg=0.0)
+            stats = self.solver.stats()
+            status = str(stats.get("return_status", "Unknown"))
+            success = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
+            iterations = int(stats.get("iter_count", -1))
+            message = _message(status)
+            z = np.asarray(out["x"]).ravel()
+        except Exception as exc:  # noqa: BLE001 - a start that fails is recorded, not raised
+            status, success, iterations = "Exception", False, 0
+            message = f"{type(exc).__name__}: {exc}"
+            z = z0
+        seconds = _time.perf_counter() - start
+        states_opt, p_opt = self.layout.unpack(z)
+        err = self.tracking_errors(states_opt)
+        objective = float(np.mean(err**2)) if success else float("inf")
+        rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
+        return Solution(
+            status=status, success=success, message=message, iterations=iterations,
+            seconds=seconds, objective=objective,
+            parameters=ctrl.as_dict(p_opt), initial_parameters=ctrl.as_dict(p0),
+            time=pb.time.copy(), states=states_opt, state_names=pb.plant.state_names,
+            rms=rms, seed=int(seed),
+        )
+
+    def tracking_errors(self, states: np.ndarray) -> np.ndarray:
+        """Model minus measured angles, shape ``(episodes, N, n_tracked)`` [rad]."""
+        pb = self.problem
+        idx = [pb.plant.coordinate_names.index(j) for j in pb.tracked]
+        return states[:, :, idx] - pb.measured[None, :, :]
+
+
+def _message(status: str) -> str:
+    return {
+        "Solve_Succeeded": "optimal solution found",
+        "Solved_To_Acceptable_Level": "acceptable solution found",
+        "Maximum_Iterations_Exceeded": "iteration limit reached before convergence",
+        "Maximum_WallTime_Exceeded": "wall-time limit reached before convergence",
+        "Infeasible_Problem_Detected": "IPOPT detected local infeasibility",
+        "Restoration_Failed": "restoration phase failed",
+    }.get(status, status.replace("_", " ").lower())
+
+
+def state_scale(problem: IdentificationProblem) -> np.ndarray:
+    """Scale of each state: three times its spread in the initial guess (at least 1e-3)."""
+    return np.maximum(np.std(problem.initial_states, axis=0) * 3.0, 1e-3)
+
+
+def _torque_scale(plant) -> float:
+    """A torque of one hundredth of the body's gravitational moment [N m]."""
+    seg = getattr(plant, "segments", None)
+    if seg is None:
+        return 1.0
+    return max(seg.total_mass * 9.81 * seg.l_leg / 100.0, 1e-3)
+
+
+def transcribe(problem: IdentificationProblem, options: SolverOptions | None = None
+               ) -> TranscribedProblem:
+    """Build the NLP and the IPOPT solver of ``problem`` (see the module docstring)."""
+    options = options or SolverOptions()
+    t0 = _time.perf_counter()
+    pb = problem
+    plant, ctrl = pb.plant, pb.controller
+    nx, nq, ntau, n_p = plant.n_x, plant.n_q, plant.n_tau, ctrl.n_p
+    N, M = pb.n_nodes, pb.episodes
+    K = M * (N - 1)  # intervals over all episodes
+    sx = state_scale(pb)
+    sp = ctrl.scale()
+    layout = Layout(nx, N, M, n_p, sx, sp)
+    nv = 2 * nx + n_p
+
+    # ---- one interval, in scaled unknowns --------------------------------------------------
+    v = ca.SX.sym("v", nv)
+    u = ca.SX.sym("u", pb.inputs.shape[1])
+    noise = ca.SX.sym("n", ntau)
+    lam = ca.SX.sym("lam", nx)
+    x0 = v[:nx] * ca.DM(sx)
+    x1 = v[nx:2 * nx] * ca.DM(sx)
+    p = v[2 * nx:] * ca.DM(sp)
+    w = pb.scheme.weight_next
+    xm = (1 - w) * x0 + w * x1
+    xdot = (x1 - x0) / pb.step
+    tau = ctrl.torque(xm, p) + noise
+    row_scale = np.r_[sx[nq:], np.full(nq, _torque_scale(plant))]
+    res = plant.residual(xm, xdot, tau, u) / ca.DM(row_scale)
+    jac = ca.jacobian(res, v)
+    hess = ca.triu(ca.hessian(ca.dot(lam, res), v)[0])
+    f_res = ca.Function("residual", [v, u, noise], [res]).map(K)
+    f_jac = ca.Function("interval_jac", [v, u, noise], [ca.vertcat(*jac.nonzeros())]).map(K)
+    f_hess = ca.Function("interval_hess", [v, u, noise, lam], [ca.vertcat(*hess.nonzeros())]).map(K)
+
+    # ---- where each interval's unknowns sit in z -------------------------------------------
+    e_idx = np.repeat(np.arange(M), N - 1)
+    k_idx = np.tile(np.arange(N - 1), M)
+    base = e_idx * nx * N + k_idx * nx
+    idx = np.vstack([base + i for i in range(2 * nx)]
+                    + [np.full(K, layout.n_states_total + j) for j in range(n_p)])  # (nv, K)
+    U = ca.DM(np.tile(pb.inputs.T, (1, M)))
+    NZ = ca.DM(np.concatenate(list(pb.process_noise), axis=0).T)
+
+    z = ca.MX.sym("z", layout.size)
+    V = ca.reshape(z[idx.ravel(order="F").tolist()], nv, K)
+    g_dyn = ca.vec(f_res(V, U, NZ))
+    n_dyn = K * nx
+
+    # episodes share their initial state (source §4.2.4): z_0 - z_e = 0 at node 0
+    tie_rows, tie_cols, tie_vals = [], [], []
+    g_tie = []
+    for e in range(1, M):
+        for i in range(nx):
+            r = n_dyn + (e - 1) * nx + i
+            tie_rows += [r, r]
+            tie_cols += [i, e * nx * N + i]
+            tie_vals += [1.0, -1.0]
+        g_tie.append(z[0:nx] - z[e * nx * N:e * nx * N + nx])
+    g = ca.vertcat(g_dyn, *g_tie)
+    m = int(g.shape[0])
+
+    # ---- Jacobian --------------------------------------------------------------------------
+    jr, jc = (np.asarray(a) for a in jac.sparsity().get_triplet())
+    kk = np.repeat(np.arange(K), jr.size)
+    rows = kk * nx + np.tile(jr, K)
+    cols = idx[np.tile(jc, K), kk]
+    jac_scatter = Scatter.from_triplets(
+        m, layout.size, np.r_[rows, tie_rows], np.r_[cols, tie_cols]
+    )
+    jac_vals = ca.vertcat(ca.vec(f_jac(V, U, NZ)), ca.DM(tie_vals))
+    J = jac_scatter.assemble(jac_vals)
+
+    # ---- objective -------------------------------------------------------------------------
+    tracked_states = [plant.coordinate_names.index(j) for j in pb.tracked]
+    n_err = M * N * len(tracked_states)
+    obj_idx = np.array([e * nx * N + k * nx + j for e in range(M) for k in range(N)
+                        for j in tracked_states])
+    obj_scale = np.tile(sx[tracked_states], M * N)
+    meas = np.tile(pb.measured.reshape(-1), M)
+    c = DEG**2 / n_err
+    err = z[obj_idx.tolist()] * ca.DM(obj_scale) - ca.DM(meas)
+    f = c * ca.sumsqr(err)
+
+    # ---- Hessian of the Lagrangian (upper triangle) -----------------------------------------
+    hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
+    kk = np.repeat(np.arange(K), hr.size)
+    rows = idx[np.tile(hr, K), kk]
+    cols = idx[np.tile(hc, K), kk]
+    hess_scatter = Scatter.from_triplets(
+        layout.size, layout.size, np.r_[rows, obj_idx], np.r_[cols, obj_idx]
+    )
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", m)
+    LAM = ca.reshape(lam_g[:n_dyn], nx, K)
+    hess_vals = ca.vertcat(ca.vec(f_hess(V, U, NZ, LAM)), lam_f * ca.DM(2 * c * obj_scale**2))
+    H = hess_scatter.assemble(hess_vals)
+
+    p_sym = ca.MX.sym("p", 0)
+    functions = {
+        "objective": ca.Function("f", [z], [f]),
+        "gradient": ca.Function("grad_f", [z], [ca.gradient(f, z)]),
+        "constraints": ca.Function("g", [z], [g]),
+        "jacobian": ca.Function("jac_g", [z], [J]),
+        "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
+    }
+    solver_opts = {"ipopt": options.ipopt(), "print_time": False, "error_on_fail": False,
+                   "jac_g": ca.Function("nlp_jac_g", [z, p_sym], [g, J])}
+    if options.hessian == "exact":
+        solver_opts["hess_lag"] = ca.Function("nlp_hess_l", [z, p_sym, lam_f, lam_g], [H])
+    solver = ca.nlpsol("identify", "ipopt", {"x": z, "f": f, "g": g}, solver_opts)
+    z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
+    return TranscribedProblem(
+        problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,
+        n_constraints=m, build_seconds=_time.perf_counter() - t0, functions=functions,
+    )
