@@ -27,7 +27,7 @@ def lowpass(x: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 2) -> 
     order : int
         Order of the designed filter (2 in the source).
     """
-    if not 0 < cutoff_hz < rate_hz / 2:
+    if not 0 < cutoff_hz < rate_hz / 2 * (1 - 1e-6):
         raise MotionIdError(
             f"filter cut-off {cutoff_hz} Hz must be between 0 and half the sampling rate "
             f"({rate_hz / 2:g} Hz)"

@@ -29,22 +29,23 @@ def read_csv(path: str | Path) -> Recording:
     if b"\x00" in path.read_bytes()[:4096]:
         raise MotionIdError(f"{path}: looks like a binary file, expected CSV text")
     try:
-        df = pd.read_csv(path, comment="#", skipinitialspace=True)
+        df = pd.read_csv(path, comment="#", skipinitialspace=True, index_col=False)
     except pd.errors.EmptyDataError:
         raise MotionIdError(f"{path}: file is empty") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise MotionIdError(f"{path}: cannot parse as CSV: {exc}") from None
-    cols = [str(c).strip() for c in df.columns]
-    dup = sorted({c for c in cols if cols.count(c) > 1 or c.endswith(".1")})
+    header = _header(path)
+    dup = sorted({c for c in header if header.count(c) > 1})
     if dup:
         raise MotionIdError(f"{path}: duplicated column(s) {dup}")
-    df.columns = cols
+    df.columns = [str(c).strip() for c in df.columns]
     deg = np.pi / 180.0
     for name in ("ankle_angle", "hip_angle", "ankle_rate", "hip_rate"):
         if f"{name}_deg" in df.columns:
             if name in df.columns:
                 raise MotionIdError(f"{path}: both {name!r} and {name + '_deg'!r} are given")
-            df[name] = df.pop(f"{name}_deg") * deg
+            df[name] = _numeric(path, df, f"{name}_deg") * deg
+            df.pop(f"{name}_deg")
     missing = [c for c in REQUIRED if c not in df.columns]
     if missing:
         raise MotionIdError(
@@ -54,14 +55,9 @@ def read_csv(path: str | Path) -> Recording:
     if len(df) == 0:
         raise MotionIdError(f"{path}: no data rows")
     for c in [c for c in (*REQUIRED, *OPTIONAL) if c in df.columns]:
-        values = pd.to_numeric(df[c], errors="coerce")
-        bad = np.flatnonzero(values.isna().to_numpy())
-        if bad.size:
-            row = bad[0]
-            raise MotionIdError(
-                f"{path}, data row {row + 1}, column {c!r}: {df[c].iloc[row]!r} is not a number"
-            )
-        df[c] = values.astype(float)
+        df[c] = _numeric(path, df, c)
+    if ("ankle_rate" in df.columns) != ("hip_rate" in df.columns):
+        raise MotionIdError(f"{path}: give both 'ankle_rate' and 'hip_rate' or neither")
     rates = None
     if "ankle_rate" in df.columns and "hip_rate" in df.columns:
         rates = {"ankle": df["ankle_rate"].to_numpy(), "hip": df["hip_rate"].to_numpy()}
@@ -78,6 +74,40 @@ def read_csv(path: str | Path) -> Recording:
         )
     except MotionIdError as exc:
         raise MotionIdError(f"{path}: {exc}") from None
+
+
+def _header(path: Path) -> list[str]:
+    """Column names of the first non-comment line; every data line must have as many fields."""
+    header: list[str] | None = None
+    with path.open(errors="replace", newline="") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            if not line.strip() or line.lstrip().startswith("#"):
+                continue
+            fields = line.rstrip("\r\n").split(",")
+            if header is None:
+                header = [c.strip() for c in fields]
+            elif len(fields) != len(header) and '"' not in line:
+                raise MotionIdError(
+                    f"{path}, line {lineno}: {len(fields)} fields, the header has {len(header)}"
+                )
+    return header or []
+
+
+def _numeric(path: Path, df: pd.DataFrame, column: str) -> pd.Series:
+    """Column as floats; the first non-numeric or missing cell is an error naming row and value."""
+    raw = df[column]
+    if raw.dtype == bool:
+        raise MotionIdError(f"{path}, column {column!r}: holds true/false values, not numbers")
+    values = pd.to_numeric(raw, errors="coerce")
+    bad = np.flatnonzero(values.isna().to_numpy())
+    if bad.size:
+        row = bad[0]
+        cell = raw.iloc[row]
+        shown = "an empty cell" if pd.isna(cell) else repr(str(cell))
+        raise MotionIdError(
+            f"{path}, data row {row + 1}, column {column!r}: {shown} is not a number"
+        )
+    return values.astype(float)
 
 
 def write_csv(recording: Recording, path: str | Path, comment: str | None = None) -> Path:

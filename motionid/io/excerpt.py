@@ -86,11 +86,14 @@ def read_excerpt(folder: str | Path, rate: str = "auto") -> Recording:
     }
     if para is not None:
         meta["segments"] = SegmentParameters.from_file(para).to_dict()
-    return Recording(
-        time=joints[:, 0],
-        angles={"ankle": joints[:, 1] * deg, "hip": joints[:, 2] * deg},
-        platform_acceleration=-sway[:, 3],
-        platform_velocity=-sway[:, 2],
-        rates=rates,
-        meta=meta,
-    )
+    try:
+        return Recording(
+            time=joints[:, 0],
+            angles={"ankle": joints[:, 1] * deg, "hip": joints[:, 2] * deg},
+            platform_acceleration=-sway[:, 3],
+            platform_velocity=-sway[:, 2],
+            rates=rates,
+            meta=meta,
+        )
+    except MotionIdError as exc:
+        raise MotionIdError(f"{joints_file} / {sway_file.name}: {exc}") from None

@@ -34,7 +34,8 @@ def read_numeric_table(path: str | Path, n_columns: int | None = None,
         raise MotionIdError(f"{path}: looks like a binary file, expected numeric text")
     rows: list[list[float]] = []
     width = n_columns
-    for lineno, line in enumerate(raw.decode("utf-8", errors="replace").splitlines(), start=1):
+    for lineno, line in enumerate(raw.decode("utf-8", errors="replace").split("\n"), start=1):
+        line = line.rstrip("\r")
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         tokens = line.split(delimiter) if delimiter else line.split()

@@ -58,10 +58,20 @@ class SegmentParameters:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+            if isinstance(v, bool) or not isinstance(v, int | float | np.floating) \
+                    or not math.isfinite(v) or v <= 0:
                 raise MotionIdError(
                     f"segment parameter {f.name} must be a positive finite number, got {v!r}"
                 )
+        if self.l_leg > 3.0 or self.d_trunk > 3.0:
+            raise MotionIdError(
+                f"segment lengths must be in metres: l_leg = {self.l_leg}, d_trunk = {self.d_trunk}"
+            )
+        if self.m_leg + self.m_trunk > 300.0:
+            raise MotionIdError(
+                f"segment masses must be in kilograms: m_leg = {self.m_leg}, "
+                f"m_trunk = {self.m_trunk}"
+            )
         if self.d_leg >= self.l_leg:
             raise MotionIdError(
                 f"segment parameter d_leg = {self.d_leg} m must be smaller than "
@@ -97,9 +107,9 @@ class SegmentParameters:
         mass : float
             Body mass [kg], 20 to 250.
         """
-        if not (isinstance(height, int | float) and 1.0 <= height <= 2.5):
+        if not (isinstance(height, int | float | np.floating) and 1.0 <= height <= 2.5):
             raise MotionIdError(f"height must be in metres, between 1.0 and 2.5; got {height!r}")
-        if not (isinstance(mass, int | float) and 20.0 <= mass <= 250.0):
+        if not (isinstance(mass, int | float | np.floating) and 20.0 <= mass <= 250.0):
             raise MotionIdError(f"mass must be in kilograms, between 20 and 250; got {mass!r}")
         table = winter_table()
         leg, hat = table["Total leg"], table["HAT"]
@@ -145,11 +155,16 @@ class SegmentParameters:
                 raise MotionIdError(
                     f"segment file {path}: missing keys {missing}, unknown keys {extra}"
                 )
+            values = {}
+            for n in cls.names():
+                v = data[n]
+                if isinstance(v, bool) or not isinstance(v, int | float):
+                    raise MotionIdError(f"segment file {path}: {n} = {v!r} is not a number")
+                values[n] = float(v)
             try:
-                return cls(**{n: float(data[n]) for n in cls.names()})
-            except (TypeError, ValueError):
-                bad = {n: data[n] for n in cls.names()}
-                raise MotionIdError(f"segment file {path}: non-numeric value in {bad}") from None
+                return cls(**values)
+            except MotionIdError as exc:
+                raise MotionIdError(f"segment file {path}: {exc}") from None
         tokens = text.split()
         if len(tokens) != 7:
             raise MotionIdError(

@@ -71,11 +71,11 @@ def derive() -> dict:
         N, q_ind=[qa, qh], u_ind=[ua, uh], kd_eqs=[qa.diff(t) - ua, qh.diff(t) - uh]
     )
     kane.kanes_equations([leg_body, trunk_body], loads)
-    mass = sm.simplify(kane.mass_matrix)
+    mass = kane.mass_matrix
     # forcing holds -(c + g - b a) in the form  M u' = forcing ; replace x_b'' by a, x_b' by 0
     # (the base velocity does not enter the dynamics of a translating frame).
     forcing = kane.forcing.subs({xb.diff(t, 2): a}).subs({xb.diff(t): 0})
-    bias = sm.simplify(-forcing)
+    bias = -forcing
 
     # energies with a fixed base, for the conservation test
     fixed = {xb.diff(t): 0, xb: 0}
@@ -87,7 +87,7 @@ def derive() -> dict:
     plain = dict(zip([qa, qh, ua, uh], list(sym_q) + list(sym_u), strict=True))
 
     def _plain(expr):
-        return sm.simplify(me.msubs(expr, plain))
+        return me.msubs(expr, plain)
 
     return {
         "q": sym_q,

@@ -1,0 +1,529 @@
+"""motionid vs opty: the same deterministic PD identification of standing balance.
+
+The problem (identical for both tools)
+--------------------------------------
+* Data: ``wang2020_p5_t3``, window ``[160, 160 + L]`` s (see ``window_start``), 6 Hz low-pass,
+  collocation nodes at 50 Hz (h = 0.02 s), implicit midpoint rule.
+* States ``x = [theta_a, theta_h, omega_a, omega_h]``; unknowns ``kp_ankle, kd_ankle, kp_hip,
+  kd_hip, ref_ankle, ref_hip`` with motionid's default bounds; state bounds +-1 rad, +-5 rad/s.
+* Dynamics ``M(q) v' + bias(q, v, a) = tau``, ``tau = [kp_a (ref_a - theta_a) - kd_a omega_a,
+  kp_h (ref_h - theta_h) - kd_h omega_h]``, M and bias from
+  :func:`motionid.plants.derive_standing.derive` with the participant's segment values.
+* Objective: mean over nodes and both angles of ``(theta - measured)^2``. Both tools hand IPOPT
+  this mean in deg^2; the tables report it in rad^2 (motionid's ``Solution.objective``).
+* Start: states = ``pb.initial_states`` (measured angles and rates), parameters
+  ``[500, 50, 500, 50, 0, 0]``.
+* IPOPT: tol 1e-8, acceptable_tol 1e-6, max_iter 1000 (motionid's ``SolverOptions()``), MUMPS.
+  motionid gives IPOPT the exact Hessian (CasADi AD) and scales its unknowns; opty has no
+  Hessian, so cyipopt runs IPOPT with ``hessian_approximation = limited-memory`` (L-BFGS), and
+  the opty problem is posed in SI units as an opty user would write it.
+
+Known input in opty's midpoint rule
+-----------------------------------
+motionid evaluates interval k's dynamics with the interval-mean platform acceleration
+``u_k = pb.inputs[k, 0]`` (N - 1 values). opty's midpoint rule evaluates them with
+``(a_k + a_k+1) / 2`` of a known trajectory given at the N nodes. We therefore hand opty the
+node sequence ``c`` that solves ``(c_k + c_k+1) / 2 = u_k`` exactly (``c_k+1 = 2 u_k - c_k``;
+the free alternating mode ``(-1)^k alpha`` is chosen to make ``c`` as smooth as possible). The
+discretized equations are then the same; the ``check`` step evaluates opty's constraints at
+motionid's optimum to prove it, and also reports what the naive choice (padding ``u`` with its
+last value) would have cost.
+
+Every measurement runs in a fresh subprocess (``--worker``), so construction times include the
+symbolic derivation of the plant and, for opty, code generation and C compilation; library
+imports are timed separately and excluded. Peak memory is the worker's ``ru_maxrss``.
+
+Usage::
+
+    python benchmarks/standing_pd.py --lengths 10 30 100 --repeats 3 --opty-repeats 1 \\
+        --motionid-only-lengths 300 --output benchmarks/standing_pd.json
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+             "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS", "BLIS_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import resource  # noqa: E402
+import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+RECORDING = Path(__file__).resolve().parents[1] / "motionid" / "data" / "wang2020_p5_t3"
+START = 160.0
+#: Last usable time of the recording used for windows that do not fit after START [s].
+LATEST_END = 305.0
+P0 = [500.0, 50.0, 500.0, 50.0, 0.0, 0.0]
+PARAMETER_NAMES = ("kp_ankle", "kd_ankle", "kp_hip", "kd_hip", "ref_ankle", "ref_hip")
+DEG = 180.0 / 3.141592653589793
+IPOPT_COMMON = {"tol": 1e-8, "acceptable_tol": 1e-6, "max_iter": 1000, "linear_solver": "mumps",
+                "print_level": 0}
+
+
+def window_start(length: float) -> float:
+    """160 s, unless the window would run past LATEST_END (then it ends there)."""
+    return START if START + length <= LATEST_END else max(0.0, LATEST_END - length)
+
+
+def peak_rss_mib() -> float:
+    """Peak resident set size of this process [MiB] (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+# ---------------------------------------------------------------------------------------------
+# problem pieces shared by the workers
+# ---------------------------------------------------------------------------------------------
+def load_window(length: float):
+    from motionid.io import read_recording
+
+    rec = read_recording(str(RECORDING))
+    t0 = window_start(length)
+    return rec, rec.window(t0, t0 + length).filtered(6.0)
+
+
+def motionid_problem(rec, w):
+    from motionid.controllers import PD
+    from motionid.plants import SegmentParameters, StandingPlant
+    from motionid.problem import IdentificationProblem
+
+    plant = StandingPlant(SegmentParameters(**rec.meta["segments"]))
+    return IdentificationProblem.from_recording(w, plant, PD(), nodes_per_second=50,
+                                                scheme="midpoint")
+
+
+def midpoint_node_input(u_mean):
+    """Node values c (length N) with (c_k + c_k+1)/2 == u_mean[k] for all k (see module doc)."""
+    import numpy as np
+
+    u = np.asarray(u_mean, dtype=float)
+    n = u.size + 1
+    d = np.empty(n)
+    d[0] = 0.0
+    for k in range(n - 1):
+        d[k + 1] = 2.0 * u[k] - d[k]
+    s = (-1.0) ** np.arange(n)
+    # c = d + alpha s; choose alpha minimizing sum (c_k+1 - c_k)^2
+    alpha = float(np.sum(s[:-1] * np.diff(d)) / (2.0 * (n - 1)))
+    return d + alpha * s
+
+
+def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
+    """The opty Problem of ``pb`` (see module doc). Returns (problem, helpers dict).
+
+    ``scaling="none"`` poses it in SI units (rad, rad/s, N m, N m/rad ...), as an opty user
+    would write it. ``scaling="motionid"`` poses exactly motionid's scaled NLP: opty's unknowns
+    are the states divided by motionid's state scales and the parameters divided by the
+    controller scales, kinematic rows are divided by the rate scales and dynamic rows by
+    motionid's torque scale (1 % of the body's gravitational moment).
+    """
+    import numpy as np
+    import sympy as sm
+    import sympy.physics.mechanics as me
+    from opty import Problem
+
+    from motionid.plants.derive_standing import derive
+    from motionid.transcription.nlp import state_scale
+
+    d = derive()
+    seg = pb.plant.segments.as_array()
+    values = dict(zip(d["params"], [*seg, pb.plant.gravity], strict=True))
+    if scaling == "none":
+        sx = np.ones(4)
+        sp = np.ones(6)
+        row = np.ones(4)
+    elif scaling == "motionid":
+        sx = state_scale(pb)
+        sp = pb.controller.scale()
+        segs = pb.plant.segments
+        torque = max(segs.total_mass * 9.81 * segs.l_leg / 100.0, 1e-3)
+        row = np.r_[sx[2:], torque, torque]
+    else:
+        raise ValueError(scaling)
+
+    t = me.dynamicsymbols._t
+    # opty's unknown trajectories (scaled states when scaling == "motionid")
+    states = tuple(me.dynamicsymbols("theta_a theta_h omega_a omega_h"))
+    ta, th, oa, oh = (float(s_) * x_ for s_, x_ in zip(sx, states, strict=True))
+    a = me.dynamicsymbols("a")
+    psyms = sm.symbols(" ".join(PARAMETER_NAMES))
+    kp_a, kd_a, kp_h, kd_h, r_a, r_h = (float(s_) * p_ for s_, p_ in zip(sp, psyms, strict=True))
+    to_dyn = {d["q"][0]: ta, d["q"][1]: th, d["u"][0]: oa, d["u"][1]: oh, d["a"]: a}
+    mass = d["mass_matrix"].xreplace(values).xreplace(to_dyn)
+    bias = d["bias"].xreplace(values).xreplace(to_dyn)
+    tau = sm.Matrix([kp_a * (r_a - ta) - kd_a * oa, kp_h * (r_h - th) - kd_h * oh])
+    acc = sm.Matrix([oa.diff(t), oh.diff(t)])
+    dyn = mass * acc + bias - tau
+    eom = sm.Matrix([(ta.diff(t) - oa) / float(row[0]), (th.diff(t) - oh) / float(row[1]),
+                     dyn[0] / float(row[2]), dyn[1] / float(row[3])])
+
+    N = pb.n_nodes
+    h = pb.step
+    u_mean = pb.inputs[:, 0]
+    if known_input == "midpoint-exact":
+        a_nodes = midpoint_node_input(u_mean)
+    elif known_input == "pad":
+        a_nodes = np.r_[u_mean, u_mean[-1]]
+    else:
+        raise ValueError(known_input)
+
+    meas = pb.measured  # (N, 2): ankle, hip
+    c = DEG**2 / meas.size
+    s_a, s_h = float(sx[0]), float(sx[1])
+
+    def obj(free):
+        e_a = s_a * free[:N] - meas[:, 0]
+        e_h = s_h * free[N:2 * N] - meas[:, 1]
+        return c * (np.dot(e_a, e_a) + np.dot(e_h, e_h))
+
+    def obj_grad(free):
+        g = np.zeros_like(free)
+        g[:N] = 2.0 * c * s_a * (s_a * free[:N] - meas[:, 0])
+        g[N:2 * N] = 2.0 * c * s_h * (s_h * free[N:2 * N] - meas[:, 1])
+        return g
+
+    bounds = {s_: (float(lo / k), float(hi / k))
+              for s_, lo, hi, k in zip(states, pb.state_lower, pb.state_upper, sx, strict=True)}
+    named = dict(zip(PARAMETER_NAMES, psyms, strict=True))
+    for i, name in enumerate(PARAMETER_NAMES):
+        bounds[named[name]] = (float(pb.lower[i] / sp[i]), float(pb.upper[i] / sp[i]))
+
+    prob = Problem(obj, obj_grad, eom, states, N, h,
+                   known_trajectory_map={a: a_nodes},
+                   integration_method="midpoint", parallel=False, bounds=bounds,
+                   time_symbol=t)
+    for k, v in IPOPT_COMMON.items():
+        prob.add_option(k, v)
+    prob.add_option("hessian_approximation", "limited-memory")  # what cyipopt sets anyway
+    prob.add_option("sb", "yes")
+
+    order = [sym.name for sym in prob.collocator.unknown_parameters]  # opty sorts by name
+    p_scale = dict(zip(PARAMETER_NAMES, sp, strict=True))
+
+    def pack(x, p_named):
+        """free = [theta_a(N), theta_h(N), omega_a(N), omega_h(N), parameters (opty order)]."""
+        z = (np.asarray(x) / sx).T.ravel()
+        return np.r_[z, [p_named[n] / p_scale[n] for n in order]]
+
+    def unpack(free):
+        x = free[:4 * N].reshape(4, N).T * sx
+        p = dict(zip(order, free[4 * N:], strict=True))
+        return x, {n: float(p[n] * p_scale[n]) for n in PARAMETER_NAMES}
+
+    def residuals(free):
+        """Constraints in physical units: rows (theta', theta', torque, torque) x intervals."""
+        return prob.constraints(free).reshape(4, N - 1) * row[:, None]
+
+    return prob, {"pack": pack, "unpack": unpack, "order": order, "a_nodes": a_nodes,
+                  "obj": obj, "residuals": residuals}
+
+
+# ---------------------------------------------------------------------------------------------
+# workers (one measurement per fresh process)
+# ---------------------------------------------------------------------------------------------
+def _imports():
+    t0 = time.perf_counter()
+    import casadi  # noqa: F401
+    import numpy  # noqa: F401
+    import opty  # noqa: F401
+    import sympy  # noqa: F401
+
+    import motionid.controllers  # noqa: F401
+    import motionid.io  # noqa: F401
+    import motionid.plants  # noqa: F401
+    import motionid.problem  # noqa: F401
+    import motionid.transcription.nlp  # noqa: F401
+    return time.perf_counter() - t0
+
+
+def worker_motionid(length: float) -> dict:
+    import numpy as np
+
+    from motionid.solver import SolverOptions
+    from motionid.transcription.nlp import transcribe
+
+    imp = _imports()
+    rec, w = load_window(length)
+    rss_data = peak_rss_mib()
+    t0 = time.perf_counter()
+    pb = motionid_problem(rec, w)
+    tp = transcribe(pb, SolverOptions())
+    build = time.perf_counter() - t0
+    sol = tp.solve(np.array(P0))
+    err = tp.tracking_errors(sol.states)[0]
+    return {
+        "tool": "motionid", "length_s": length, "window_start_s": window_start(length),
+        "n_nodes": pb.n_nodes, "n_unknowns": int(tp.layout.size),
+        "n_constraints": int(tp.n_constraints),
+        "import_s": imp, "build_s": build, "build_s_transcribe_only": tp.build_seconds,
+        "solve_s": sol.seconds, "iterations": sol.iterations, "status": sol.status,
+        "success": sol.success, "objective_rad2": float(np.mean(err**2)),
+        "rms_deg": float(np.sqrt(np.mean(err**2)) * DEG),
+        "rms_deg_by_joint": {j: float(np.sqrt(np.mean(err[:, i] ** 2)) * DEG)
+                             for i, j in enumerate(pb.tracked)},
+        "parameters": {k: float(v) for k, v in sol.parameters.items()},
+        "hessian": "exact (CasADi AD)",
+        "peak_rss_mib": peak_rss_mib(), "rss_after_imports_and_data_mib": rss_data,
+    }
+
+
+def worker_opty(length: float, scaling: str = "none") -> dict:
+    import numpy as np
+
+    imp = _imports()
+    rec, w = load_window(length)
+    rss_data = peak_rss_mib()
+    t0 = time.perf_counter()
+    pb = motionid_problem(rec, w)
+    prob, hp = build_opty(pb, scaling=scaling)
+    build = time.perf_counter() - t0
+    x0 = np.clip(pb.initial_states, pb.state_lower, pb.state_upper)
+    free0 = hp["pack"](x0, dict(zip(PARAMETER_NAMES, P0, strict=True)))
+    t1 = time.perf_counter()
+    free, info = prob.solve(free0)
+    solve = time.perf_counter() - t1
+    x, p = hp["unpack"](free)
+    err = x[:, :2] - pb.measured
+    status = info["status_msg"].decode() if isinstance(info["status_msg"], bytes) \
+        else str(info["status_msg"])
+    return {
+        "tool": "opty-si" if scaling == "none" else "opty", "length_s": length,
+        "window_start_s": window_start(length), "scaling": scaling,
+        "n_nodes": pb.n_nodes, "n_unknowns": int(prob.num_free),
+        "n_constraints": int(prob.num_constraints),
+        "import_s": imp, "build_s": build, "solve_s": solve,
+        "iterations": len(prob.obj_value) - 1, "status": status,
+        "ipopt_status": int(info["status"]), "success": int(info["status"]) in (0, 1),
+        "objective_rad2": float(np.mean(err**2)), "rms_deg": float(np.sqrt(np.mean(err**2)) * DEG),
+        "rms_deg_by_joint": {j: float(np.sqrt(np.mean(err[:, i] ** 2)) * DEG)
+                             for i, j in enumerate(pb.tracked)},
+        "parameters": p, "hessian": "limited-memory (L-BFGS)",
+        "max_abs_dynamic_residual_Nm": float(np.max(np.abs(hp["residuals"](free)[2:]))),
+        "peak_rss_mib": peak_rss_mib(), "rss_after_imports_and_data_mib": rss_data,
+        "peak_rss_children_mib": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0,
+    }
+
+
+def worker_check(length: float) -> dict:
+    """Evaluate opty's constraints/objective at motionid's optimum (equivalence of the NLPs)."""
+    import numpy as np
+
+    from motionid.solver import SolverOptions
+    from motionid.transcription.nlp import transcribe
+
+    rec, w = load_window(length)
+    pb = motionid_problem(rec, w)
+    tp = transcribe(pb, SolverOptions())
+    sol = tp.solve(np.array(P0))
+    x = sol.states[0]
+    out = {"tool": "check", "length_s": length, "motionid_objective_rad2": sol.objective}
+    for mode in ("midpoint-exact", "pad"):
+        prob, hp = build_opty(pb, known_input=mode)
+        free = hp["pack"](x, sol.parameters)
+        g = hp["residuals"](free)  # physical units; rows: eom order x intervals
+        a_nodes = hp["a_nodes"]
+        out[mode] = {
+            "max_abs_kinematic_residual_rad_s": float(np.max(np.abs(g[:2]))),
+            "max_abs_dynamic_residual_Nm": float(np.max(np.abs(g[2:]))),
+            "rms_dynamic_residual_Nm": float(np.sqrt(np.mean(g[2:] ** 2))),
+            "max_abs_input_mismatch_m_s2": float(np.max(np.abs(
+                0.5 * (a_nodes[:-1] + a_nodes[1:]) - pb.inputs[:, 0]))),
+            "opty_objective_at_motionid_optimum_rad2": float(hp["obj"](free) / DEG**2),
+        }
+    seg = pb.plant.segments
+    out["body_weight_moment_Nm"] = float(seg.total_mass * 9.81 * seg.l_leg)
+    return out
+
+
+WORKERS = {"motionid": worker_motionid, "opty": lambda L: worker_opty(L, scaling="motionid"),
+           "opty-si": lambda L: worker_opty(L, scaling="none"), "check": worker_check}
+LABELS = {"motionid": "motionid", "opty": "opty", "opty-si": "opty-SI"}
+
+
+def run_worker(tool: str, length: float) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", tool, str(length)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=os.environ.copy())
+    if proc.returncode != 0:
+        raise RuntimeError(f"worker {tool} {length} failed:\n{proc.stderr[-4000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+# ---------------------------------------------------------------------------------------------
+# driver
+# ---------------------------------------------------------------------------------------------
+def summarize(runs: list[dict]) -> dict:
+    med = statistics.median
+    tts = [r["build_s"] + r["solve_s"] for r in runs]
+    return {
+        "tool": runs[0]["tool"], "length_s": runs[0]["length_s"], "repeats": len(runs),
+        "window_start_s": runs[0]["window_start_s"],
+        "n_nodes": runs[0]["n_nodes"], "n_unknowns": runs[0]["n_unknowns"],
+        "build_s": med([r["build_s"] for r in runs]),
+        "solve_s": med([r["solve_s"] for r in runs]),
+        "time_to_solution_s": med(tts),
+        "build_s_range": [min(r["build_s"] for r in runs), max(r["build_s"] for r in runs)],
+        "solve_s_range": [min(r["solve_s"] for r in runs), max(r["solve_s"] for r in runs)],
+        "iterations": med([r["iterations"] for r in runs]),
+        "objective_rad2": med([r["objective_rad2"] for r in runs]),
+        "rms_deg": med([r["rms_deg"] for r in runs]),
+        "peak_rss_mib": med([r["peak_rss_mib"] for r in runs]),
+        "delta_rss_mib": med([r["peak_rss_mib"] - r["rss_after_imports_and_data_mib"]
+                              for r in runs]),
+        "import_s": med([r["import_s"] for r in runs]),
+        "converged": all(r["success"] for r in runs),
+        "status": sorted({r["status"] for r in runs}),
+        "parameters": runs[-1]["parameters"],
+    }
+
+
+def print_table(summaries: list[dict], ratios: dict) -> None:
+    head = (f"{'data [s]':>8} {'tool':>9} {'build [s]':>10} {'solve [s]':>10} {'iter':>6} "
+            f"{'objective [rad^2]':>18} {'RMS [deg]':>10} {'peak RSS [MiB]':>15} "
+            f"{'dRSS [MiB]':>11} {'opty/motionid':>14}")
+    print(head)
+    print("-" * len(head))
+    for s in summaries:
+        ratio = ratios.get((s["length_s"], s["tool"]))
+        if ratio is None:
+            rtxt = f"{'':>14}"
+        else:
+            rtxt = f"{ratio:14.1f}" if s["converged"] else f"{'>' + format(ratio, '.1f'):>14}"
+        mark = "" if s["converged"] else "*"
+        print(f"{s['length_s']:8g} {LABELS[s['tool']] + mark:>9} {s['build_s']:10.3f} "
+              f"{s['solve_s']:10.3f} {s['iterations']:6g} {s['objective_rad2']:18.10e} "
+              f"{s['rms_deg']:10.6f} {s['peak_rss_mib']:15.1f} {s['delta_rss_mib']:11.1f} {rtxt}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--lengths", type=float, nargs="+", default=[10.0, 30.0, 100.0],
+                    help="data lengths [s] solved by motionid and opty (default 10 30 100)")
+    ap.add_argument("--motionid-only-lengths", type=float, nargs="*", default=[],
+                    help="extra data lengths [s] solved by motionid only (e.g. 300)")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="motionid measurements per length (default 3)")
+    ap.add_argument("--opty-repeats", type=int, default=1,
+                    help="opty measurements per length, problem scaled as motionid's (default 1)")
+    ap.add_argument("--opty-si-repeats", type=int, default=1,
+                    help="opty measurements per length, problem in SI units (default 1; "
+                         "0 skips this variant, which is slow)")
+    ap.add_argument("--no-check", action="store_true",
+                    help="skip evaluating opty's constraints at motionid's optimum")
+    ap.add_argument("--output", type=Path, help="write all runs and medians as JSON")
+    ap.add_argument("--worker", nargs=2, metavar=("TOOL", "LENGTH"), help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+
+    if args.worker:
+        tool, length = args.worker
+        print(json.dumps(WORKERS[tool](float(length))))
+        return 0
+
+    started = time.time()
+    order = {"motionid": 0, "opty": 1, "opty-si": 2}
+    plan = [(L, "motionid", args.repeats) for L in args.lengths + args.motionid_only_lengths]
+    plan += [(L, "opty", args.opty_repeats) for L in args.lengths if args.opty_repeats > 0]
+    plan += [(L, "opty-si", args.opty_si_repeats) for L in args.lengths
+             if args.opty_si_repeats > 0]
+    plan.sort(key=lambda item: (item[0], order[item[1]]))
+    runs, summaries, checks, ratios = [], [], [], {}
+    for L, tool, reps in plan:
+        these = []
+        for i in range(reps):
+            r = run_worker(tool, L)
+            print(f"# {LABELS[tool]:8s} {L:6g} s  run {i + 1}/{reps}: build {r['build_s']:.3f} s, "
+                  f"solve {r['solve_s']:.3f} s, {r['iterations']} it, {r['status']}",
+                  flush=True)
+            these.append(r)
+        runs += these
+        summaries.append(summarize(these))
+    by = {(s["length_s"], s["tool"]): s for s in summaries}
+    for (L, tool), s in by.items():
+        if tool != "motionid":
+            ratios[(L, tool)] = s["time_to_solution_s"] / by[(L, "motionid")]["time_to_solution_s"]
+    if not args.no_check:
+        for L in args.lengths:
+            checks.append(run_worker("check", L))
+            print(f"# check    {L:6g} s  done", flush=True)
+
+    print()
+    print_table(summaries, ratios)
+    print("\nbuild = construction (problem from the windowed data, symbolic derivation, code "
+          "generation/compilation), fresh process; solve = IPOPT wall time.")
+    print("opty/motionid = ratio of median time-to-solution (build + solve); '>' and '*': "
+          "did not converge (a lower bound).")
+    print("motionid: exact Hessian, scaled NLP.  opty: limited-memory Hessian (opty gives none), "
+          "same scaled NLP.  opty-SI: limited-memory, unscaled SI units.")
+    print("dRSS = peak RSS minus RSS after imports and data loading.\n")
+    print("Identified parameters (last run):")
+    for L in args.lengths + list(args.motionid_only_lengths):
+        for tool in ("motionid", "opty", "opty-si"):
+            s = by.get((L, tool))
+            if s is None:
+                continue
+            p = s["parameters"]
+            print(f"  {L:6g} s {LABELS[tool]:>8}: "
+                  + ", ".join(f"{n}={p[n]:.6g}" for n in PARAMETER_NAMES))
+        for tool in ("opty", "opty-si"):
+            if (L, tool) not in by:
+                continue
+            pm, po = by[(L, "motionid")]["parameters"], by[(L, tool)]["parameters"]
+            rel = max(abs(po[n] - pm[n]) / max(abs(pm[n]), 1e-12) for n in PARAMETER_NAMES[:4])
+            dref = max(abs(po[n] - pm[n]) for n in PARAMETER_NAMES[4:])
+            dobj = by[(L, tool)]["objective_rad2"] / by[(L, "motionid")]["objective_rad2"] - 1.0
+            print(f"  {L:6g} s {LABELS[tool]:>8} vs motionid: max rel. gain difference {rel:.2e}, "
+                  f"max ref difference {dref:.2e} rad, objective ratio - 1 = {dobj:.2e}")
+    if checks:
+        print("\nopty's discretized constraints evaluated at motionid's optimum "
+              "(SI units; exact = node input solving (c_k + c_k+1)/2 = u_k, pad = u padded):")
+        for c in checks:
+            for mode in ("midpoint-exact", "pad"):
+                m = c[mode]
+                print(f"  {c['length_s']:6g} s {mode:>15}: max|kin| "
+                      f"{m['max_abs_kinematic_residual_rad_s']:.1e} rad/s, max|dyn| "
+                      f"{m['max_abs_dynamic_residual_Nm']:.1e} N m (rms "
+                      f"{m['rms_dynamic_residual_Nm']:.1e}; body moment "
+                      f"{c['body_weight_moment_Nm']:.0f} N m), input mismatch "
+                      f"{m['max_abs_input_mismatch_m_s2']:.1e} m/s^2, objective "
+                      f"{m['opty_objective_at_motionid_optimum_rad2']:.10e} rad^2")
+    if args.output:
+        import casadi
+        import opty
+
+        doc = {
+            "benchmark": "benchmarks/standing_pd.py",
+            "command": " ".join(["python", *sys.argv]),
+            "started_unix": started, "elapsed_s": time.time() - started,
+            "machine": {"platform": platform.platform(), "python": platform.python_version(),
+                        "cpu": _cpu_model(), "cpus": os.cpu_count()},
+            "versions": {"casadi": casadi.__version__, "opty": opty.__version__},
+            "settings": {"P0": P0, "ipopt": IPOPT_COMMON, "threads": 1},
+            "summaries": summaries,
+            "ratios_time_to_solution_over_motionid": [
+                {"length_s": L, "tool": t, "ratio": r} for (L, t), r in ratios.items()],
+            "checks": checks, "runs": runs,
+        }
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        args.output.write_text(json.dumps(doc, indent=2))
+        print(f"\nwrote {args.output}")
+    return 0
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,209 @@
+"""The one-call entry point: identify a controller from a recording."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from motionid.controllers import Controller, make_controller
+from motionid.errors import MotionIdError, check_unknown_keywords
+from motionid.multistart import ProgressCallback, run_starts, start_parameters
+from motionid.plants import Plant, SegmentParameters, StandingPlant
+from motionid.problem import IdentificationProblem
+from motionid.recording import Recording
+from motionid.solution import Solution
+from motionid.solver import SolverOptions
+
+#: Starts whose objective is within this fraction of the best count as reaching it [D.3].
+AGREEMENT = 0.05
+
+
+@dataclass(frozen=True)
+class Identification:
+    """All starts of one identification problem and what they agree on.
+
+    Attributes
+    ----------
+    problem : IdentificationProblem
+    starts : list of Solution
+        One per start, in start order; failed starts included.
+    best : Solution or None
+        The successful start with the lowest objective (None if all failed).
+    agreeing_starts : int
+        Successful starts whose objective is within 5 % of the best.
+    spread : dict
+        Per parameter ``{"mean", "std", "percent"}`` over the agreeing starts
+        (``percent = 100 std / |mean|``).
+    """
+
+    problem: IdentificationProblem
+    starts: list[Solution]
+    best: Solution | None
+    agreeing_starts: int
+    spread: dict[str, dict[str, float]]
+
+    @property
+    def controller(self) -> Controller:
+        """The identified controller's law."""
+        return self.problem.controller
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """Best parameters by name (SI units)."""
+        if self.best is None:
+            raise MotionIdError("no start succeeded; see .starts for the IPOPT status of each")
+        return self.best.parameters
+
+    def to_dict(self, trajectories: bool = True) -> dict[str, Any]:
+        """JSON-ready result (layout of ``motionid identify --output``)."""
+        pb = self.problem
+        best = self.best
+        out: dict[str, Any] = {
+            "controller": pb.controller.name,
+            "controller_config": pb.controller.to_dict(),
+            "plant": pb.plant.to_dict(),
+            "status": best.status if best else "AllStartsFailed",
+            "parameters": best.parameters if best else None,
+            "parameter_units": dict(zip(pb.controller.parameter_names,
+                                        pb.controller.parameter_units, strict=True)),
+            "objective": best.objective if best else None,
+            "rms": best.rms if best else None,
+            "rms_deg": {k: float(np.degrees(v)) for k, v in best.rms.items()} if best else None,
+            "rms_total_deg": float(np.degrees(best.rms_total)) if best else None,
+            "agreeing_starts": self.agreeing_starts,
+            "spread": self.spread,
+            "starts": [s.summary() for s in self.starts],
+            "problem": {
+                "window": [float(pb.time[0]), float(pb.time[-1])],
+                "nodes": pb.n_nodes, "scheme": pb.scheme.name, "episodes": pb.episodes,
+                "tracked": list(pb.tracked),
+                "lower": dict(zip(pb.controller.parameter_names, pb.lower.tolist(), strict=True)),
+                "upper": dict(zip(pb.controller.parameter_names, pb.upper.tolist(), strict=True)),
+                **{k: v for k, v in pb.meta.items() if k != "recording"},
+            },
+            "recording": _jsonable(pb.meta.get("recording", {})),
+        }
+        if trajectories and best is not None:
+            traj = {"time": pb.time.tolist()}
+            for i, name in enumerate(pb.plant.state_names):
+                traj[name] = best.states[0, :, i].tolist()
+            for i, j in enumerate(pb.tracked):
+                traj[f"measured_{j}"] = pb.measured[:, i].tolist()
+            traj["platform_acceleration_interval_mean"] = pb.inputs[:, 0].tolist()
+            out["trajectory"] = traj
+        return out
+
+    def save(self, path: str | Path) -> Path:
+        """Write :meth:`to_dict` as JSON."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_dict(), indent=1))
+        return path
+
+
+def _jsonable(obj: Any) -> Any:
+    return json.loads(json.dumps(obj, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+
+
+def agreement(solutions: list[Solution], names: tuple[str, ...], tolerance: float = AGREEMENT
+              ) -> tuple[Solution | None, int, dict[str, dict[str, float]]]:
+    """Best successful solution, number within ``tolerance`` of its objective, and spread."""
+    ok = [s for s in solutions if s.success and np.isfinite(s.objective)]
+    if not ok:
+        return None, 0, {}
+    best = min(ok, key=lambda s: s.objective)
+    near = [s for s in ok if s.objective <= best.objective * (1 + tolerance) + 1e-300]
+    spread = {}
+    for n in names:
+        vals = np.array([s.parameters[n] for s in near])
+        mean = float(vals.mean())
+        std = float(vals.std(ddof=1)) if vals.size > 1 else 0.0
+        spread[n] = {"mean": mean, "std": std,
+                     "percent": float(100 * std / abs(mean)) if mean != 0 else float("nan")}
+    return best, len(near), spread
+
+
+_OPTIONS = {"plant", "starts", "seed", "workers", "nodes_per_second", "scheme", "episodes",
+            "process_noise", "noise_seed", "bounds", "solver_options", "initial", "progress"}
+
+
+def identify(recording: Recording, controller: str | Controller = "pd", **options: Any
+             ) -> Identification:
+    """Identify a feedback controller from a recording by multi-start direct collocation.
+
+    Parameters
+    ----------
+    recording : Recording
+        Measured angles and platform motion (windowed and filtered as wanted).
+    controller : str or Controller
+        ``"pd"``, ``"fpd"`` or a :class:`Controller` instance.
+    plant : Plant, optional
+        Body model; default a :class:`StandingPlant` from ``recording.meta["segments"]``.
+    starts : int
+        Number of random starts (default 10), uniform within the bounds.
+    seed : int
+        Seed of the starts (default 0); start ``i`` uses ``numpy.random.default_rng([seed, i])``.
+    workers : int, optional
+        Worker processes (default: one per core); 1 runs in this process.
+    nodes_per_second : float
+        Collocation node rate (default 50 /s).
+    scheme : str
+        ``"midpoint"`` (default) or ``"backward-euler"``.
+    episodes : int
+        Episodes of stochastic identification (default 1, deterministic).
+    process_noise : float
+        Torque noise standard deviation [N m] per episode (default 0.25).
+    noise_seed : int
+        Seed of the process noise (default 0).
+    bounds : dict, optional
+        ``{parameter: (lower, upper)}`` overriding the controller's default bounds.
+    solver_options : SolverOptions or dict, optional
+        IPOPT settings.
+    initial : list of array or dict, optional
+        Extra parameter guesses tried before the random starts.
+    progress : callable, optional
+        ``progress(done, total, solution)`` after each start.
+
+    Returns
+    -------
+    Identification
+    """
+    check_unknown_keywords("identify", options, _OPTIONS)
+    ctrl = make_controller(controller) if isinstance(controller, str) else controller
+    plant: Plant | None = options.get("plant")
+    if plant is None:
+        seg = recording.meta.get("segments")
+        if seg is None:
+            raise MotionIdError(
+                "no body model: pass plant=StandingPlant(...) or give segment parameters "
+                "(--segments FILE or --mass KG --height M on the command line)"
+            )
+        plant = StandingPlant(SegmentParameters(**seg))
+    starts = options.get("starts", 10)
+    if not isinstance(starts, int | np.integer) or starts < 0:
+        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    seed = int(options.get("seed", 0))
+    solver = options.get("solver_options")
+    if not isinstance(solver, SolverOptions):
+        solver = SolverOptions.from_mapping(solver)
+    problem = IdentificationProblem.from_recording(
+        recording, plant, ctrl,
+        nodes_per_second=options.get("nodes_per_second", 50.0),
+        scheme=options.get("scheme", "midpoint"),
+        episodes=options.get("episodes", 1),
+        process_noise=options.get("process_noise", 0.25),
+        noise_seed=options.get("noise_seed", 0),
+        bounds=options.get("bounds"),
+    )
+    guesses = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(options.get("initial") or [])]
+    guesses += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
+    if not guesses:
+        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
+    solutions = run_starts(problem, guesses, solver, workers=options.get("workers"),
+                           progress=options.get("progress"))
+    best, n_agree, spread = agreement(solutions, ctrl.parameter_names)
+    return Identification(problem, solutions, best, n_agree, spread)

@@ -1,0 +1,157 @@
+"""Forward simulation of plant + controller, and synthetic recordings with known controllers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from motionid.controllers.base import Controller
+from motionid.errors import MotionIdError
+from motionid.plants.base import Plant
+from motionid.recording import Recording
+from motionid.signals import pink_noise, platform_response, square_pulse_displacement
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """Platform motion sampled uniformly: time [s], position [m], velocity [m/s],
+    acceleration [m/s^2] (plant convention, positive along +x)."""
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+    @classmethod
+    def random_pulses(cls, duration: float, seed: int, rate_hz: float = 1000.0,
+                      natural_hz: float = 2.0) -> Perturbation:
+        """Random square pulses of displacement (source §3.2.3) followed by a platform with
+        second-order dynamics (natural frequency ``natural_hz`` [Hz], critically damped)."""
+        rng = np.random.default_rng(seed)
+        t, cmd = square_pulse_displacement(duration, rate_hz, rng)
+        pos, vel, acc = platform_response(t, cmd, natural_hz=natural_hz)
+        return cls(t, pos, vel, acc)
+
+
+def _rk4_step(plant: Plant, controller: Controller, dt: float) -> ca.Function:
+    x = ca.SX.sym("x", plant.n_x)
+    p = ca.SX.sym("p", controller.n_p)
+    a = ca.SX.sym("a", 2)  # acceleration at the start and end of the step
+    tau_noise = ca.SX.sym("w", plant.n_tau)
+    sensor = ca.SX.sym("s", plant.n_x)
+
+    def f(xx, aa):
+        tau = controller.torque(xx + sensor, p) + tau_noise
+        return plant.forward(xx, tau, ca.vertcat(aa))
+
+    am = 0.5 * (a[0] + a[1])
+    k1 = f(x, a[0])
+    k2 = f(x + dt / 2 * k1, am)
+    k3 = f(x + dt / 2 * k2, am)
+    k4 = f(x + dt * k3, a[1])
+    x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("rk4", [x, p, a, tau_noise, sensor], [x_next])
+
+
+def simulate(plant: Plant, controller: Controller, parameters, perturbation: Perturbation,
+             x0: np.ndarray | None = None, *, process_noise: float = 0.0,
+             sensor_noise: float = 0.0, noise_rate_hz: float = 100.0, seed: int = 0
+             ) -> np.ndarray:
+    """Simulate the closed loop with fixed-step RK4 on the perturbation's time grid.
+
+    Parameters
+    ----------
+    plant, controller, parameters
+        The closed loop; ``parameters`` as an array or ``{name: value}``.
+    perturbation : Perturbation
+        Platform motion; its (uniform) sampling sets the integration step.
+    x0 : ndarray, optional
+        Initial state (zeros by default).
+    process_noise : float
+        Standard deviation [N m] of Gaussian torque noise, held for ``1 / noise_rate_hz`` s.
+    sensor_noise : float
+        RMS [rad] of pink noise added to each joint angle that the controller feeds back.
+    noise_rate_hz : float
+        Rate at which the process noise changes [Hz].
+    seed : int
+        Seed of both noises.
+
+    Returns
+    -------
+    ndarray, shape (n_samples, n_x)
+        States at the perturbation's sample times.
+    """
+    p = controller.check_parameters(parameters)
+    t = perturbation.time
+    dt = float(t[1] - t[0])
+    n = t.size
+    rng = np.random.default_rng(seed)
+    hold = max(1, int(round(1.0 / (noise_rate_hz * dt))))
+    w = np.zeros((n - 1, plant.n_tau))
+    if process_noise > 0:
+        draws = rng.normal(0.0, process_noise, size=((n - 2) // hold + 1, plant.n_tau))
+        w = np.repeat(draws, hold, axis=0)[: n - 1]
+    s = np.zeros((n - 1, plant.n_x))
+    if sensor_noise > 0:
+        s[:, : plant.n_q] = pink_noise(n - 1, 1.0 / dt, sensor_noise, rng, columns=plant.n_q)
+    step = _rk4_step(plant, controller, dt).mapaccum("simulate", n - 1)
+    a = perturbation.acceleration
+    x_init = np.zeros(plant.n_x) if x0 is None else np.asarray(x0, float)
+    xs = step(x_init, p, np.vstack([a[:-1], a[1:]]), w.T, s.T)
+    out = np.column_stack([x_init, np.asarray(xs)]).T
+    if not np.all(np.isfinite(out)) or np.max(np.abs(out[:, : plant.n_q])) > np.pi / 2:
+        raise MotionIdError(
+            "simulation diverged (the closed loop fell over): check that the controller "
+            f"{controller.as_dict(p)} stabilizes the plant"
+        )
+    return out
+
+
+def synthetic_recording(plant: Plant, controller: Controller, parameters, *,
+                        duration: float = 30.0, seed: int = 0, rate_hz: float = 100.0,
+                        process_noise: float = 0.25, sensor_noise: float = 0.0005,
+                        measurement_noise: float = 0.0) -> Recording:
+    """A recording made by simulating a known controller under random platform pulses.
+
+    The closed loop is integrated at 1 kHz; the recording keeps every ``1000 / rate_hz``-th
+    sample with the platform velocity (so interval means of acceleration are exact).
+
+    Parameters
+    ----------
+    duration : float
+        Length [s].
+    seed : int
+        Seed of the perturbation and of all noises.
+    rate_hz : float
+        Sampling rate of the recording [Hz].
+    process_noise : float
+        Torque noise standard deviation [N m].
+    sensor_noise : float
+        Pink noise RMS [rad] in the controller's angle feedback.
+    measurement_noise : float
+        Gaussian noise standard deviation [rad] added to the recorded angles.
+    """
+    fine = 1000.0
+    if not float(fine / rate_hz).is_integer():
+        raise MotionIdError(f"rate_hz must divide 1000 Hz, got {rate_hz}")
+    pert = Perturbation.random_pulses(duration, seed, rate_hz=fine)
+    x = simulate(plant, controller, parameters, pert, process_noise=process_noise,
+                 sensor_noise=sensor_noise, seed=seed + 1)
+    k = int(fine / rate_hz)
+    sel = slice(None, None, k)
+    rng = np.random.default_rng(seed + 2)
+    angles = x[sel, : plant.n_q] + rng.normal(0.0, measurement_noise, (x[sel].shape[0], plant.n_q))
+    names = plant.coordinate_names
+    return Recording(
+        time=pert.time[sel],
+        angles={j: angles[:, i] for i, j in enumerate(names)},
+        platform_acceleration=pert.acceleration[sel],
+        platform_velocity=pert.velocity[sel],
+        rates={j: x[sel, plant.n_q + i] for i, j in enumerate(names)},
+        meta={"synthetic": True, "controller": controller.to_dict(),
+              "true_parameters": controller.as_dict(parameters), "seed": seed,
+              "process_noise": process_noise, "sensor_noise": sensor_noise,
+              "measurement_noise": measurement_noise, "plant": plant.to_dict()},
+    )
