@@ -11,7 +11,7 @@ import numpy as np
 
 from motionid.controllers import Controller, make_controller
 from motionid.errors import MotionIdError, check_unknown_keywords
-from motionid.multistart import ProgressCallback, run_starts, start_parameters
+from motionid.multistart import run_starts, start_parameters
 from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.problem import IdentificationProblem
 from motionid.recording import Recording

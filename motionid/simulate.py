@@ -24,11 +24,17 @@ class Perturbation:
     velocity: np.ndarray
     acceleration: np.ndarray
 
+    def interval_acceleration(self) -> np.ndarray:
+        """Mean acceleration over each sample interval [m/s^2], from the velocity."""
+        return np.diff(self.velocity) / np.diff(self.time)
+
     @classmethod
     def random_pulses(cls, duration: float, seed: int, rate_hz: float = 1000.0,
-                      natural_hz: float = 2.0) -> Perturbation:
+                      natural_hz: float = 0.8) -> Perturbation:
         """Random square pulses of displacement (source §3.2.3) followed by a platform with
-        second-order dynamics (natural frequency ``natural_hz`` [Hz], critically damped)."""
+        second-order dynamics (natural frequency ``natural_hz`` [Hz], critically damped). The
+        default 0.8 Hz gives peak accelerations of about 1.3 m/s^2 for a 5 cm step and peak
+        velocities near 0.2 m/s, as in the bundled recording."""
         rng = np.random.default_rng(seed)
         t, cmd = square_pulse_displacement(duration, rate_hz, rng)
         pos, vel, acc = platform_response(t, cmd, natural_hz=natural_hz)
@@ -38,7 +44,7 @@ class Perturbation:
 def _rk4_step(plant: Plant, controller: Controller, dt: float) -> ca.Function:
     x = ca.SX.sym("x", plant.n_x)
     p = ca.SX.sym("p", controller.n_p)
-    a = ca.SX.sym("a", 2)  # acceleration at the start and end of the step
+    a = ca.SX.sym("a")  # mean acceleration over the step
     tau_noise = ca.SX.sym("w", plant.n_tau)
     sensor = ca.SX.sym("s", plant.n_x)
 
@@ -46,11 +52,10 @@ def _rk4_step(plant: Plant, controller: Controller, dt: float) -> ca.Function:
         tau = controller.torque(xx + sensor, p) + tau_noise
         return plant.forward(xx, tau, ca.vertcat(aa))
 
-    am = 0.5 * (a[0] + a[1])
-    k1 = f(x, a[0])
-    k2 = f(x + dt / 2 * k1, am)
-    k3 = f(x + dt / 2 * k2, am)
-    k4 = f(x + dt * k3, a[1])
+    k1 = f(x, a)
+    k2 = f(x + dt / 2 * k1, a)
+    k3 = f(x + dt / 2 * k2, a)
+    k4 = f(x + dt * k3, a)
     x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return ca.Function("rk4", [x, p, a, tau_noise, sensor], [x_next])
 
@@ -60,6 +65,11 @@ def simulate(plant: Plant, controller: Controller, parameters, perturbation: Per
              sensor_noise: float = 0.0, noise_rate_hz: float = 100.0, seed: int = 0
              ) -> np.ndarray:
     """Simulate the closed loop with fixed-step RK4 on the perturbation's time grid.
+
+    Within each step the platform acceleration is its mean over the step (the change of
+    platform velocity divided by the step), the same input the collocation equations see; a
+    piecewise-linear interpolation of sampled accelerations would misplace the impulse of every
+    acceleration jump at pulse edges and make the data inconsistent with the recorded velocity.
 
     Parameters
     ----------
@@ -97,9 +107,9 @@ def simulate(plant: Plant, controller: Controller, parameters, perturbation: Per
     if sensor_noise > 0:
         s[:, : plant.n_q] = pink_noise(n - 1, 1.0 / dt, sensor_noise, rng, columns=plant.n_q)
     step = _rk4_step(plant, controller, dt).mapaccum("simulate", n - 1)
-    a = perturbation.acceleration
+    a = perturbation.interval_acceleration()
     x_init = np.zeros(plant.n_x) if x0 is None else np.asarray(x0, float)
-    xs = step(x_init, p, np.vstack([a[:-1], a[1:]]), w.T, s.T)
+    xs = step(x_init, p, a[None, :], w.T, s.T)
     out = np.column_stack([x_init, np.asarray(xs)]).T
     if not np.all(np.isfinite(out)) or np.max(np.abs(out[:, : plant.n_q])) > np.pi / 2:
         raise MotionIdError(

@@ -1,0 +1,217 @@
+"""The ``motionid`` command: a thin layer over the library.
+
+Every user error is a :class:`~motionid.errors.MotionIdError`; it is printed as one line and the
+command exits with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from motionid.errors import MotionIdError
+
+DEG = 180.0 / np.pi
+
+
+def _progress(label: str):
+    start = time.perf_counter()
+    counts = {"ok": 0, "failed": 0}
+
+    def show(done: int, total: int, sol) -> None:
+        counts["ok" if sol.success else "failed"] += 1
+        elapsed = time.perf_counter() - start
+        eta = elapsed / done * (total - done)
+        rms = f"RMS {np.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
+        print(f"  [{label}] start {done}/{total} (ok {counts['ok']}, failed {counts['failed']}) "
+              f"seed {sol.seed}: {sol.status}, {sol.iterations} it, {sol.seconds:.1f} s, {rms}; "
+              f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _plant_from_args(args, recording):
+    from motionid.plants import SegmentParameters, StandingPlant
+
+    if args.segments:
+        return StandingPlant(SegmentParameters.from_file(args.segments))
+    if args.mass is not None or args.height is not None:
+        if args.mass is None or args.height is None:
+            raise MotionIdError("give both --mass KG and --height M (or --segments FILE)")
+        return StandingPlant(SegmentParameters.from_winter(args.height, args.mass))
+    if recording is not None and "segments" in recording.meta:
+        return StandingPlant(SegmentParameters(**recording.meta["segments"]))
+    raise MotionIdError("no body model: give --segments FILE or --mass KG --height M")
+
+
+def _prepare(recording, args):
+    if args.window is not None:
+        recording = recording.window(*args.window)
+    if args.filter_hz is not None and args.filter_hz > 0:
+        recording = recording.filtered(args.filter_hz)
+    return recording
+
+
+def cmd_identify(args) -> int:
+    from motionid.identify import identify
+    from motionid.io import read_recording
+
+    rec = _prepare(read_recording(args.recording), args)
+    plant = _plant_from_args(args, rec)
+    res = identify(
+        rec, args.controller, plant=plant, starts=args.starts, seed=args.seed,
+        workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
+        solver_options={"max_iter": args.max_iter},
+        progress=_progress(args.controller),
+    )
+    path = res.save(args.output)
+    _print_table({args.controller: res.to_dict(trajectories=False)})
+    print(f"wrote {path}")
+    if args.plot:
+        from motionid.report import plot_fit
+
+        print(f"wrote {plot_fit(res.to_dict(), args.plot)}")
+    return 0 if res.best is not None else 1
+
+
+def _print_table(results: dict[str, dict]) -> None:
+    for label, r in results.items():
+        print(f"\n{label}: status {r['status']}, RMS ankle {_deg(r, 'ankle')}, hip "
+              f"{_deg(r, 'hip')}, total {r['rms_total_deg'] or float('nan'):.3f} deg; "
+              f"{r['agreeing_starts']}/{len(r['starts'])} starts within 5 % of the best; "
+              f"{sum(s['seconds'] for s in r['starts']):.1f} s of solver time")
+        if r["parameters"] is None:
+            continue
+        units = r["parameter_units"]
+        print(f"  {'parameter':<16}{'value':>12}  {'spread %':>9}  unit")
+        for n, v in r["parameters"].items():
+            sp = r["spread"].get(n, {}).get("percent", float("nan"))
+            print(f"  {n:<16}{v:>12.4f}  {sp:>9.2f}  {units[n]}")
+
+
+def _deg(r: dict, j: str) -> str:
+    return "n/a" if not r.get("rms_deg") else f"{r['rms_deg'][j]:.3f} deg"
+
+
+def cmd_simulate(args) -> int:
+    from motionid.controllers import make_controller
+    from motionid.io import write_csv
+    from motionid.simulate import synthetic_recording
+
+    ctrl = make_controller(args.controller)
+    params = dict(_true_parameters(args.controller))
+    for item in args.param or []:
+        if "=" not in item:
+            raise MotionIdError(f"--param expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        if k not in ctrl.parameter_names:
+            raise MotionIdError(f"--param: {ctrl.name} has no parameter {k!r}; "
+                                f"it has {', '.join(ctrl.parameter_names)}")
+        try:
+            params[k] = float(v)
+        except ValueError:
+            raise MotionIdError(f"--param {k}: {v!r} is not a number") from None
+    plant = _plant_from_args(args, _bundled_recording_meta())
+    rec = synthetic_recording(plant, ctrl, params, duration=args.duration, seed=args.seed,
+                              process_noise=args.process_noise, sensor_noise=args.sensor_noise,
+                              measurement_noise=args.measurement_noise)
+    comment = "synthetic: " + json.dumps({"true_parameters": params, "seed": args.seed,
+                                          "segments": plant.segments.to_dict()})
+    print(f"wrote {write_csv(rec, args.output, comment=comment)}")
+    return 0
+
+
+def _bundled_recording_meta():
+    from motionid.demo import bundled_recording
+
+    return bundled_recording()
+
+
+def _true_parameters(name: str) -> dict[str, float]:
+    from motionid.demo import TRUE_PARAMETERS
+
+    return TRUE_PARAMETERS[name]
+
+
+def cmd_demo(args) -> int:
+    from motionid.demo import run_demo
+
+    run_demo(Path(args.output), starts=args.starts, workers=args.workers, quick=args.quick)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``motionid`` command."""
+    from motionid.controllers import CONTROLLERS
+    from motionid.transcription.schemes import SCHEMES
+
+    ap = argparse.ArgumentParser(prog="motionid", description=(
+        "Identify human balance controllers from recordings by closed-loop direct collocation."))
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    d = sub.add_parser("demo", help="identify PD and FPD on bundled real and synthetic data")
+    d.add_argument("--output", default="motionid-demo", help="output folder [motionid-demo]")
+    d.add_argument("--starts", type=int, default=10, help="random starts per problem [10]")
+    d.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    d.add_argument("--quick", action="store_true", help="30 s of real data, 4 starts")
+    d.set_defaults(func=cmd_demo)
+
+    def body(p):
+        p.add_argument("--segments", help="segment file: 7 numbers (Para_Winter layout) or YAML/JSON")
+        p.add_argument("--mass", type=float, help="body mass [kg] (with --height: Winter's table)")
+        p.add_argument("--height", type=float, help="body height [m]")
+
+    i = sub.add_parser("identify", help="identify a controller from a recording")
+    i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
+    i.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
+    body(i)
+    i.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), help="time window [s]")
+    i.add_argument("--starts", type=int, default=10, help="random starts [10]")
+    i.add_argument("--seed", type=int, default=0, help="seed of the starts [0]")
+    i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")
+    i.add_argument("--filter-hz", type=float, default=6.0,
+                   help="zero-lag 2nd-order Butterworth low-pass of the angles [6 Hz; 0: off]")
+    i.add_argument("--nodes-per-second", type=float, default=50.0, help="collocation nodes/s [50]")
+    i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
+    i.add_argument("--output", required=True, help="result JSON")
+    i.add_argument("--plot", help="also write a measured-vs-model PNG")
+    i.set_defaults(func=cmd_identify)
+
+    s = sub.add_parser("simulate", help="write a synthetic recording CSV from a known controller")
+    s.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
+    s.add_argument("--param", action="append", metavar="NAME=VALUE",
+                   help="controller parameter (SI units); defaults: the demo's true values")
+    body(s)
+    s.add_argument("--duration", type=float, default=30.0, help="length [s] [30]")
+    s.add_argument("--seed", type=int, default=0, help="seed of perturbation and noise [0]")
+    s.add_argument("--process-noise", type=float, default=0.25, help="torque noise std [N m]")
+    s.add_argument("--sensor-noise", type=float, default=0.0005,
+                   help="pink feedback noise RMS [rad]")
+    s.add_argument("--measurement-noise", type=float, default=0.0,
+                   help="noise std on recorded angles [rad]")
+    s.add_argument("--output", required=True, help="CSV to write")
+    s.set_defaults(func=cmd_simulate)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``motionid`` command."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except MotionIdError as exc:
+        print(f"motionid: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("motionid: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""``motionid demo``: PD and FPD identified on the bundled real recording and on synthetic data.
+
+Importable: :func:`run_demo` is what the command runs and what the tests call.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+
+from motionid.controllers import make_controller
+from motionid.identify import Identification, identify
+from motionid.io import read_excerpt
+from motionid.plants import SegmentParameters, StandingPlant
+from motionid.recording import Recording
+from motionid.simulate import synthetic_recording
+
+#: Known controllers of the synthetic recordings: close to the source's 3-episode (stable)
+#: identifications of participant 5 (Tables XIII-XIV, STO3), in SI units.
+TRUE_PARAMETERS: dict[str, dict[str, float]] = {
+    "pd": {"kp_ankle": 970.0, "kd_ankle": 30.0, "kp_hip": 237.0, "kd_hip": 10.6,
+           "ref_ankle": 0.0007, "ref_hip": -0.0015},
+    "fpd": {"kp_ankle_ankle": 450.0, "kp_ankle_hip": 320.0, "kd_ankle_ankle": 55.0,
+            "kd_ankle_hip": 50.0, "kp_hip_ankle": -75.0, "kp_hip_hip": 335.0,
+            "kd_hip_ankle": 16.0, "kd_hip_hip": 24.5, "ref_ankle": 0.0, "ref_hip": -0.0046},
+}
+
+#: Source values for the real recording (deterministic identification, Tables XIII-XIV, DET).
+SOURCE_DET = {
+    "pd": {"rms_deg": 1.064, "kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05,
+           "kd_hip": 8.99},
+    "fpd": {"rms_deg": 0.955, "kp_ankle_ankle": 341.49, "kp_ankle_hip": 412.23,
+            "kd_ankle_ankle": 68.84, "kd_ankle_hip": 47.65, "kp_hip_ankle": -105.74,
+            "kp_hip_hip": 364.04, "kd_hip_ankle": 19.93, "kd_hip_hip": 23.44},
+}
+
+
+def bundled_recording() -> Recording:
+    """The bundled participant-5, trial-3 recording (50 Hz), 0-310 s."""
+    folder = resources.files("motionid").joinpath("data/wang2020_p5_t3")
+    with resources.as_file(folder) as path:
+        return read_excerpt(Path(path))
+
+
+def _progress(label: str):
+    from motionid.cli import _progress as make
+
+    return make(label)
+
+
+def run_demo(output: Path, starts: int = 10, workers: int | None = None,
+             quick: bool = False) -> dict:
+    """Run the demo and write ``results.json`` and figures into ``output``.
+
+    Parameters
+    ----------
+    output : Path
+        Folder for ``results.json``, ``fit_real_pd.png``, ``fit_real_fpd.png``, ``gains.png``.
+    starts : int
+        Random starts per problem.
+    workers : int, optional
+        Worker processes (default: one per core).
+    quick : bool
+        30 s of real data and at most 4 starts (for a fast look).
+    """
+    from motionid.report import plot_fit, plot_gains
+
+    output.mkdir(parents=True, exist_ok=True)
+    if quick:
+        starts = min(starts, 4)
+    real = bundled_recording()
+    plant = StandingPlant(SegmentParameters(**real.meta["segments"]))
+    t1 = 190.0 if quick else 260.0
+    real = real.window(160.0, t1).filtered(6.0)
+    solver = {"max_iter": 500, "max_wall_time": 300.0}
+    results: dict[str, dict] = {}
+    timings: dict[str, float] = {}
+
+    def run(label: str, rec: Recording, name: str) -> Identification:
+        print(f"{label}: {name.upper()} on {rec.duration:g} s, {starts} starts", file=sys.stderr)
+        t = time.perf_counter()
+        res = identify(rec, name, plant=plant, starts=starts, workers=workers,
+                       solver_options=solver, progress=_progress(f"{label} {name}"))
+        timings[f"{label}_{name}"] = time.perf_counter() - t
+        return res
+
+    for name in ("pd", "fpd"):
+        res = run("real", real, name)
+        d = res.to_dict()
+        d["source_det"] = SOURCE_DET[name]
+        d["wall_seconds"] = timings[f"real_{name}"]
+        results[f"real_{name}"] = d
+        if res.best is not None:
+            plot_fit(d, output / f"fit_real_{name}.png",
+                     title=f"{name.upper()} on participant 5, trial 3 (160-{t1:g} s)")
+
+    for k, name in enumerate(("pd", "fpd")):
+        ctrl = make_controller(name)
+        syn = synthetic_recording(plant, ctrl, TRUE_PARAMETERS[name], duration=30.0, seed=10 + k)
+        res = run("synthetic", syn, name)
+        d = res.to_dict()
+        d["true_parameters"] = TRUE_PARAMETERS[name]
+        d["wall_seconds"] = timings[f"synthetic_{name}"]
+        if res.best is not None:
+            d["error_percent"] = {
+                n: 100 * (res.best.parameters[n] - v) / abs(v)
+                for n, v in TRUE_PARAMETERS[name].items() if n.startswith("k")
+            }
+            plot_fit(d, output / f"fit_synthetic_{name}.png",
+                     title=f"{name.upper()} on 30 s of synthetic data (known controller)")
+        results[f"synthetic_{name}"] = d
+
+    plot_gains(results, output / "gains.png",
+               truth={f"synthetic_{n}": TRUE_PARAMETERS[n] for n in ("pd", "fpd")})
+    (output / "results.json").write_text(json.dumps(results, indent=1))
+    _print_summary(results)
+    print(f"\nwrote {output / 'results.json'} and figures in {output}/")
+    return results
+
+
+def _print_summary(results: dict[str, dict]) -> None:
+    print(f"\n{'problem':<16}{'ctrl':<5}{'status':<22}{'RMS deg':>8}{'agree':>7}{'time s':>8}"
+          "  key gains [N m/rad, N m s/rad]")
+    for label, r in results.items():
+        p = r["parameters"] or {}
+        keys = [n for n in p if n.startswith("k")][:4]
+        gains = ", ".join(f"{n}={p[n]:.1f}" for n in keys)
+        rms = r["rms_total_deg"]
+        print(f"{label:<16}{r['controller']:<5}{r['status']:<22}"
+              f"{(rms if rms is not None else float('nan')):>8.3f}"
+              f"{r['agreeing_starts']:>4}/{len(r['starts']):<2}{r['wall_seconds']:>8.1f}  {gains}")
+        if "source_det" in r:
+            print(f"{'':<21}source (DET): RMS {r['source_det']['rms_deg']:.3f} deg, "
+                  + ", ".join(f"{n}={r['source_det'][n]}" for n in keys))
+        if "error_percent" in r:
+            worst = max(abs(v) for v in r["error_percent"].values())
+            print(f"{'':<21}largest gain error vs the known controller: {worst:.2f} %")

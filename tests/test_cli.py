@@ -1,0 +1,83 @@
+"""The command-line tool: outputs, and clear errors without tracebacks."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionid.cli import main
+from motionid.demo import bundled_recording
+
+
+def run(args, capsys):
+    code = main(args)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_identify_writes_result_json_with_the_documented_layout(tmp_path, capsys):
+    folder = str(bundled_recording().meta["source"])
+    out = tmp_path / "pd.json"
+    code, stdout, err = run(["identify", folder, "--controller", "pd", "--window", "160", "190",
+                             "--starts", "2", "--workers", "1", "--output", str(out),
+                             "--plot", str(tmp_path / "fit.png")], capsys)
+    assert code == 0, err
+    r = json.loads(out.read_text())
+    for key in ("controller", "parameters", "rms", "objective", "status", "starts",
+                "agreeing_starts"):
+        assert key in r
+    assert set(r["parameters"]) == {"kp_ankle", "kd_ankle", "kp_hip", "kd_hip", "ref_ankle",
+                                    "ref_hip"}
+    assert set(r["rms"]) == {"ankle", "hip"}
+    assert r["rms"]["ankle"] < np.radians(3)  # radians
+    assert {"seed", "objective", "status", "iterations", "seconds"} <= set(r["starts"][0])
+    assert (tmp_path / "fit.png").stat().st_size > 10_000
+    assert "start 2/2" in err  # progress is shown
+
+
+def test_simulate_then_identify_round_trip(tmp_path, capsys):
+    csv = tmp_path / "syn.csv"
+    code, _, err = run(["simulate", "--controller", "pd", "--duration", "20", "--seed", "4",
+                        "--process-noise", "0", "--sensor-noise", "0",
+                        "--mass", "70", "--height", "1.75", "--output", str(csv)], capsys)
+    assert code == 0, err
+    out = tmp_path / "r.json"
+    code, stdout, err = run(["identify", str(csv), "--mass", "70", "--height", "1.75",
+                             "--starts", "2", "--workers", "1", "--filter-hz", "0",
+                             "--output", str(out)], capsys)
+    assert code == 0, err
+    p = json.loads(out.read_text())["parameters"]
+    assert abs(p["kp_ankle"] - 970.0) < 0.01 * 970.0
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["identify", "nope.csv", "--output", "x.json", "--mass", "70", "--height", "1.7"],
+     "does not exist"),
+    (["identify", "{folder}", "--window", "300", "400", "--output", "x.json"], "outside"),
+    (["identify", "{folder}", "--window", "200", "100", "--output", "x.json"], "before"),
+    (["identify", "{csv}", "--output", "x.json"], "no body model"),
+    (["identify", "{csv}", "--output", "x.json", "--mass", "70000", "--height", "1.7"],
+     "kilograms"),
+    (["identify", "{csv}", "--output", "x.json", "--mass", "70"], "--height"),
+    (["identify", "{folder}", "--filter-hz", "40", "--output", "x.json"], "half the sampling"),
+    (["simulate", "--param", "kp_knee=3", "--output", "x.csv"], "kp_knee"),
+    (["simulate", "--param", "kp_ankle=abc", "--output", "x.csv"], "abc"),
+])
+def test_bad_input_gives_one_line_error_and_exit_2(tmp_path, capsys, args, needle):
+    folder = str(bundled_recording().meta["source"])
+    csv = tmp_path / "rec.csv"
+    t = np.arange(200) / 100
+    csv.write_text("time,ankle_angle,hip_angle,platform_acceleration\n"
+                   + "\n".join(f"{x},0.01,0.02,0.0" for x in t))
+    args = [a.format(folder=folder, csv=csv) for a in args]
+    code, stdout, err = run(args, capsys)
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+def test_unknown_controller_is_rejected_by_the_parser(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["identify", "x.csv", "--controller", "lqr", "--output", "o.json"])
+    assert exc.value.code == 2
+    assert "lqr" in capsys.readouterr().err

@@ -1,0 +1,61 @@
+"""Deterministic identification on the real recording against the source's published numbers.
+
+Source: Tables XIII and XIV, column DET (participant 5, trial 3, 160-260 s, midpoint collocation,
+50 nodes/s); fit RMS 1.064 deg (PD) and 0.955 deg (FPD), chapter IV.
+"""
+
+import numpy as np
+import pytest
+
+from motionid import identify
+
+PD_DET = {"kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05, "kd_hip": 8.99}
+FPD_DET = {"kp_ankle_ankle": 341.49, "kp_ankle_hip": 412.23, "kd_ankle_ankle": 68.84,
+           "kd_ankle_hip": 47.65, "kp_hip_ankle": -105.74, "kp_hip_hip": 364.04,
+           "kd_hip_ankle": 19.93, "kd_hip_hip": 23.44}
+
+
+@pytest.fixture(scope="module")
+def window(recording):
+    return recording.window(160.0, 260.0).filtered(6.0)
+
+
+def rms_deg(sol):
+    return float(np.degrees(sol.rms_total))
+
+
+def test_pd_matches_table_xiii(window, plant):
+    res = identify(window, "pd", plant=plant, starts=4, seed=1, workers=2)
+    best = res.best
+    assert best is not None and best.status == "Solve_Succeeded"
+    for name, ref in PD_DET.items():
+        assert abs(best.parameters[name] - ref) <= 0.05 * abs(ref), (name, best.parameters[name])
+    assert abs(rms_deg(best) - 1.064) <= 0.03
+    # PD converges to the same optimum from every start on the real recording (SPEC §1)
+    assert res.agreeing_starts == 4
+    assert max(s["percent"] for s in res.spread.values()) < 0.1
+
+
+def test_pd_opposite_platform_sign_fits_worse(window, plant):
+    """The sign convention matters: flipping the platform acceleration degrades the fit."""
+    from dataclasses import replace
+
+    flipped = replace(window, platform_acceleration=-window.platform_acceleration,
+                      platform_velocity=-window.platform_velocity)
+    res = identify(flipped, "pd", plant=plant, starts=2, seed=1, workers=2)
+    assert rms_deg(res.best) > 1.5
+
+
+def test_fpd_matches_table_xiv(window, plant):
+    # the PD optimum is a natural extra start for FPD; random starts are counted separately
+    res = identify(window, "fpd", plant=plant, starts=2, seed=0, workers=2,
+                   initial=[{"kp_ankle_ankle": 884.0, "kp_ankle_hip": 0.0, "kd_ankle_ankle": 18.7,
+                             "kd_ankle_hip": 0.0, "kp_hip_ankle": 0.0, "kp_hip_hip": 222.0,
+                             "kd_hip_ankle": 0.0, "kd_hip_hip": 9.0, "ref_ankle": 0.0014,
+                             "ref_hip": -0.0005}],
+                   solver_options={"max_iter": 300})
+    best = res.best
+    assert best is not None
+    for name, ref in FPD_DET.items():
+        assert abs(best.parameters[name] - ref) <= 0.05 * abs(ref), (name, best.parameters[name])
+    assert abs(rms_deg(best) - 0.955) <= 0.03
