@@ -195,7 +195,16 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
     for i, name in enumerate(PARAMETER_NAMES):
         bounds[named[name]] = (float(pb.lower[i] / sp[i]), float(pb.upper[i] / sp[i]))
 
-    prob = Problem(obj, obj_grad, eom, states, N, h,
+    class _Problem(Problem):
+        """opty's Problem, also keeping IPOPT's iteration counter (cyipopt reports none)."""
+
+        iterations = -1
+
+        def intermediate(self, *args):
+            self.iterations = int(args[1])  # (alg_mod, iter_count, obj_value, ...)
+            return super().intermediate(*args)
+
+    prob = _Problem(obj, obj_grad, eom, states, N, h,
                    known_trajectory_map={a: a_nodes},
                    integration_method="midpoint", parallel=False, bounds=bounds,
                    time_symbol=t)
@@ -299,7 +308,8 @@ def worker_opty(length: float, scaling: str = "none") -> dict:
         "n_nodes": pb.n_nodes, "n_unknowns": int(prob.num_free),
         "n_constraints": int(prob.num_constraints),
         "import_s": imp, "build_s": build, "solve_s": solve,
-        "iterations": len(prob.obj_value) - 1, "status": status,
+        "iterations": prob.iterations, "intermediate_calls": len(prob.obj_value),
+        "status": status,
         "ipopt_status": int(info["status"]), "success": int(info["status"]) in (0, 1),
         "objective_rad2": float(np.mean(err**2)), "rms_deg": float(np.sqrt(np.mean(err**2)) * DEG),
         "rms_deg_by_joint": {j: float(np.sqrt(np.mean(err[:, i] ** 2)) * DEG)

@@ -93,6 +93,22 @@ class FPD(Controller):
         k = ca.vertcat(ca.horzcat(p[0], p[1], p[2], p[3]), ca.horzcat(p[4], p[5], p[6], p[7]))
         return k @ err
 
+    @staticmethod
+    def embed_pd(pd_parameters: dict[str, float]) -> dict[str, float]:
+        """The FPD parameters equal to a PD controller (zero cross-joint gains).
+
+        PD is nested in FPD, so an identified PD optimum is a feasible FPD start that already
+        fits the data; :func:`motionid.identify` takes it through ``initial=[...]``.
+        """
+        p = pd_parameters
+        return {
+            "kp_ankle_ankle": p["kp_ankle"], "kp_ankle_hip": 0.0,
+            "kd_ankle_ankle": p["kd_ankle"], "kd_ankle_hip": 0.0,
+            "kp_hip_ankle": 0.0, "kp_hip_hip": p["kp_hip"],
+            "kd_hip_ankle": 0.0, "kd_hip_hip": p["kd_hip"],
+            "ref_ankle": p["ref_ankle"], "ref_hip": p["ref_hip"],
+        }
+
     def gain_matrix(self, p: Any) -> np.ndarray:
         """The 2x4 gain matrix K on ``[e_a, e_h, -theta_a', -theta_h']``."""
         v = self.check_parameters(p)

@@ -11,8 +11,8 @@ A folder holds, for trial ``NNNN``:
 
 Sign convention: the excerpt's platform axis points opposite to the plant's +x, so the reader
 returns ``platform_acceleration = -(acceleration column)`` and ``platform_velocity =
--(velocity column)`` (checked: deterministic PD on 160-260 s fits with RMS about 1.06 deg with
-this sign, about 1.8 deg with the other). Degrees are converted to radians here.
+-(velocity column)`` (checked: deterministic PD on 160-260 s, 6 Hz filtered, fits with RMS 1.061 deg
+with this sign, 1.35 deg with the other). Degrees are converted to radians here.
 """
 
 from __future__ import annotations
