@@ -11,7 +11,7 @@ import time
 from importlib import resources
 from pathlib import Path
 
-from motionid.controllers import make_controller
+from motionid.controllers import FPD, make_controller
 from motionid.identify import Identification, identify
 from motionid.io import read_excerpt
 from motionid.plants import SegmentParameters, StandingPlant
@@ -27,6 +27,11 @@ TRUE_PARAMETERS: dict[str, dict[str, float]] = {
             "kd_ankle_hip": 50.0, "kp_hip_ankle": -75.0, "kp_hip_hip": 335.0,
             "kd_hip_ankle": 16.0, "kd_hip_hip": 24.5, "ref_ankle": 0.0, "ref_hip": -0.0046},
 }
+
+#: Noise of the demo's synthetic recordings: torque noise std [N m] (held 10 ms) and white noise
+#: std [rad] on the recorded angles (0.05 deg). Stronger process noise biases the weakly
+#: identifiable damping gains of a deterministic fit (about 5 % at 0.25 N m).
+SYNTHETIC_NOISE = {"process_noise": 0.05, "measurement_noise": 0.00087}
 
 #: Source values for the real recording (deterministic identification, Tables XIII-XIV, DET).
 SOURCE_DET = {
@@ -75,20 +80,27 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
     plant = StandingPlant(SegmentParameters(**real.meta["segments"]))
     t1 = 190.0 if quick else 260.0
     real = real.window(160.0, t1).filtered(6.0)
-    solver = {"max_iter": 500, "max_wall_time": 300.0}
+    solver = {"max_iter": 300, "max_wall_time": 120.0}
     results: dict[str, dict] = {}
     timings: dict[str, float] = {}
 
-    def run(label: str, rec: Recording, name: str) -> Identification:
-        print(f"{label}: {name.upper()} on {rec.duration:g} s, {starts} starts", file=sys.stderr)
+    def run(label: str, rec: Recording, name: str, initial=None) -> Identification:
+        extra = " + the PD optimum as a nested start" if initial else ""
+        print(f"{label}: {name.upper()} on {rec.duration:g} s, {starts} random starts{extra}",
+              file=sys.stderr)
         t = time.perf_counter()
         res = identify(rec, name, plant=plant, starts=starts, workers=workers,
-                       solver_options=solver, progress=_progress(f"{label} {name}"))
+                       solver_options=solver, initial=initial,
+                       progress=_progress(f"{label} {name}"))
         timings[f"{label}_{name}"] = time.perf_counter() - t
         return res
 
+    pd_best = None
     for name in ("pd", "fpd"):
-        res = run("real", real, name)
+        nested = [FPD.embed_pd(pd_best)] if name == "fpd" and pd_best else None
+        res = run("real", real, name, nested)
+        if name == "pd" and res.best is not None:
+            pd_best = res.best.parameters
         d = res.to_dict()
         d["source_det"] = SOURCE_DET[name]
         d["wall_seconds"] = timings[f"real_{name}"]
@@ -99,7 +111,9 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
 
     for k, name in enumerate(("pd", "fpd")):
         ctrl = make_controller(name)
-        syn = synthetic_recording(plant, ctrl, TRUE_PARAMETERS[name], duration=30.0, seed=10 + k)
+        syn = synthetic_recording(plant, ctrl, TRUE_PARAMETERS[name], duration=30.0, seed=10 + k,
+                                  process_noise=SYNTHETIC_NOISE["process_noise"], sensor_noise=0.0,
+                                  measurement_noise=SYNTHETIC_NOISE["measurement_noise"])
         res = run("synthetic", syn, name)
         d = res.to_dict()
         d["true_parameters"] = TRUE_PARAMETERS[name]

@@ -52,6 +52,15 @@ class Identification:
         return self.problem.controller
 
     @property
+    def agreeing_random_starts(self) -> int:
+        """How many of the random starts (seed >= 0; given initial guesses have negative
+        seeds) reached within 5 % of the best objective."""
+        if self.best is None:
+            return 0
+        limit = self.best.objective * (1 + AGREEMENT)
+        return sum(1 for s in self.starts if s.seed >= 0 and s.success and s.objective <= limit)
+
+    @property
     def parameters(self) -> dict[str, float]:
         """Best parameters by name (SI units)."""
         if self.best is None:
@@ -75,6 +84,8 @@ class Identification:
             "rms_deg": {k: float(np.degrees(v)) for k, v in best.rms.items()} if best else None,
             "rms_total_deg": float(np.degrees(best.rms_total)) if best else None,
             "agreeing_starts": self.agreeing_starts,
+            "agreeing_random_starts": self.agreeing_random_starts,
+            "random_starts": sum(1 for s in self.starts if s.seed >= 0),
             "spread": self.spread,
             "starts": [s.summary() for s in self.starts],
             "problem": {
@@ -164,7 +175,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     solver_options : SolverOptions or dict, optional
         IPOPT settings.
     initial : list of array or dict, optional
-        Extra parameter guesses tried before the random starts.
+        Extra parameter guesses tried before the random starts (recorded with seeds -1, -2 ...).
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
 

@@ -29,7 +29,10 @@ class SolverOptions:
     print_level : int
         IPOPT verbosity 0-12.
     extra : dict
-        Any other IPOPT option by its IPOPT name.
+        Any other IPOPT option by its IPOPT name. By default ``mumps_scaling = 0``: the NLP's
+        unknowns and rows are already scaled to order one, and MUMPS's own scaling made FPD
+        solves on the bundled recording about 7 times slower (119 s vs 17 s for one start,
+        same optimum; PD unchanged).
     """
 
     tol: float = 1e-8
@@ -64,6 +67,7 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
+            "mumps_scaling": 0,
         }
         opts.update(self.extra)
         return opts

@@ -5,14 +5,14 @@ import pytest
 
 from motionid import identify
 from motionid.controllers import make_controller
-from motionid.demo import TRUE_PARAMETERS
+from motionid.demo import SYNTHETIC_NOISE, TRUE_PARAMETERS
 from motionid.simulate import synthetic_recording
 
 # Torque noise 0.05 N m held for 10 ms and 0.05 deg white measurement noise on the angles.
 # (With the source's 0.25 N m the deterministic fit biases the weakly identifiable ankle damping
 # by about 5 %: see the issue notes; that is what stochastic identification addresses.)
-PROCESS_NOISE = 0.05
-MEASUREMENT_NOISE = np.radians(0.05)
+PROCESS_NOISE = SYNTHETIC_NOISE["process_noise"]
+MEASUREMENT_NOISE = SYNTHETIC_NOISE["measurement_noise"]
 
 
 @pytest.mark.parametrize("name, seed", [("pd", 10), ("fpd", 11)])
