@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import connection as mp_connection
 
 import numpy as np
 
@@ -53,10 +55,67 @@ def _solve_in_worker(p0: np.ndarray, seed: int) -> Solution:
     return tp.solve(p0, seed=seed)
 
 
+def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn) -> None:
+    try:
+        sol = tp.solve(p0, seed=seed)
+    except Exception as exc:  # noqa: BLE001 - reported to the parent
+        sol = failed_solution(tp.problem, p0, seed, "Exception", f"{type(exc).__name__}: {exc}")
+    conn.send(sol)
+    conn.close()
+
+
+def hard_timeout(options: SolverOptions) -> float:
+    """Seconds after which a start's process is killed: IPOPT checks its wall-time limit only
+    between iterations, and one pathological iteration (a factorization with heavy pivoting)
+    can last minutes."""
+    return 1.25 * options.max_wall_time + 10.0
+
+
+def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], workers: int,
+                timeout: float, finish: Callable[[int, Solution], None]) -> None:
+    """One forked child per start (inherits the built NLP), at most ``workers`` at a time;
+    a child that overruns ``timeout`` is killed and a child that dies is recorded."""
+    ctx = mp.get_context("fork")
+    pending = list(enumerate(guesses))
+    running: dict[int, tuple] = {}
+    while pending or running:
+        while pending and len(running) < workers:
+            i, (seed, p0) = pending.pop(0)
+            recv, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_solve_in_child, args=(tp, p0, seed, send), daemon=True)
+            proc.start()
+            send.close()
+            running[i] = (proc, recv, time.monotonic(), seed, p0)
+        waitables = [r for (_, r, *_rest) in running.values()]
+        waitables += [proc.sentinel for (proc, *_rest) in running.values()]
+        mp_connection.wait(waitables, timeout=0.5)
+        for i, (proc, recv, t0, seed, p0) in list(running.items()):
+            sol = None
+            if recv.poll():
+                try:
+                    sol = recv.recv()
+                except (EOFError, OSError) as exc:
+                    sol = failed_solution(tp.problem, p0, seed, "WorkerDied", f"lost result: {exc}")
+            elif not proc.is_alive():
+                sol = failed_solution(tp.problem, p0, seed, "WorkerDied",
+                                      f"worker process ended with exit code {proc.exitcode}")
+            elif time.monotonic() - t0 > timeout:
+                proc.kill()
+                sol = failed_solution(tp.problem, p0, seed, "Timeout",
+                                      f"killed after {timeout:.0f} s (one IPOPT iteration "
+                                      "overran the wall-time limit)")
+            if sol is not None:
+                proc.join()
+                recv.close()
+                del running[i]
+                finish(i, sol)
+
+
 def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.ndarray]],
                options: SolverOptions | None = None, workers: int | None = None,
                progress: ProgressCallback | None = None,
-               transcribed: TranscribedProblem | None = None) -> list[Solution]:
+               transcribed: TranscribedProblem | None = None,
+               timeout: float | None = None) -> list[Solution]:
     """Solve ``problem`` from each ``(seed, parameter guess)``; results in input order.
 
     Parameters
@@ -67,7 +126,10 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
     progress : callable, optional
         Called as ``progress(done, total, solution)`` when a start finishes.
     transcribed : TranscribedProblem, optional
-        A ready NLP for in-process solving (skips construction).
+        A ready NLP (skips construction).
+    timeout : float, optional
+        Seconds after which a start's worker process is killed and the start recorded as
+        ``"Timeout"`` (default :func:`hard_timeout` of ``options``; POSIX worker processes only).
     """
     options = options or SolverOptions()
     guesses = list(guesses)
@@ -94,10 +156,14 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
             finish(i, sol)
         return results  # type: ignore[return-value]
 
-    # fork (POSIX) needs no import guard in the user's script and reuses the parent's imports;
-    # the parent holds no CasADi solver at this point.
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    ctx = mp.get_context(method)
+    if "fork" in mp.get_all_start_methods():
+        # fork: the children inherit the NLP built here (no import guard needed in the user's
+        # script, no rebuild), and each start can be killed on its own.
+        tp = transcribed or transcribe(problem, options)
+        _run_forked(tp, guesses, workers, timeout or hard_timeout(options), finish)
+        return results  # type: ignore[return-value]
+
+    ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
                              initargs=(problem, options)) as pool:
         futures = {pool.submit(_solve_in_worker, p0, seed): i

@@ -9,6 +9,7 @@ converted to radians.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -28,13 +29,15 @@ def read_csv(path: str | Path) -> Recording:
         raise MotionIdError(f"{path}: file does not exist")
     if b"\x00" in path.read_bytes()[:4096]:
         raise MotionIdError(f"{path}: looks like a binary file, expected CSV text")
+    header = _header(path)  # raises for rows whose field count differs from the header
     try:
-        df = pd.read_csv(path, comment="#", skipinitialspace=True, index_col=False)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", pd.errors.ParserWarning)
+            df = pd.read_csv(path, comment="#", skipinitialspace=True, index_col=False)
     except pd.errors.EmptyDataError:
         raise MotionIdError(f"{path}: file is empty") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise MotionIdError(f"{path}: cannot parse as CSV: {exc}") from None
-    header = _header(path)
     dup = sorted({c for c in header if header.count(c) > 1})
     if dup:
         raise MotionIdError(f"{path}: duplicated column(s) {dup}")

@@ -1,0 +1,70 @@
+"""Failure is data: starts that raise, hang or kill their process are recorded; others go on."""
+
+import os
+import time
+
+import numpy as np
+import pytest
+
+from motionid.controllers import PD
+from motionid.identify import agreement
+from motionid.multistart import run_starts, start_parameters
+from motionid.problem import IdentificationProblem
+from motionid.transcription.nlp import transcribe
+
+
+@pytest.fixture(scope="module")
+def small(recording, plant):
+    pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
+                                              plant, PD())
+    return pb, transcribe(pb)
+
+
+def sabotage(tp, behaviour):
+    """Make the start with seed 1 misbehave (in the forked child) and the others solve."""
+    real = tp.solve
+
+    def solve(p0, seed=0, states=None):
+        if seed == 1:
+            if behaviour == "raise":
+                raise RuntimeError("controller blew up")
+            if behaviour == "hang":
+                time.sleep(60)
+            if behaviour == "die":
+                os._exit(9)
+        return real(p0, seed=seed, states=states)
+
+    tp.solve = solve
+    return real
+
+
+@pytest.mark.parametrize("behaviour, status", [("raise", "Exception"), ("hang", "Timeout"),
+                                               ("die", "WorkerDied")])
+def test_a_failing_start_is_recorded_and_the_others_finish(small, behaviour, status):
+    pb, tp = small
+    real = sabotage(tp, behaviour)
+    try:
+        guesses = [(i, start_parameters(pb, 0, i)) for i in range(3)]
+        done = []
+        sols = run_starts(pb, guesses, workers=2, transcribed=tp, timeout=5.0,
+                          progress=lambda d, n, s: done.append(s.seed))
+    finally:
+        tp.solve = real
+    assert [s.seed for s in sols] == [0, 1, 2]  # input order, whatever the finishing order
+    assert sorted(done) == [0, 1, 2]
+    assert sols[1].status == status and not sols[1].success
+    assert np.isinf(sols[1].objective)
+    assert all(s.success for s in (sols[0], sols[2]))
+    best, n, _ = agreement(sols, pb.controller.parameter_names)
+    assert best is not None and n == 2
+
+
+def test_same_seed_same_starts_whatever_the_worker_count(small):
+    pb, tp = small
+    guesses = [(i, start_parameters(pb, 3, i)) for i in range(2)]
+    one = run_starts(pb, guesses, workers=1, transcribed=tp)
+    two = run_starts(pb, guesses, workers=2, transcribed=tp)
+    for a, b in zip(one, two, strict=True):
+        assert a.initial_parameters == b.initial_parameters
+        np.testing.assert_allclose(list(a.parameters.values()), list(b.parameters.values()),
+                                   rtol=1e-10)
