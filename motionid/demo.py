@@ -35,9 +35,10 @@ SYNTHETIC_NOISE = {"process_noise": 0.05, "measurement_noise": 0.00087}
 
 #: Source values for the real recording (deterministic identification, Tables XIII-XIV, DET).
 SOURCE_DET = {
-    "pd": {"rms_deg": 1.064, "kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05,
+    "pd": {"rms_deg": 1.064, "eigenvalues": "-2.344+-8.717i, -0.987, 0.715", "kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05,
            "kd_hip": 8.99},
-    "fpd": {"rms_deg": 0.955, "kp_ankle_ankle": 341.49, "kp_ankle_hip": 412.23,
+    "fpd": {"rms_deg": 0.955, "eigenvalues": "-2.097+-8.550i, -1.020, -0.053",
+            "kp_ankle_ankle": 341.49, "kp_ankle_hip": 412.23,
             "kd_ankle_ankle": 68.84, "kd_ankle_hip": 47.65, "kp_hip_ankle": -105.74,
             "kp_hip_hip": 364.04, "kd_hip_ankle": 19.93, "kd_hip_hip": 23.44},
 }
@@ -146,9 +147,15 @@ def _print_summary(results: dict[str, dict]) -> None:
         print(f"{label:<16}{r['controller']:<5}{r['status']:<22}"
               f"{(rms if rms is not None else float('nan')):>8.3f}"
               f"{r['agreeing_starts']:>4}/{len(r['starts']):<2}{r['wall_seconds']:>8.1f}  {gains}")
+        if r.get("upright_eigenvalues"):
+            ev = ", ".join(f"{re:.3f}{im:+.3f}i" if abs(im) > 1e-9 else f"{re:.3f}"
+                           for re, im in r["upright_eigenvalues"])
+            print(f"{'':<21}eigenvalues at upright [1/s]: {ev}")
         if "source_det" in r:
-            print(f"{'':<21}source (DET): RMS {r['source_det']['rms_deg']:.3f} deg, "
-                  + ", ".join(f"{n}={r['source_det'][n]}" for n in keys))
+            src = r["source_det"]
+            print(f"{'':<21}source (DET): RMS {src['rms_deg']:.3f} deg, "
+                  + ", ".join(f"{n}={src[n]}" for n in keys)
+                  + f"; eigenvalues {src['eigenvalues']}")
         if "error_percent" in r:
             worst = max(abs(v) for v in r["error_percent"].values())
             print(f"{'':<21}largest gain error vs the known controller: {worst:.2f} %")

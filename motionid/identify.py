@@ -98,6 +98,8 @@ class Identification:
             },
             "recording": _jsonable(pb.meta.get("recording", {})),
         }
+        if best is not None:
+            out["upright_eigenvalues"] = _eigenvalues(pb, best)
         if trajectories and best is not None:
             traj = {"time": pb.time.tolist()}
             for i, name in enumerate(pb.plant.state_names):
@@ -114,6 +116,17 @@ class Identification:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(self.to_dict(), indent=1))
         return path
+
+
+def _eigenvalues(pb: IdentificationProblem, best: Solution) -> list[list[float]] | None:
+    """[[real, imag], ...] of the closed loop at its equilibrium near upright [1/s]."""
+    from motionid.stability import upright_eigenvalues
+
+    try:
+        ev = upright_eigenvalues(pb.plant, pb.controller, best.parameters)
+    except (MotionIdError, np.linalg.LinAlgError):
+        return None
+    return [[float(z.real), float(z.imag)] for z in ev]
 
 
 def _jsonable(obj: Any) -> Any:
