@@ -2,8 +2,9 @@
 
 The problem (identical for both tools)
 --------------------------------------
-* Data: ``wang2020_p5_t3``, window ``[160, 160 + L]`` s (see ``window_start``), 6 Hz low-pass,
-  collocation nodes at 50 Hz (h = 0.02 s), implicit midpoint rule.
+* Data: ``wang2020_p5_t3``, window ``[160, 160 + L]`` s, 6 Hz low-pass, collocation nodes at
+  50 Hz (h = 0.02 s), implicit midpoint rule. The recording ends at 310 s, so a window that
+  would end after 305 s ends at 305 s instead (300 s of data: 5-305 s; see ``window_start``).
 * States ``x = [theta_a, theta_h, omega_a, omega_h]``; unknowns ``kp_ankle, kd_ankle, kp_hip,
   kd_hip, ref_ankle, ref_hip`` with motionid's default bounds; state bounds +-1 rad, +-5 rad/s.
 * Dynamics ``M(q) v' + bias(q, v, a) = tau``, ``tau = [kp_a (ref_a - theta_a) - kd_a omega_a,
@@ -13,10 +14,21 @@ The problem (identical for both tools)
   this mean in deg^2; the tables report it in rad^2 (motionid's ``Solution.objective``).
 * Start: states = ``pb.initial_states`` (measured angles and rates), parameters
   ``[500, 50, 500, 50, 0, 0]``.
-* IPOPT: tol 1e-8, acceptable_tol 1e-6, max_iter 1000 (motionid's ``SolverOptions()``), MUMPS.
-  motionid gives IPOPT the exact Hessian (CasADi AD) and scales its unknowns; opty has no
-  Hessian, so cyipopt runs IPOPT with ``hessian_approximation = limited-memory`` (L-BFGS), and
-  the opty problem is posed in SI units as an opty user would write it.
+* IPOPT: both get motionid's ``SolverOptions().ipopt()`` (tol 1e-8, acceptable_tol 1e-6,
+  max_iter 1000, MUMPS, ``mumps_scaling = 0`` when this was written), except that motionid
+  gives IPOPT the exact Hessian (CasADi AD) while opty has no Hessian, so IPOPT runs it with
+  ``hessian_approximation = limited-memory`` (L-BFGS), as cyipopt would by itself.
+
+Tools compared
+--------------
+* ``motionid``: ``transcribe(pb, SolverOptions()).solve(P0)``.
+* ``opty``: opty posed on exactly motionid's scaled NLP: its unknowns are the states divided by
+  motionid's state scales and the parameters divided by the controller scales; kinematic rows
+  are divided by the rate scales and dynamic rows by motionid's torque scale. This is the
+  like-for-like comparison (same NLP, same start; only Hessian and implementation differ).
+* ``opty-SI``: opty posed in SI units (rad, rad/s, N m, N m/rad), as one would first write it.
+  With L-BFGS it reaches the 1000-iteration limit at every length measured; its times are
+  lower bounds of a time-to-solution.
 
 Known input in opty's midpoint rule
 -----------------------------------
@@ -33,10 +45,11 @@ Every measurement runs in a fresh subprocess (``--worker``), so construction tim
 symbolic derivation of the plant and, for opty, code generation and C compilation; library
 imports are timed separately and excluded. Peak memory is the worker's ``ru_maxrss``.
 
-Usage::
+Usage (the run recorded in BENCHMARKS.md, ~16 min on 2 cores)::
 
-    python benchmarks/standing_pd.py --lengths 10 30 100 --repeats 3 --opty-repeats 1 \\
-        --motionid-only-lengths 300 --output benchmarks/standing_pd.json
+    python benchmarks/standing_pd.py --lengths 10 30 100 --repeats 3 --opty-repeats 3 \\
+        --opty-si-repeats 1 --motionid-only-lengths 300 --cross-start 100 \\
+        --output benchmarks/standing_pd.json
 """
 
 from __future__ import annotations
@@ -50,10 +63,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
 import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
+import re  # noqa: E402
 import resource  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -64,8 +79,39 @@ LATEST_END = 305.0
 P0 = [500.0, 50.0, 500.0, 50.0, 0.0, 0.0]
 PARAMETER_NAMES = ("kp_ankle", "kd_ankle", "kp_hip", "kd_hip", "ref_ankle", "ref_hip")
 DEG = 180.0 / 3.141592653589793
-IPOPT_COMMON = {"tol": 1e-8, "acceptable_tol": 1e-6, "max_iter": 1000, "linear_solver": "mumps",
-                "print_level": 0}
+
+
+def ipopt_options() -> dict:
+    """motionid's default IPOPT options (``SolverOptions().ipopt()``), given to opty as well.
+
+    Only ``hessian_approximation`` differs: opty supplies no Hessian, so it runs with
+    ``limited-memory``.
+    """
+    from motionid.solver import SolverOptions
+
+    return SolverOptions().ipopt()
+
+
+def git_state() -> dict:
+    """HEAD and the uncommitted changes under motionid/ (the code being measured)."""
+    root = Path(__file__).resolve().parents[1]
+
+    def git(*a):
+        try:
+            return subprocess.run(["git", *a], cwd=root, capture_output=True, text=True,
+                                  timeout=30).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {"head": git("rev-parse", "HEAD"),
+            "motionid_changes": git("status", "--porcelain", "--", "motionid"),
+            "motionid_diff_sha1": _sha1(git("diff", "HEAD", "--", "motionid"))}
+
+
+def _sha1(text: str) -> str:
+    import hashlib
+
+    return hashlib.sha1(text.encode()).hexdigest()
 
 
 def window_start(length: float) -> float:
@@ -195,23 +241,25 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
     for i, name in enumerate(PARAMETER_NAMES):
         bounds[named[name]] = (float(pb.lower[i] / sp[i]), float(pb.upper[i] / sp[i]))
 
-    class _Problem(Problem):
-        """opty's Problem, also keeping IPOPT's iteration counter (cyipopt reports none)."""
-
-        iterations = -1
-
-        def intermediate(self, *args):
-            self.iterations = int(args[1])  # (alg_mod, iter_count, obj_value, ...)
-            return super().intermediate(*args)
-
-    prob = _Problem(obj, obj_grad, eom, states, N, h,
+    t_problem = time.perf_counter()
+    prob = Problem(obj, obj_grad, eom, states, N, h,
                    known_trajectory_map={a: a_nodes},
                    integration_method="midpoint", parallel=False, bounds=bounds,
                    time_symbol=t)
-    for k, v in IPOPT_COMMON.items():
-        prob.add_option(k, v)
+    t_problem = time.perf_counter() - t_problem
+    for k, v in ipopt_options().items():
+        if k != "hessian_approximation":
+            prob.add_option(k, v)
     prob.add_option("hessian_approximation", "limited-memory")  # what cyipopt sets anyway
-    prob.add_option("sb", "yes")
+    # cyipopt reports no iteration count: let IPOPT write its summary (no per-iteration lines)
+    summary = Path(tempfile.mkdtemp(prefix="opty_ipopt_")) / "ipopt.txt"
+    prob.add_option("output_file", str(summary))
+    prob.add_option("file_print_level", 3)
+
+    def iterations():
+        """IPOPT's 'Number of Iterations' of the last solve (-1 if not found)."""
+        found = re.findall(r"Number of Iterations\.+:\s*(\d+)", summary.read_text())
+        return int(found[-1]) if found else -1
 
     order = [sym.name for sym in prob.collocator.unknown_parameters]  # opty sorts by name
     p_scale = dict(zip(PARAMETER_NAMES, sp, strict=True))
@@ -231,13 +279,15 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
         return prob.constraints(free).reshape(4, N - 1) * row[:, None]
 
     return prob, {"pack": pack, "unpack": unpack, "order": order, "a_nodes": a_nodes,
-                  "obj": obj, "residuals": residuals}
+                  "obj": obj, "residuals": residuals, "iterations": iterations,
+                  "problem_constructor_s": t_problem}
 
 
 # ---------------------------------------------------------------------------------------------
 # workers (one measurement per fresh process)
 # ---------------------------------------------------------------------------------------------
 def _imports():
+    """Import everything both workers use (timed; excluded from construction time)."""
     t0 = time.perf_counter()
     import casadi  # noqa: F401
     import numpy  # noqa: F401
@@ -253,12 +303,12 @@ def _imports():
 
 
 def worker_motionid(length: float) -> dict:
+    imp = _imports()
     import numpy as np
 
     from motionid.solver import SolverOptions
     from motionid.transcription.nlp import transcribe
 
-    imp = _imports()
     rec, w = load_window(length)
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
@@ -284,9 +334,9 @@ def worker_motionid(length: float) -> dict:
 
 
 def worker_opty(length: float, scaling: str = "none") -> dict:
+    imp = _imports()
     import numpy as np
 
-    imp = _imports()
     rec, w = load_window(length)
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
@@ -308,7 +358,8 @@ def worker_opty(length: float, scaling: str = "none") -> dict:
         "n_nodes": pb.n_nodes, "n_unknowns": int(prob.num_free),
         "n_constraints": int(prob.num_constraints),
         "import_s": imp, "build_s": build, "solve_s": solve,
-        "iterations": prob.iterations, "intermediate_calls": len(prob.obj_value),
+        "build_s_opty_problem_constructor": hp["problem_constructor_s"],
+        "iterations": hp["iterations"](), "intermediate_calls": len(prob.obj_value),
         "status": status,
         "ipopt_status": int(info["status"]), "success": int(info["status"]) in (0, 1),
         "objective_rad2": float(np.mean(err**2)), "rms_deg": float(np.sqrt(np.mean(err**2)) * DEG),
@@ -352,8 +403,44 @@ def worker_check(length: float) -> dict:
     return out
 
 
+def worker_cross(length: float) -> dict:
+    """Solve both from P0, then restart each tool from the other tool's optimum."""
+    import numpy as np
+
+    from motionid.solver import SolverOptions
+    from motionid.transcription.nlp import transcribe
+
+    rec, w = load_window(length)
+    pb = motionid_problem(rec, w)
+    tp = transcribe(pb, SolverOptions())
+    prob, hp = build_opty(pb, scaling="motionid")
+
+    def m_entry(sol):
+        return {"objective_rad2": sol.objective, "iterations": sol.iterations,
+                "status": sol.status, "parameters": dict(sol.parameters)}
+
+    def o_solve(free0):
+        free, info = prob.solve(free0)
+        x, p = hp["unpack"](free)
+        return x, {"objective_rad2": float(np.mean((x[:, :2] - pb.measured) ** 2)),
+                   "iterations": hp["iterations"](), "ipopt_status": int(info["status"]),
+                   "parameters": p}
+
+    sol_m = tp.solve(np.array(P0))
+    x_o, o = o_solve(hp["pack"](np.clip(pb.initial_states, pb.state_lower, pb.state_upper),
+                                dict(zip(PARAMETER_NAMES, P0, strict=True))))
+    p_o = np.array([o["parameters"][n] for n in PARAMETER_NAMES])
+    sol_m_from_o = tp.solve(p_o, states=x_o[None])
+    _, o_from_m = o_solve(hp["pack"](sol_m.states[0], sol_m.parameters))
+    return {"tool": "cross", "length_s": length,
+            "motionid_from_P0": m_entry(sol_m), "opty_from_P0": o,
+            "motionid_from_opty_optimum": m_entry(sol_m_from_o),
+            "opty_from_motionid_optimum": o_from_m}
+
+
 WORKERS = {"motionid": worker_motionid, "opty": lambda L: worker_opty(L, scaling="motionid"),
-           "opty-si": lambda L: worker_opty(L, scaling="none"), "check": worker_check}
+           "opty-si": lambda L: worker_opty(L, scaling="none"), "check": worker_check,
+           "cross": worker_cross}
 LABELS = {"motionid": "motionid", "opty": "opty", "opty-si": "opty-SI"}
 
 
@@ -387,6 +474,9 @@ def summarize(runs: list[dict]) -> dict:
         "delta_rss_mib": med([r["peak_rss_mib"] - r["rss_after_imports_and_data_mib"]
                               for r in runs]),
         "import_s": med([r["import_s"] for r in runs]),
+        "build_s_opty_problem_constructor": (
+            med([r["build_s_opty_problem_constructor"] for r in runs])
+            if "build_s_opty_problem_constructor" in runs[0] else None),
         "converged": all(r["success"] for r in runs),
         "status": sorted({r["status"] for r in runs}),
         "parameters": runs[-1]["parameters"],
@@ -426,6 +516,9 @@ def main(argv=None) -> int:
                          "0 skips this variant, which is slow)")
     ap.add_argument("--no-check", action="store_true",
                     help="skip evaluating opty's constraints at motionid's optimum")
+    ap.add_argument("--cross-start", type=float, nargs="*", default=[], metavar="LENGTH",
+                    help="data lengths [s] at which each tool is restarted from the other's "
+                         "optimum (checks that a differing optimum is a genuine local one)")
     ap.add_argument("--output", type=Path, help="write all runs and medians as JSON")
     ap.add_argument("--worker", nargs=2, metavar=("TOOL", "LENGTH"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -436,13 +529,14 @@ def main(argv=None) -> int:
         return 0
 
     started = time.time()
+    code_before = git_state()
     order = {"motionid": 0, "opty": 1, "opty-si": 2}
     plan = [(L, "motionid", args.repeats) for L in args.lengths + args.motionid_only_lengths]
     plan += [(L, "opty", args.opty_repeats) for L in args.lengths if args.opty_repeats > 0]
     plan += [(L, "opty-si", args.opty_si_repeats) for L in args.lengths
              if args.opty_si_repeats > 0]
     plan.sort(key=lambda item: (item[0], order[item[1]]))
-    runs, summaries, checks, ratios = [], [], [], {}
+    runs, summaries, checks, ratios, cross = [], [], [], {}, []
     for L, tool, reps in plan:
         these = []
         for i in range(reps):
@@ -461,6 +555,9 @@ def main(argv=None) -> int:
         for L in args.lengths:
             checks.append(run_worker("check", L))
             print(f"# check    {L:6g} s  done", flush=True)
+    for L in args.cross_start:
+        cross.append(run_worker("cross", L))
+        print(f"# cross    {L:6g} s  done", flush=True)
 
     print()
     print_table(summaries, ratios)
@@ -502,6 +599,20 @@ def main(argv=None) -> int:
                       f"{c['body_weight_moment_Nm']:.0f} N m), input mismatch "
                       f"{m['max_abs_input_mismatch_m_s2']:.1e} m/s^2, objective "
                       f"{m['opty_objective_at_motionid_optimum_rad2']:.10e} rad^2")
+    if cross:
+        print("\nCross-starts (opty = scaled variant):")
+        for c in cross:
+            for key in ("motionid_from_P0", "opty_from_P0", "motionid_from_opty_optimum",
+                        "opty_from_motionid_optimum"):
+                e = c[key]
+                p = e["parameters"]
+                print(f"  {c['length_s']:6g} s {key:>27}: objective {e['objective_rad2']:.10e} "
+                      f"rad^2, {e['iterations']:4d} it, "
+                      + ", ".join(f"{n}={p[n]:.6g}" for n in PARAMETER_NAMES))
+    code_after = git_state()
+    if code_after != code_before:
+        print("\nWARNING: motionid's code changed during the run (git HEAD or working tree); "
+              "the measurements may mix versions.")
     if args.output:
         import casadi
         import opty
@@ -513,11 +624,16 @@ def main(argv=None) -> int:
             "machine": {"platform": platform.platform(), "python": platform.python_version(),
                         "cpu": _cpu_model(), "cpus": os.cpu_count()},
             "versions": {"casadi": casadi.__version__, "opty": opty.__version__},
-            "settings": {"P0": P0, "ipopt": IPOPT_COMMON, "threads": 1},
+            "settings": {"P0": P0, "ipopt_motionid": ipopt_options(),
+                         "ipopt_opty": {**ipopt_options(),
+                                        "hessian_approximation": "limited-memory"},
+                         "threads": 1},
+            "code": {"before": code_before, "after": code_after,
+                     "unchanged": code_before == code_after},
             "summaries": summaries,
             "ratios_time_to_solution_over_motionid": [
                 {"length_s": L, "tool": t, "ratio": r} for (L, t), r in ratios.items()],
-            "checks": checks, "runs": runs,
+            "checks": checks, "cross_starts": cross, "runs": runs,
         }
         args.output.parent.mkdir(parents=True, exist_ok=True)
         args.output.write_text(json.dumps(doc, indent=2))

@@ -35,7 +35,8 @@ SYNTHETIC_NOISE = {"process_noise": 0.05, "measurement_noise": 0.00087}
 
 #: Source values for the real recording (deterministic identification, Tables XIII-XIV, DET).
 SOURCE_DET = {
-    "pd": {"rms_deg": 1.064, "eigenvalues": "-2.344+-8.717i, -0.987, 0.715", "kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05,
+    "pd": {"rms_deg": 1.064, "eigenvalues": "-2.344+-8.717i, -0.987, 0.715",
+           "kp_ankle": 883.80, "kd_ankle": 18.33, "kp_hip": 222.05,
            "kd_hip": 8.99},
     "fpd": {"rms_deg": 0.955, "eigenvalues": "-2.097+-8.550i, -1.020, -0.053",
             "kp_ankle_ankle": 341.49, "kp_ankle_hip": 412.23,
