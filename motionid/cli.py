@@ -183,7 +183,10 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--plot", help="also write a measured-vs-model PNG")
     i.set_defaults(func=cmd_identify)
 
-    s = sub.add_parser("simulate", help="write a synthetic recording CSV from a known controller")
+    s = sub.add_parser("simulate", help="write a synthetic recording CSV from a known controller",
+                       description="Simulate a known controller under random platform pulses. "
+                       "Body model: --segments or --mass/--height; default the bundled "
+                       "participant 5.")
     s.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="controller parameter (SI units); defaults: the demo's true values")
