@@ -154,7 +154,7 @@ def _print_summary(results: dict[str, dict]) -> None:
             print(f"{'':<21}eigenvalues at upright [1/s]: {ev}")
         if "source_det" in r:
             src = r["source_det"]
-            print(f"{'':<21}source (DET): RMS {src['rms_deg']:.3f} deg, "
+            print(f"{'':<21}source (DET, 160-260 s): RMS {src['rms_deg']:.3f} deg, "
                   + ", ".join(f"{n}={src[n]}" for n in keys)
                   + f"; eigenvalues {src['eigenvalues']}")
         if "error_percent" in r:
