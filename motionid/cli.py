@@ -66,6 +66,7 @@ def cmd_identify(args) -> int:
     res = identify(
         rec, args.controller, plant=plant, starts=args.starts, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
+        episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options={"max_iter": args.max_iter},
         progress=_progress(args.controller),
     )
@@ -179,6 +180,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zero-lag 2nd-order Butterworth low-pass of the angles [6 Hz; 0: off]")
     i.add_argument("--nodes-per-second", type=float, default=50.0, help="collocation nodes/s [50]")
     i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
+    i.add_argument("--episodes", type=int, default=1,
+                   help="episodes of stochastic identification, each with its own fixed torque "
+                        "noise [1 = deterministic]")
+    i.add_argument("--process-noise", type=float, default=0.25,
+                   help="torque noise std per episode [N m] [0.25]")
+    i.add_argument("--noise-seed", type=int, default=0, help="seed of the episodes' noise [0]")
     i.add_argument("--output", required=True, help="result JSON")
     i.add_argument("--plot", help="also write a measured-vs-model PNG")
     i.set_defaults(func=cmd_identify)

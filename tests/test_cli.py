@@ -50,6 +50,17 @@ def test_simulate_then_identify_round_trip(tmp_path, capsys):
     assert abs(p["kp_ankle"] - 970.0) < 0.01 * 970.0
 
 
+def test_identify_with_episodes_records_them(tmp_path, capsys):
+    folder = str(bundled_recording().meta["source"])
+    out = tmp_path / "sto.json"
+    code, _, err = run(["identify", folder, "--window", "160", "175", "--episodes", "2",
+                        "--starts", "1", "--workers", "1", "--output", str(out)], capsys)
+    assert code == 0, err
+    r = json.loads(out.read_text())
+    assert r["problem"]["episodes"] == 2 and r["problem"]["process_noise_std"] == 0.25
+    assert r["status"] == "Solve_Succeeded"
+
+
 @pytest.mark.parametrize("args, needle", [
     (["identify", "nope.csv", "--output", "x.json", "--mass", "70", "--height", "1.7"],
      "does not exist"),
@@ -60,6 +71,8 @@ def test_simulate_then_identify_round_trip(tmp_path, capsys):
      "kilograms"),
     (["identify", "{csv}", "--output", "x.json", "--mass", "70"], "--height"),
     (["identify", "{folder}", "--filter-hz", "40", "--output", "x.json"], "half the sampling"),
+    (["identify", "{folder}", "--episodes", "0", "--output", "x.json"], "episodes"),
+    (["identify", "{folder}", "--process-noise", "-1", "--output", "x.json"], "process noise"),
     (["simulate", "--param", "kp_knee=3", "--output", "x.csv"], "kp_knee"),
     (["simulate", "--param", "kp_ankle=abc", "--output", "x.csv"], "abc"),
 ])
