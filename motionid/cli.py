@@ -9,30 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
-
 from motionid.errors import MotionIdError
-
-DEG = 180.0 / np.pi
-
-
-def _progress(label: str):
-    start = time.perf_counter()
-    counts = {"ok": 0, "failed": 0}
-
-    def show(done: int, total: int, sol) -> None:
-        counts["ok" if sol.success else "failed"] += 1
-        elapsed = time.perf_counter() - start
-        eta = elapsed / done * (total - done)
-        rms = f"RMS {np.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
-        print(f"  [{label}] start {done}/{total} (ok {counts['ok']}, failed {counts['failed']}) "
-              f"seed {sol.seed}: {sol.status}, {sol.iterations} it, {sol.seconds:.1f} s, {rms}; "
-              f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
-
-    return show
+from motionid.progress import start_printer
 
 
 def _plant_from_args(args, recording):
@@ -68,7 +48,7 @@ def cmd_identify(args) -> int:
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options={"max_iter": args.max_iter},
-        progress=_progress(args.controller),
+        progress=start_printer(args.controller),
     )
     path = res.save(args.output)
     _print_table({args.controller: res.to_dict(trajectories=False)})
@@ -101,11 +81,12 @@ def _deg(r: dict, j: str) -> str:
 
 def cmd_simulate(args) -> int:
     from motionid.controllers import make_controller
+    from motionid.demo import TRUE_PARAMETERS, bundled_recording
     from motionid.io import write_csv
     from motionid.simulate import synthetic_recording
 
     ctrl = make_controller(args.controller)
-    params = dict(_true_parameters(args.controller))
+    params = dict(TRUE_PARAMETERS[args.controller])
     for item in args.param or []:
         if "=" not in item:
             raise MotionIdError(f"--param expects NAME=VALUE, got {item!r}")
@@ -117,7 +98,7 @@ def cmd_simulate(args) -> int:
             params[k] = float(v)
         except ValueError:
             raise MotionIdError(f"--param {k}: {v!r} is not a number") from None
-    plant = _plant_from_args(args, _bundled_recording_meta())
+    plant = _plant_from_args(args, bundled_recording())
     rec = synthetic_recording(plant, ctrl, params, duration=args.duration, seed=args.seed,
                               process_noise=args.process_noise, sensor_noise=args.sensor_noise,
                               measurement_noise=args.measurement_noise)
@@ -125,18 +106,6 @@ def cmd_simulate(args) -> int:
                                           "segments": plant.segments.to_dict()})
     print(f"wrote {write_csv(rec, args.output, comment=comment)}")
     return 0
-
-
-def _bundled_recording_meta():
-    from motionid.demo import bundled_recording
-
-    return bundled_recording()
-
-
-def _true_parameters(name: str) -> dict[str, float]:
-    from motionid.demo import TRUE_PARAMETERS
-
-    return TRUE_PARAMETERS[name]
 
 
 def cmd_demo(args) -> int:

@@ -15,6 +15,7 @@ from motionid.controllers import FPD, make_controller
 from motionid.identify import Identification, identify
 from motionid.io import read_excerpt
 from motionid.plants import SegmentParameters, StandingPlant
+from motionid.progress import start_printer
 from motionid.recording import Recording
 from motionid.simulate import synthetic_recording
 
@@ -52,12 +53,6 @@ def bundled_recording() -> Recording:
         return read_excerpt(Path(path))
 
 
-def _progress(label: str):
-    from motionid.cli import _progress as make
-
-    return make(label)
-
-
 def run_demo(output: Path, starts: int = 10, workers: int | None = None,
              quick: bool = False) -> dict:
     """Run the demo and write ``results.json`` and figures into ``output``.
@@ -93,7 +88,7 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
         t = time.perf_counter()
         res = identify(rec, name, plant=plant, starts=starts, workers=workers,
                        solver_options=solver, initial=initial,
-                       progress=_progress(f"{label} {name}"))
+                       progress=start_printer(f"{label} {name}"))
         timings[f"{label}_{name}"] = time.perf_counter() - t
         return res
 

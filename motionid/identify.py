@@ -57,8 +57,7 @@ class Identification:
         seeds) reached within 5 % of the best objective."""
         if self.best is None:
             return 0
-        limit = self.best.objective * (1 + AGREEMENT)
-        return sum(1 for s in self.starts if s.seed >= 0 and s.success and s.objective <= limit)
+        return sum(1 for s in self.starts if s.seed >= 0 and _agrees(s, self.best, AGREEMENT))
 
     @property
     def parameters(self) -> dict[str, float]:
@@ -133,6 +132,11 @@ def _jsonable(obj: Any) -> Any:
     return json.loads(json.dumps(obj, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
+def _agrees(sol: Solution, best: Solution, tolerance: float) -> bool:
+    """A successful start whose objective is within ``tolerance`` of the best one's."""
+    return sol.success and sol.objective <= best.objective * (1 + tolerance) + 1e-300
+
+
 def agreement(solutions: list[Solution], names: tuple[str, ...], tolerance: float = AGREEMENT
               ) -> tuple[Solution | None, int, dict[str, dict[str, float]]]:
     """Best successful solution, number within ``tolerance`` of its objective, and spread."""
@@ -140,7 +144,7 @@ def agreement(solutions: list[Solution], names: tuple[str, ...], tolerance: floa
     if not ok:
         return None, 0, {}
     best = min(ok, key=lambda s: s.objective)
-    near = [s for s in ok if s.objective <= best.objective * (1 + tolerance) + 1e-300]
+    near = [s for s in ok if _agrees(s, best, tolerance)]
     spread = {}
     for n in names:
         vals = np.array([s.parameters[n] for s in near])

@@ -1,0 +1,28 @@
+"""Progress lines for long multi-start runs (to stderr): done/failed counts, status, ETA."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from motionid.solution import Solution
+
+
+def start_printer(label: str):
+    """A ``progress(done, total, solution)`` callback for :func:`motionid.identify` that prints
+    one line per finished start with ok/failed counts, status, iterations, fit and ETA."""
+    start = time.perf_counter()
+    counts = {"ok": 0, "failed": 0}
+
+    def show(done: int, total: int, sol: Solution) -> None:
+        counts["ok" if sol.success else "failed"] += 1
+        elapsed = time.perf_counter() - start
+        eta = elapsed / done * (total - done)
+        rms = f"RMS {np.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
+        print(f"  [{label}] start {done}/{total} (ok {counts['ok']}, failed {counts['failed']}) "
+              f"seed {sol.seed}: {sol.status}, {sol.iterations} it, {sol.seconds:.1f} s, {rms}; "
+              f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
+
+    return show
