@@ -176,6 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="noise std on recorded angles [rad]")
     s.add_argument("--output", required=True, help="CSV to write")
     s.set_defaults(func=cmd_simulate)
+
+    # Subcommands that live in their own modules register here, one line each.
     return ap
 
 
