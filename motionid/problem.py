@@ -140,6 +140,15 @@ class IdentificationProblem:
         if episodes > 1:
             noise = rng.normal(0.0, process_noise, size=noise.shape)
         lower, upper = resolve_bounds(controller, bounds)
+        longest = controller.max_delay(upper)
+        if longest >= t[-1] - t[0]:
+            raise MotionIdError(
+                f"controller {controller.name!r}: delay of up to {longest:.3f} s is not shorter "
+                f"than the {t[-1] - t[0]:.3f} s window"
+            )
+        for name, lo in zip(controller.parameter_names, lower, strict=True):
+            if name.startswith("delay") and lo < 0:
+                raise MotionIdError(f"bounds for {name!r}: a delay cannot be negative, got {lo} s")
         nq = plant.n_q
         state_lower = np.r_[np.full(nq, -ANGLE_BOUND), np.full(nq, -RATE_BOUND)]
         return cls(

@@ -8,6 +8,7 @@ import casadi as ca
 import numpy as np
 
 from motionid.controllers.base import Controller
+from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
@@ -41,23 +42,40 @@ class Perturbation:
         return cls(t, pos, vel, acc)
 
 
-def _rk4_step(plant: Plant, controller: Controller, dt: float) -> ca.Function:
+def _rk4_step(plant: Plant, controller: Controller, dt: float, p: np.ndarray) -> ca.Function:
+    """One RK4 step ``(x, H, a, w, s, s_next) -> (x', H')`` for fixed parameters ``p``.
+
+    ``H`` holds the sensed states (true state plus sensor noise) at lags ``0, dt, 2 dt ...``;
+    a stage at ``t + c dt`` asks the delay line for lag ``d - c dt`` so that delays are exact
+    to the interpolation error, not to half a step.
+    """
+    L = lags_needed(controller.max_delay(p), dt) if controller.max_delay(p) > 0 else 0
     x = ca.SX.sym("x", plant.n_x)
-    p = ca.SX.sym("p", controller.n_p)
+    H = ca.SX.sym("H", plant.n_x, L + 1)
     a = ca.SX.sym("a")  # mean acceleration over the step
     tau_noise = ca.SX.sym("w", plant.n_tau)
     sensor = ca.SX.sym("s", plant.n_x)
+    sensor_next = ca.SX.sym("s1", plant.n_x)
+    line = DelayLine([H[:, j] for j in range(L + 1)], dt)
+    pv = ca.DM(p)
 
-    def f(xx, aa):
-        tau = controller.torque(xx + sensor, p) + tau_noise
-        return plant.forward(xx, tau, ca.vertcat(aa))
+    def f(xx, c):
+        tau = controller.torque(xx + sensor, pv, lambda d: line(d - c * dt)) + tau_noise
+        return plant.forward(xx, tau, ca.vertcat(a))
 
-    k1 = f(x, a)
-    k2 = f(x + dt / 2 * k1, a)
-    k3 = f(x + dt / 2 * k2, a)
-    k4 = f(x + dt * k3, a)
+    k1 = f(x, 0.0)
+    k2 = f(x + dt / 2 * k1, 0.5)
+    k3 = f(x + dt / 2 * k2, 0.5)
+    k4 = f(x + dt * k3, 1.0)
     x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("rk4", [x, p, a, tau_noise, sensor], [x_next])
+    H_next = ca.horzcat(x_next + sensor_next, H[:, :L]) if L > 0 else x_next + sensor_next
+    acc = ca.vertcat(x, ca.vec(H))
+    acc_next = ca.vertcat(x_next, ca.vec(H_next))
+    return ca.Function("rk4", [acc, a, tau_noise, sensor, sensor_next], [acc_next])
+
+
+#: Steps per compiled chunk of a long simulation (bounds the memory of delay histories).
+CHUNK = 2000
 
 
 def simulate(plant: Plant, controller: Controller, parameters, perturbation: Perturbation,
@@ -106,11 +124,28 @@ def simulate(plant: Plant, controller: Controller, parameters, perturbation: Per
     s = np.zeros((n - 1, plant.n_x))
     if sensor_noise > 0:
         s[:, : plant.n_q] = pink_noise(n - 1, 1.0 / dt, sensor_noise, rng, columns=plant.n_q)
-    step = _rk4_step(plant, controller, dt).mapaccum("simulate", n - 1)
+    s_all = np.vstack([s, s[-1:]])  # sensor noise at every sample (held over the last step)
     a = perturbation.interval_acceleration()
     x_init = np.zeros(plant.n_x) if x0 is None else np.asarray(x0, float)
-    xs = step(x_init, p, a[None, :], w.T, s.T)
-    out = np.column_stack([x_init, np.asarray(xs)]).T
+    step = _rk4_step(plant, controller, dt, p)
+    n_hist = (step.size1_in(0) - plant.n_x) // plant.n_x
+    acc = np.r_[x_init, np.tile(x_init + s_all[0], n_hist)]
+    out = [x_init[None, :]]
+    chunks = {}
+    for k0 in range(0, n - 1, CHUNK):
+        k1 = min(k0 + CHUNK, n - 1)
+        m = k1 - k0
+        if m not in chunks:
+            chunks[m] = step.mapaccum("simulate", m)
+        traj = np.asarray(chunks[m](acc, a[None, k0:k1], w[k0:k1].T, s_all[k0:k1].T,
+                                    s_all[k0 + 1:k1 + 1].T))
+        acc = traj[:, -1]
+        out.append(traj[: plant.n_x].T)
+        if not np.all(np.isfinite(acc)):
+            break
+    out = np.vstack(out)
+    if out.shape[0] < n:
+        out = np.vstack([out, np.full((n - out.shape[0], plant.n_x), np.nan)])
     if not np.all(np.isfinite(out)) or np.max(np.abs(out[:, : plant.n_q])) > np.pi / 2:
         raise MotionIdError(
             "simulation diverged (the closed loop fell over): check that the controller "

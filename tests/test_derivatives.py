@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from motionid.controllers import FPD, PD
+from motionid.controllers import make_controller
 from motionid.problem import IdentificationProblem
 from motionid.transcription.nlp import transcribe
 
@@ -21,10 +21,15 @@ def random_point(tp, rng):
     return lo + (hi - lo) * rng.uniform(0.2, 0.8, lo.size)
 
 
-@pytest.fixture(scope="module", params=[("midpoint", 1, "fpd"), ("backward-euler", 2, "pd")])
+CASES = [("midpoint", 1, "fpd"), ("backward-euler", 2, "pd"), ("midpoint", 1, "fpdtd"),
+         ("backward-euler", 2, "lsctd"), ("midpoint", 1, "nn"), ("midpoint", 1, "nntd"),
+         ("midpoint", 2, "table")]
+
+
+@pytest.fixture(scope="module", params=CASES, ids=["-".join(map(str, c)) for c in CASES])
 def case(request, recording, plant):
     scheme, episodes, name = request.param
-    ctrl = FPD() if name == "fpd" else PD()
+    ctrl = make_controller(name)
     tp = transcribe(small_problem(recording, plant, ctrl, scheme, episodes))
     return tp, np.random.default_rng(7)
 

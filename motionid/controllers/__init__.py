@@ -1,13 +1,20 @@
 """Feedback controllers (the laws whose parameters are identified)."""
 
 from motionid.controllers.base import Controller
+from motionid.controllers.delayed import FPDTD, LSCTD
 from motionid.controllers.linear import FPD, PD
+from motionid.controllers.neural import NN, NNTD
+from motionid.controllers.table import LookupTable
 from motionid.errors import MotionIdError
 
 #: Controllers by their command-line name.
-CONTROLLERS: dict[str, type[Controller]] = {"pd": PD, "fpd": FPD}
+CONTROLLERS: dict[str, type[Controller]] = {
+    "pd": PD, "fpd": FPD, "fpdtd": FPDTD, "lsctd": LSCTD, "nn": NN, "nntd": NNTD,
+    "table": LookupTable,
+}
 
-__all__ = ["CONTROLLERS", "FPD", "PD", "Controller", "controller_from_dict", "make_controller"]
+__all__ = ["CONTROLLERS", "FPD", "FPDTD", "LSCTD", "NN", "NNTD", "PD", "Controller",
+           "LookupTable", "controller_from_dict", "make_controller"]
 
 
 def make_controller(name: str, **options) -> Controller:
@@ -15,7 +22,10 @@ def make_controller(name: str, **options) -> Controller:
     key = str(name).lower()
     if key not in CONTROLLERS:
         raise MotionIdError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
-    return CONTROLLERS[key](**options)
+    try:
+        return CONTROLLERS[key](**options)
+    except TypeError as exc:
+        raise MotionIdError(f"controller {key!r}: {exc}") from None
 
 
 def controller_from_dict(data: dict) -> Controller:

@@ -10,9 +10,13 @@ Rules for implementers
    random starts are drawn uniformly between them.
 3. :meth:`scale` returns a typical magnitude per parameter (positive). The NLP optimizes
    ``P / scale`` so that all unknowns are of order one.
-4. :meth:`torque` maps the plant state ``x`` (CasADi symbol, ``[q, q']``) and parameters ``p``
-   (CasADi symbol, length ``n_p``) to joint torques [N m] as a CasADi expression. It must be
-   smooth (twice continuously differentiable) in ``x`` and ``p``: IPOPT uses exact Hessians.
+4. :meth:`torque` maps the plant state ``x`` (CasADi symbol, ``[q, q']``), parameters ``p``
+   (CasADi symbol or numbers, length ``n_p``) and a ``delayed`` callable to joint torques [N m]
+   as a CasADi expression. ``delayed(d)`` is the state at ``t - d`` (``d`` [s], a number or an
+   expression of ``p``; see :class:`~motionid.controllers.delay.DelayLine`). It must be smooth
+   in ``x`` and ``p``: IPOPT uses exact Hessians (C^1 with piecewise-continuous second
+   derivatives is tolerated, as for interpolated delays). A law with delays also overrides
+   :meth:`max_delay`, the longest ``d`` it can ask for with parameters up to ``upper`` [s].
 5. Sign convention: a positive torque acts in the positive (counter-clockwise) direction of the
    joint. Errors are ``e = ref - theta`` and velocity errors ``-theta'``; stabilizing gains are
    positive.
@@ -23,17 +27,21 @@ Rules for implementers
    them in worker processes.
 9. The constructor validates its configuration and raises :class:`MotionIdError` naming the
    setting and its value.
+10. :meth:`penalty` (optional) is a smooth regularization of ``p`` added to the objective
+   (deg^2 units, like the tracking error), e.g. the smoothness of a lookup table.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from functools import cached_property
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from motionid.controllers.delay import DelayLine
 from motionid.errors import MotionIdError
 
 
@@ -70,17 +78,38 @@ class Controller(ABC):
         return np.where(s > 0, s, 1.0)
 
     @abstractmethod
-    def torque(self, x: Any, p: Any) -> Any:
+    def torque(self, x: Any, p: Any, delayed: Callable[[Any], Any] | None = None) -> Any:
         """Joint torques [N m] as a CasADi expression (rule 4)."""
+
+    def max_delay(self, upper: np.ndarray) -> float:
+        """Longest feedback delay [s] the law can request with parameters up to ``upper``."""
+        return 0.0
+
+    def penalty(self, p: Any) -> Any:
+        """Regularization of the parameters added to the objective [deg^2] (rule 10)."""
+        return 0.0
 
     @cached_property
     def _compiled(self) -> ca.Function:
         x = ca.SX.sym("x", self.n_x)
         p = ca.SX.sym("p", self.n_p)
-        return ca.Function(f"{self.name}_torque", [x, p], [self.torque(x, p)])
+        steady = DelayLine([x], 1.0)
+        return ca.Function(f"{self.name}_torque", [x, p], [self.torque(x, p, steady)])
+
+    def history_function(self, step: float, n_lags: int, p: Any) -> ca.Function:
+        """``tau = f(X)`` for fixed numeric parameters ``p``, where column ``j`` of ``X``
+        (``n_x x (n_lags + 1)``) is the state ``j * step`` seconds ago (for simulation)."""
+        pv = self.check_parameters(p)
+        hist = ca.SX.sym("X", self.n_x, n_lags + 1)
+        line = DelayLine([hist[:, j] for j in range(n_lags + 1)], step)
+        tau = self.torque(hist[:, 0], ca.DM(pv), line)
+        return ca.Function(f"{self.name}_history_torque", [hist], [tau])
 
     def evaluate(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """Torques [N m] for states ``x`` (shape ``(n_x,)`` or ``(n, n_x)``), parameters ``p``."""
+        """Torques [N m] for states ``x`` (shape ``(n_x,)`` or ``(n, n_x)``), parameters ``p``.
+
+        Delayed states are taken equal to the present one (a state held steady), which is what
+        equilibria and gain maps need; :mod:`motionid.simulate` feeds real histories."""
         x = np.asarray(x, dtype=float)
         p = self.check_parameters(p)
         if x.ndim == 1:

@@ -42,7 +42,7 @@ class PD(Controller):
         """Gains of order 1000 N m/rad, 100 N m s/rad; references of order 0.1 rad."""
         return np.array([1000.0, 100.0, 1000.0, 100.0, 0.1, 0.1])
 
-    def torque(self, x: Any, p: Any) -> Any:
+    def torque(self, x: Any, p: Any, delayed: Any = None) -> Any:
         """Joint torques [N m]."""
         kp_a, kd_a, kp_h, kd_h, r_a, r_h = (p[i] for i in range(6))
         return ca.vertcat(
@@ -87,7 +87,7 @@ class FPD(Controller):
         """Order-of-magnitude scaling: 1000 (stiffness), 100 (damping), 0.1 rad (references)."""
         return np.array([1000.0, 1000.0, 100.0, 100.0, 1000.0, 1000.0, 100.0, 100.0, 0.1, 0.1])
 
-    def torque(self, x: Any, p: Any) -> Any:
+    def torque(self, x: Any, p: Any, delayed: Any = None) -> Any:
         """Joint torques [N m]."""
         err = ca.vertcat(p[8] - x[0], p[9] - x[1], -x[2], -x[3])
         k = ca.vertcat(ca.horzcat(p[0], p[1], p[2], p[3]), ca.horzcat(p[4], p[5], p[6], p[7]))

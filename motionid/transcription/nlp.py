@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
@@ -106,6 +107,9 @@ def _message(status: str) -> str:
     }.get(status, status.replace("_", " ").lower())
 
 
+def _is_zero(expr) -> bool:
+    return isinstance(expr, int | float) and expr == 0
+
 def state_scale(problem: IdentificationProblem) -> np.ndarray:
     """Scale of each state: three times its spread in the initial guess (at least 1e-3)."""
     return np.maximum(np.std(problem.initial_states, axis=0) * 3.0, 1e-3)
@@ -132,20 +136,25 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     sx = state_scale(pb)
     sp = ctrl.scale()
     layout = Layout(nx, N, M, n_p, sx, sp)
-    nv = 2 * nx + n_p
+    # an interval sees nodes k - L ... k + 1 (L > 0 only for laws with feedback delays)
+    L = lags_needed(ctrl.max_delay(pb.upper), pb.step)
+    n_nodes_v = L + 2
+    nv = n_nodes_v * nx + n_p
 
     # ---- one interval, in scaled unknowns --------------------------------------------------
     v = ca.SX.sym("v", nv)
     u = ca.SX.sym("u", pb.inputs.shape[1])
     noise = ca.SX.sym("n", ntau)
     lam = ca.SX.sym("lam", nx)
-    x0 = v[:nx] * ca.DM(sx)
-    x1 = v[nx:2 * nx] * ca.DM(sx)
-    p = v[2 * nx:] * ca.DM(sp)
+    nodes = [v[i * nx:(i + 1) * nx] * ca.DM(sx) for i in range(n_nodes_v)]  # x_{k-L} ... x_{k+1}
+    p = v[n_nodes_v * nx:] * ca.DM(sp)
     w = pb.scheme.weight_next
-    xm = (1 - w) * x0 + w * x1
+    # the state the dynamics see on interval k - j, for the delay line (j = 0: this interval)
+    evaluated = [(1 - w) * nodes[L - j] + w * nodes[L - j + 1] for j in range(L + 1)]
+    x0, x1 = nodes[L], nodes[L + 1]
+    xm = evaluated[0]
     xdot = (x1 - x0) / pb.step
-    tau = ctrl.torque(xm, p) + noise
+    tau = ctrl.torque(xm, p, DelayLine(evaluated, pb.step)) + noise
     row_scale = np.r_[sx[nq:], np.full(nq, _torque_scale(plant))]
     res = plant.residual(xm, xdot, tau, u) / ca.DM(row_scale)
     jac = ca.jacobian(res, v)
@@ -157,8 +166,10 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     # ---- where each interval's unknowns sit in z -------------------------------------------
     e_idx = np.repeat(np.arange(M), N - 1)
     k_idx = np.tile(np.arange(N - 1), M)
-    base = e_idx * nx * N + k_idx * nx
-    idx = np.vstack([base + i for i in range(2 * nx)]
+    # node k - L + i of each interval, clamped to node 0 (constant history before the window)
+    node = np.maximum(k_idx[None, :] - L + np.arange(n_nodes_v)[:, None], 0)  # (L + 2, K)
+    state_rows = [e_idx * nx * N + node[i] * nx + c for i in range(n_nodes_v) for c in range(nx)]
+    idx = np.vstack(state_rows
                     + [np.full(K, layout.n_states_total + j) for j in range(n_p)])  # (nv, K)
     U = ca.DM(np.tile(pb.inputs.T, (1, M)))
     NZ = ca.DM(np.concatenate(list(pb.process_noise), axis=0).T)
@@ -202,19 +213,37 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     c = DEG**2 / n_err
     err = z[obj_idx.tolist()] * ca.DM(obj_scale) - ca.DM(meas)
     f = c * ca.sumsqr(err)
+    p_z = z[layout.n_states_total:]
+    penalty = ctrl.penalty(p_z * ca.DM(sp))
+    if not _is_zero(penalty):
+        f = f + penalty
 
     # ---- Hessian of the Lagrangian (upper triangle) -----------------------------------------
     hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
     kk = np.repeat(np.arange(K), hr.size)
-    rows = idx[np.tile(hr, K), kk]
-    cols = idx[np.tile(hc, K), kk]
+    r_glob = idx[np.tile(hr, K), kk]
+    c_glob = idx[np.tile(hc, K), kk]
+    rows, cols = np.minimum(r_glob, c_glob), np.maximum(r_glob, c_glob)
+    # where history clamping maps two different interval unknowns onto one z entry, their
+    # cross term lands on the diagonal and counts twice there (d2/dz2 of f(z, z))
+    twice = np.flatnonzero((np.tile(hr, K) != np.tile(hc, K)) & (rows == cols))
+    pen_v = ca.SX.sym("pen_v", n_p)
+    pen = ctrl.penalty(pen_v * ca.DM(sp))
+    pen_hess = ca.triu(ca.hessian(pen, pen_v)[0]) if not _is_zero(pen) else ca.SX(n_p, n_p)
+    pr, pc = (np.asarray(a) for a in pen_hess.sparsity().get_triplet())
+    p0_idx = layout.n_states_total
     hess_scatter = Scatter.from_triplets(
-        layout.size, layout.size, np.r_[rows, obj_idx], np.r_[cols, obj_idx]
+        layout.size, layout.size,
+        np.r_[rows, rows[twice], obj_idx, p0_idx + pr], np.r_[cols, cols[twice], obj_idx, p0_idx + pc],
     )
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", m)
     LAM = ca.reshape(lam_g[:n_dyn], nx, K)
-    hess_vals = ca.vertcat(ca.vec(f_hess(V, U, NZ, LAM)), lam_f * ca.DM(2 * c * obj_scale**2))
+    interval_h = ca.vec(f_hess(V, U, NZ, LAM))
+    f_pen_h = ca.Function("penalty_hess", [pen_v], [ca.vertcat(*pen_hess.nonzeros())])
+    hess_vals = ca.vertcat(interval_h, interval_h[twice.tolist()],
+                           lam_f * ca.DM(2 * c * obj_scale**2),
+                           lam_f * f_pen_h(z[layout.n_states_total:]))
     H = hess_scatter.assemble(hess_vals)
 
     p_sym = ca.MX.sym("p", 0)

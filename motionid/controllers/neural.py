@@ -1,0 +1,153 @@
+"""Neural-network controllers: NN (30 parameters) and NNTD (154 parameters), source §4.2.2.
+
+One hidden layer. Inputs are the states (``theta_a, theta_h, theta_a', theta_h'``), divided by
+fixed input scales so that the weights are of order one, at each configured delay; outputs are
+the two joint torques, ``tau = torque_scale * (W2 f(W1 u + b1) + b2)``.
+
+Activation (smooth leaky ReLU of the source, as printed):
+``f(x) = x + c (x - sqrt(x^2 + 1e-4)) / 2`` with ``c = 0.7`` (slope 1 for x >> 0 and ``1 + c``
+for x << 0). The source's text reads like a conventional leaky ReLU with slope 0.3 below zero,
+which is ``c = -0.7``; choose with ``negative_slope`` (slope for x << 0 is ``negative_slope``,
+``c = negative_slope - 1``; the printed form is ``negative_slope = 1.7``).
+
+Parameter order: ``w1_<h>_<i>`` (hidden unit h, input i), ``b1_<h>``, ``w2_<o>_<h>``, ``b2_<o>``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from motionid.controllers.base import Controller
+from motionid.controllers.linear import JOINTS
+from motionid.errors import MotionIdError
+
+STATE_LABELS = ("ankle", "hip", "ankle_rate", "hip_rate")
+#: Fixed input normalization [rad, rad, rad/s, rad/s]: typical magnitudes in quiet stance.
+INPUT_SCALE = (0.05, 0.1, 0.2, 0.5)
+#: Output scale [N m].
+TORQUE_SCALE = 100.0
+#: Printed activation: slope 1.7 for x << 0.
+PRINTED_NEGATIVE_SLOPE = 1.7
+SMOOTHING = 1e-4
+
+
+def activation(x: Any, negative_slope: float = PRINTED_NEGATIVE_SLOPE) -> Any:
+    """Smooth leaky ReLU: slope 1 for x >> 0, ``negative_slope`` for x << 0 (source eq. 4.x)."""
+    c = negative_slope - 1.0
+    return x + c * (x - ca.sqrt(x * x + SMOOTHING)) / 2 if isinstance(x, ca.SX | ca.MX | ca.DM) \
+        else x + c * (x - np.sqrt(x * x + SMOOTHING)) / 2
+
+
+class NeuralNetwork(Controller):
+    """One-hidden-layer network on present and delayed states.
+
+    Parameters
+    ----------
+    hidden : int
+        Number of hidden units (default 4, as the source's NN).
+    delays : sequence of float
+        Input delays [s]; ``(0,)`` is the NN of the source, ``(0, 0.06, 0.12, 0.18)`` with 8
+        hidden units the NNTD.
+    negative_slope : float
+        Activation slope for large negative inputs (1.7 as printed; 0.3 conventional).
+    weight_bound : float
+        Bound on the magnitude of every weight and bias (default 10, dimensionless).
+    """
+
+    name = "nn"
+
+    def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
+                 negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0) -> None:
+        if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
+            raise MotionIdError(f"{self.name}: hidden must be a positive integer, got {hidden!r}")
+        try:
+            d = np.asarray([float(v) for v in delays])
+        except (TypeError, ValueError):
+            raise MotionIdError(f"{self.name}: delays must be numbers of seconds, got {delays!r}") from None
+        if d.size < 1 or not np.all(np.isfinite(d)) or np.any(d < 0) or np.any(np.diff(d) <= 0):
+            raise MotionIdError(f"{self.name}: delays must be >= 0 s and strictly increasing, "
+                                f"got {d.tolist()}")
+        if not (np.isfinite(negative_slope)):
+            raise MotionIdError(f"{self.name}: negative_slope must be finite, got {negative_slope!r}")
+        if not (np.isfinite(weight_bound) and weight_bound > 0):
+            raise MotionIdError(f"{self.name}: weight_bound must be positive, got {weight_bound!r}")
+        self.hidden = int(hidden)
+        self.delays = tuple(float(v) for v in d)
+        self.negative_slope = float(negative_slope)
+        self.weight_bound = float(weight_bound)
+        inputs = [f"{s}_d{k}" for k in range(d.size) for s in STATE_LABELS]
+        names = [f"w1_{h}_{i}" for h in range(self.hidden) for i in inputs]
+        names += [f"b1_{h}" for h in range(self.hidden)]
+        names += [f"w2_{o}_{h}" for o in JOINTS for h in range(self.hidden)]
+        names += [f"b2_{o}" for o in JOINTS]
+        self._names = tuple(names)
+        self.n_inputs = len(inputs)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Weights and biases (see the module docstring)."""
+        return self._names
+
+    @property
+    def parameter_units(self) -> tuple[str, ...]:
+        """All dimensionless (inputs and outputs are normalized)."""
+        return ("1",) * len(self._names)
+
+    def default_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every weight and bias within ``+-weight_bound``."""
+        n = len(self._names)
+        return np.full(n, -self.weight_bound), np.full(n, self.weight_bound)
+
+    def scale(self) -> np.ndarray:
+        """Weights of order one."""
+        return np.ones(len(self._names))
+
+    def max_delay(self, upper: np.ndarray) -> float:
+        """The longest input delay [s]."""
+        return self.delays[-1]
+
+    def _split(self, p: Any):
+        H, I = self.hidden, self.n_inputs
+        w1 = ca.reshape(p[: H * I], I, H).T
+        b1 = p[H * I: H * I + H]
+        o = H * I + H
+        w2 = ca.reshape(p[o: o + 2 * H], H, 2).T
+        b2 = p[o + 2 * H: o + 2 * H + 2]
+        return w1, b1, w2, b2
+
+    def torque(self, x: Any, p: Any, delayed: Any = None) -> Any:
+        """Joint torques [N m]."""
+        scale = ca.DM(INPUT_SCALE)
+        u = ca.vertcat(*((x if (d == 0 or delayed is None) else delayed(d)) / scale
+                         for d in self.delays))
+        w1, b1, w2, b2 = self._split(p)
+        hidden = activation(w1 @ u + b1, self.negative_slope)
+        return TORQUE_SCALE * (w2 @ hidden + b2)
+
+    def to_dict(self) -> dict:
+        """Configuration: hidden units, delays, activation slope, weight bound."""
+        return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
+                "negative_slope": self.negative_slope, "weight_bound": self.weight_bound}
+
+
+class NN(NeuralNetwork):
+    """The source's NN: 4 hidden units on the present state (30 parameters)."""
+
+    name = "nn"
+
+    def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,), **options: Any) -> None:
+        super().__init__(hidden, delays, **options)
+
+
+class NNTD(NeuralNetwork):
+    """The source's NNTD: 8 hidden units on the state now and 60/120/180 ms ago (154 parameters)."""
+
+    name = "nntd"
+
+    def __init__(self, hidden: int = 8, delays: Sequence[float] = (0.0, 0.06, 0.12, 0.18),
+                 **options: Any) -> None:
+        super().__init__(hidden, delays, **options)

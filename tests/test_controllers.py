@@ -1,0 +1,140 @@
+"""The controller family: parameter counts of the source, nested special cases, configuration errors."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from motionid.controllers import FPD, FPDTD, LSCTD, NN, NNTD, PD, LookupTable, make_controller
+from motionid.controllers.delay import DelayLine
+from motionid.controllers.neural import activation
+from motionid.errors import MotionIdError
+from motionid.problem import IdentificationProblem
+
+FPD_P = {"kp_ankle_ankle": 450.0, "kp_ankle_hip": 320.0, "kd_ankle_ankle": 55.0,
+         "kd_ankle_hip": 50.0, "kp_hip_ankle": -75.0, "kp_hip_hip": 335.0,
+         "kd_hip_ankle": 16.0, "kd_hip_hip": 24.5, "ref_ankle": 0.01, "ref_hip": -0.02}
+
+
+@pytest.mark.parametrize("name, count", [("pd", 6), ("fpd", 10), ("fpdtd", 14), ("lsctd", 34),
+                                         ("nn", 30), ("nntd", 154)])
+def test_parameter_counts_match_the_source(name, count):
+    c = make_controller(name)
+    assert c.n_p == count == len(c.parameter_units) == len(set(c.parameter_names))
+    lo, hi = c.default_bounds()
+    assert lo.shape == hi.shape == c.scale().shape == (count,)
+    assert np.all(lo <= hi) and np.all(np.isfinite(lo)) and np.all(c.scale() > 0)
+
+
+def rng_states(n=7, seed=1):
+    return np.random.default_rng(seed).normal(0, [0.03, 0.06, 0.1, 0.3], size=(n, 4))
+
+
+def history(x, lag_states, step):
+    return DelayLine([ca.DM(s) for s in lag_states], step)
+
+
+def test_fpdtd_without_delay_and_passive_part_is_fpd():
+    x = rng_states()
+    p = {"kpass_ankle": 0.0, "kpass_hip": 0.0, **{k: v for k, v in FPD_P.items() if k[:2] == "kp"
+         or k[:2] == "kd"}, "delay_ankle": 0.0, "delay_hip": 0.0,
+         "ref_ankle": FPD_P["ref_ankle"], "ref_hip": FPD_P["ref_hip"]}
+    np.testing.assert_allclose(FPDTD().evaluate(x, p), FPD().evaluate(x, FPD_P), rtol=1e-12)
+
+
+def test_fpdtd_uses_each_joints_own_delay():
+    c = FPDTD()
+    p = c.check_parameters({**{k: 0.0 for k in c.parameter_names}, "kp_ankle_ankle": 100.0,
+                            "kp_hip_hip": 10.0, "delay_ankle": 0.06, "delay_hip": 0.02})
+    lags = [np.array([0.01 * j, -0.02 * j, 0, 0]) for j in range(8)]  # angles grow with lag
+    tau = np.asarray(ca.evalf(c.torque(ca.DM(lags[0]), ca.DM(p), history(None, lags, 0.02)))).ravel()
+    assert tau[0] == pytest.approx(-100.0 * 0.03)  # ankle angle 3 samples ago
+    assert tau[1] == pytest.approx(10.0 * 0.02)  # hip angle 1 sample ago
+
+
+def test_lsctd_with_one_zero_delay_is_fpd_and_sums_gains():
+    c = LSCTD(delays=(0.0,))
+    assert c.n_p == 10
+    x = rng_states()
+    np.testing.assert_allclose(c.evaluate(x, list(FPD_P.values())), FPD().evaluate(x, FPD_P),
+                               rtol=1e-12)
+    c4 = LSCTD()
+    p = np.r_[np.tile(list(FPD_P.values())[:8], 4) / 4, 0.01, -0.02]
+    # a state held steady: four quarter matrices act like one full one
+    np.testing.assert_allclose(c4.evaluate(x, p), FPD().evaluate(x, FPD_P), rtol=1e-12)
+    assert c4.summary(p)["kp_ankle_hip_sum"] == pytest.approx(320.0)
+
+
+def test_activation_slopes_printed_and_conventional():
+    big = 50.0
+    for slope in (1.7, 0.3):
+        d_pos = (activation(big + 1e-3, slope) - activation(big, slope)) / 1e-3
+        d_neg = (activation(-big + 1e-3, slope) - activation(-big, slope)) / 1e-3
+        assert d_pos == pytest.approx(1.0, abs=1e-4)
+        assert d_neg == pytest.approx(slope, abs=1e-4)
+
+
+def test_nn_forward_pass_by_hand():
+    c = NN()
+    rng = np.random.default_rng(3)
+    p = rng.uniform(-1, 1, c.n_p)
+    x = np.array([0.02, -0.05, 0.1, -0.2])
+    w1 = p[:16].reshape(4, 4)
+    b1 = p[16:20]
+    w2 = p[20:28].reshape(2, 4)
+    b2 = p[28:30]
+    u = x / np.array([0.05, 0.1, 0.2, 0.5])
+    expected = 100.0 * (w2 @ activation(w1 @ u + b1) + b2)
+    np.testing.assert_allclose(c.evaluate(x, p), expected, rtol=1e-12)
+    assert NNTD().max_delay(None) == pytest.approx(0.18)
+    assert NN(hidden=6).n_p == 6 * 5 + 6 * 2 + 2
+
+
+def test_table_reproduces_a_pd_law_and_reads_as_gains():
+    t = LookupTable()
+    pd = {"kp_ankle": 970.0, "kd_ankle": 30.0, "kp_hip": 237.0, "kd_hip": 10.6,
+          "ref_ankle": 0.0007, "ref_hip": -0.0015}
+    p = t.embed_pd(pd)
+    x = rng_states(20) * 2  # some beyond the grid: the C^1 continuation stays linear
+    np.testing.assert_allclose(t.evaluate(x, p), PD().evaluate(x, pd), rtol=1e-9, atol=1e-9)
+    s = t.summary(p)
+    assert s["stiffness_ankle_from_ankle"] == pytest.approx(970.0, rel=1e-6)
+    assert s["damping_hip_from_hip_rate"] == pytest.approx(10.6, rel=1e-6)
+    g = t.gain_map(p, "ankle", resolution=11)
+    assert np.allclose(g["gain_ankle"], 970.0, rtol=1e-6)
+    assert float(t.penalty(ca.DM(p))) == pytest.approx(0.0, abs=1e-12)  # linear: no curvature
+
+
+def test_table_penalty_grows_with_roughness():
+    t = LookupTable(points=5)
+    p = np.zeros(t.n_p)
+    p[12] = 10.0  # one spike in the middle of the ankle table
+    assert float(t.penalty(ca.DM(p))) == pytest.approx(1e-4 * (4 * 10**2 + 2 * 20**2))
+
+
+@pytest.mark.parametrize("build, match", [
+    (lambda: FPDTD(max_delay=-0.1), "max_delay"),
+    (lambda: LSCTD(delays=(0.0, -0.06)), "delays"),
+    (lambda: LSCTD(delays=(0.06, 0.06)), "increasing"),
+    (lambda: NN(hidden=0), "hidden"),
+    (lambda: NNTD(delays=(0.0, -1.0)), "delays"),
+    (lambda: LookupTable(points=1), "points"),
+    (lambda: LookupTable(points=3), "too few"),
+    (lambda: LookupTable(ranges={"ankle": (0.1, -0.1)}), "range of ankle"),
+    (lambda: LookupTable(inputs=(("ankle", "knee"), ("hip", "hip_rate"))), "knee"),
+    (lambda: make_controller("nn", hiden=4), "hiden"),
+])
+def test_bad_configuration_names_the_setting(build, match):
+    with pytest.raises(MotionIdError, match=match):
+        build()
+
+
+def test_delay_longer_than_window_and_negative_delay_bounds_are_rejected(recording, plant):
+    short = recording.window(170.0, 170.2)
+    with pytest.raises(MotionIdError, match="not shorter than"):
+        IdentificationProblem.from_recording(short, plant, FPDTD())
+    with pytest.raises(MotionIdError, match="delay_ankle.*negative"):
+        IdentificationProblem.from_recording(recording.window(170, 172), plant, FPDTD(),
+                                             bounds={"delay_ankle": (-0.05, 0.2)})
+    with pytest.raises(MotionIdError, match="episodes"):
+        IdentificationProblem.from_recording(recording.window(170, 172), plant, FPDTD(),
+                                             episodes=0)
