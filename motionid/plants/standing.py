@@ -84,6 +84,40 @@ class StandingPlant(Plant):
             "energy": ca.Function("energy", [q, u], [energy]),
         }
 
+    @cached_property
+    def _numpy_terms(self):
+        d = derive()
+        values = dict(zip(d["params"], [*self.segments.as_array(), self.gravity], strict=True))
+        m, b = d["mass_matrix"].subs(values), d["bias"].subs(values)
+        return sm.lambdify([*d["q"], *d["u"], d["a"]], [m[0, 0], m[0, 1], m[1, 1], b[0], b[1]],
+                           modules="numpy", cse=True)
+
+    def forward_batch(self, x: np.ndarray, tau: np.ndarray, a: np.ndarray | float) -> np.ndarray:
+        """Explicit dynamics for many states at once, in NumPy (for batch simulation).
+
+        Parameters
+        ----------
+        x : ndarray, shape (B, 4)
+            States [rad, rad, rad/s, rad/s].
+        tau : ndarray, shape (B, 2)
+            Joint torques [N m].
+        a : float or ndarray, shape (B,)
+            Platform acceleration [m/s^2].
+
+        Returns
+        -------
+        ndarray, shape (B, 4)
+            ``x'``.
+        """
+        m00, m01, m11, b0, b1 = self._numpy_terms(x[:, 0], x[:, 1], x[:, 2], x[:, 3], a)
+        r0, r1 = tau[:, 0] - b0, tau[:, 1] - b1
+        det = m00 * m11 - m01 * m01
+        out = np.empty_like(x)
+        out[:, 0], out[:, 1] = x[:, 2], x[:, 3]
+        out[:, 2] = (m11 * r0 - m01 * r1) / det
+        out[:, 3] = (m00 * r1 - m01 * r0) / det
+        return out
+
     def mass_matrix(self, q: Any) -> Any:
         """Mass matrix M(q) [kg m^2]."""
         return self._functions["mass"](q)

@@ -1,0 +1,188 @@
+"""Many closed-loop simulations at once: fixed-step RK4 vectorized over initial states.
+
+The practical-stability test (SPEC §5) simulates 14,641 initial states for 40 s each; the source
+needed a supercomputer. Here every RK4 stage is a handful of NumPy operations on arrays of all
+trajectories: the plant's explicit dynamics come as NumPy expressions
+(:meth:`StandingPlant.forward_batch`), and a controller that is affine in its (present and
+delayed) states — PD, FPD, FPDTD, LSCTD — becomes one matrix product per stage. Other laws (NN,
+table) are evaluated by their compiled CasADi function mapped over the batch.
+
+Delays use the sensed-state history at the integration step with the same delay line as the
+optimizer (stage ``c`` asks for lag ``d - c dt``). A trajectory whose angle leaves +-90 degrees
+has fallen: it is frozen and reported as such.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from motionid.controllers.base import Controller
+from motionid.controllers.delay import DelayLine, lags_needed
+from motionid.errors import MotionIdError
+from motionid.plants.base import Plant
+
+FALLEN = np.pi / 2
+STAGES = (0.0, 0.5, 0.5, 1.0)
+
+
+@dataclass
+class BatchResult:
+    """What a batch simulation kept.
+
+    Attributes
+    ----------
+    time : ndarray
+        Times [s] of the stored states (every ``store_every``-th step, from 0).
+    states : ndarray, shape (len(time), B, n_x) or None
+        Stored states; NaN after a trajectory fell.
+    fell_at : ndarray, shape (B,)
+        Time [s] at which each trajectory fell (inf if it never did).
+    rms : ndarray, shape (B, n_q) or None
+        RMS difference of each trajectory's angles from the reference [rad] (inf if it fell).
+    """
+
+    time: np.ndarray
+    states: np.ndarray | None
+    fell_at: np.ndarray
+    rms: np.ndarray | None
+
+
+class _StageTorque:
+    """Torque at one RK4 stage from the present state and the sensed history."""
+
+    def __init__(self, controller: Controller, p: np.ndarray, dt: float, L: int, c: float):
+        nx = controller.n_x
+        x = ca.SX.sym("x", nx)
+        H = ca.SX.sym("H", nx, L + 1)
+        line = DelayLine([H[:, j] for j in range(L + 1)], dt)
+        tau = controller.torque(x, ca.DM(p), lambda d: line(d - c * dt))
+        inputs = ca.vertcat(x, ca.vec(H))
+        jac = ca.jacobian(tau, inputs)
+        self.affine = bool(jac.is_constant()) if isinstance(jac, ca.SX) else False
+        if self.affine:
+            f = ca.Function("tau", [x, H], [tau, jac])
+            t0, g = f(np.zeros(nx), np.zeros((nx, L + 1)))
+            self.offset = np.asarray(t0).ravel()
+            g = np.asarray(g)
+            self.g_present = g[:, :nx].T  # (nx, n_tau)
+            # columns of vec(H) are column-major: lag j, state i -> j * nx + i
+            self.g_history = g[:, nx:].T  # (nx (L + 1), n_tau)
+        else:
+            self.function = ca.Function("tau", [x, H], [tau])
+            self._mapped: dict[int, ca.Function] = {}
+
+    def __call__(self, x: np.ndarray, ring: np.ndarray, head: int) -> np.ndarray:
+        """``x`` (B, nx) and the history ring (B, L + 1, nx) whose lag 0 sits at ``head``."""
+        n_lag = ring.shape[1]
+        order = (head + np.arange(n_lag)) % n_lag  # ring slot of lag j
+        if self.affine:
+            nx = x.shape[1]
+            g = np.empty_like(self.g_history)
+            for j, slot in enumerate(order):
+                g[slot * nx:(slot + 1) * nx] = self.g_history[j * nx:(j + 1) * nx]
+            return self.offset + x @ self.g_present + ring.reshape(ring.shape[0], -1) @ g
+        B = x.shape[0]
+        if B not in self._mapped:
+            self._mapped[B] = self.function.map(B)
+        H = ring[:, order, :]  # (B, L + 1, nx) in lag order
+        # CasADi wants H as nx x (L + 1) per trajectory, trajectories side by side
+        Hc = np.transpose(H, (2, 0, 1)).reshape(H.shape[2], -1)
+        return np.asarray(self._mapped[B](x.T, Hc)).T
+
+
+def simulate_batch(plant: Plant, controller: Controller, parameters, x0: np.ndarray,
+                   acceleration: np.ndarray, dt: float, *, reference: np.ndarray | None = None,
+                   store_every: int | None = None) -> BatchResult:
+    """Simulate the closed loop from many initial states under one platform input.
+
+    Parameters
+    ----------
+    plant : Plant
+        Must provide ``forward_batch`` (NumPy dynamics), as :class:`StandingPlant` does.
+    controller, parameters
+        The control law and its parameter values.
+    x0 : ndarray, shape (B, n_x)
+        Initial states; the history before t = 0 is held at the initial state.
+    acceleration : ndarray, shape (n_steps,)
+        Platform acceleration [m/s^2], constant over each step.
+    dt : float
+        Step [s].
+    reference : ndarray, shape (n_steps + 1, n_q), optional
+        Angles [rad] to compare with: the result's ``rms`` is each trajectory's RMS difference.
+    store_every : int, optional
+        Keep the states of every ``store_every``-th step (default: none kept, to bound memory;
+        14,641 trajectories of 4,000 steps would take 1.9 GB).
+
+    Returns
+    -------
+    BatchResult
+    """
+    if not hasattr(plant, "forward_batch"):
+        raise MotionIdError(f"plant {plant.name!r} has no NumPy dynamics for batch simulation")
+    if not dt > 0:
+        raise MotionIdError(f"simulation step must be positive, got {dt!r} s")
+    p = controller.check_parameters(parameters)
+    x = np.array(x0, dtype=float, ndmin=2)
+    B, nx = x.shape
+    nq = plant.n_q
+    if nx != plant.n_x:
+        raise MotionIdError(f"initial states must have {plant.n_x} columns, got {nx}")
+    acc = np.asarray(acceleration, float).ravel()
+    n = acc.size
+    if reference is not None:
+        reference = np.asarray(reference, float)
+        if reference.shape != (n + 1, nq):
+            raise MotionIdError(f"reference must have shape {(n + 1, nq)}, got {reference.shape}")
+        sq = (x[:, :nq] - reference[0]) ** 2
+    L = lags_needed(controller.max_delay(p), dt)
+    stages = {c: _StageTorque(controller, p, dt, L, c) for c in set(STAGES)}
+    ring = np.repeat(x[:, None, :], L + 1, axis=1)
+    head = 0
+    stored = [x.copy()] if store_every else []
+    fell_at = np.full(B, np.inf)
+    alive = np.ones(B, dtype=bool)
+    idx = np.arange(B)
+    for k, a in enumerate(acc):
+        xs, rs = (x, ring) if idx.size == B else (x[idx], ring[idx])
+
+        def f(xx, c, a=a, rs=rs, head=head):
+            return plant.forward_batch(xx, stages[c](xx, rs, head), a)
+
+        k1 = f(xs, 0.0)
+        k2 = f(xs + dt / 2 * k1, 0.5)
+        k3 = f(xs + dt / 2 * k2, 0.5)
+        k4 = f(xs + dt * k3, 1.0)
+        xn = xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        head = (head - 1) % (L + 1)
+        if idx.size == B:
+            x = xn
+            ring[:, head] = xn
+        else:
+            x[idx] = xn
+            ring[idx, head] = xn
+        bad = ~np.all(np.isfinite(xn), axis=1) | np.any(np.abs(xn[:, :nq]) > FALLEN, axis=1)
+        if bad.any():
+            fell_at[idx[bad]] = (k + 1) * dt
+            alive[idx[bad]] = False
+            x[idx[bad]] = 0.0
+            idx = np.flatnonzero(alive)
+        if reference is not None:
+            sq[idx] += (x[idx, :nq] - reference[k + 1]) ** 2
+        if store_every and (k + 1) % store_every == 0:
+            snap = np.where(alive[:, None], x, np.nan)
+            stored.append(snap)
+        if idx.size == 0:
+            break
+    rms = None
+    if reference is not None:
+        rms = np.sqrt(sq / (n + 1))
+        rms[~alive] = np.inf
+    steps = np.arange(0, n + 1, store_every) if store_every else np.zeros(0)
+    states = np.stack(stored) if store_every else None
+    if states is not None and states.shape[0] < steps.size:
+        pad = np.full((steps.size - states.shape[0], B, nx), np.nan)
+        states = np.concatenate([states, pad])
+    return BatchResult(time=steps * dt, states=states, fell_at=fell_at, rms=rms)
