@@ -1,0 +1,226 @@
+"""OpenSim text formats: marker trajectories (``.trc``) and motion/storage (``.mot``, ``.sto``).
+
+``.trc`` (tab-separated)::
+
+    PathFileType  4  (X/Y/Z)  walk.trc
+    DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame  OrigNumFrames
+    100  100  3  2  mm  100  1  3
+    Frame#  Time  RHEE            RMT5
+                  X1   Y1   Z1    X2   Y2   Z2
+    <blank line>
+    1  0.00  ...
+
+Missing markers are empty cells (or NaN). Units ``mm`` or ``m``; coordinates are returned in
+metres in the OpenSim frame (X forwards, Y up, Z right: ``frame="opensim"``).
+
+``.mot`` / ``.sto``: a header block (``name``, ``version=1``, ``nRows=``, ``nColumns=``,
+``inDegrees=yes|no``) ended by ``endheader``, then a tab-separated table whose first column is
+``time``. Angles (columns ending ``_angle``, or any rotational coordinate when ``inDegrees=yes``
+and the column is not a force, moment or position) are returned in radians.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from motionid.errors import MotionIdError
+from motionid.io.delimited import parse_delimited, read_text
+from motionid.io.table import SignalTable, check_time
+
+_TRC_UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
+
+
+def read_trc(path: str | Path) -> SignalTable:
+    """Read an OpenSim ``.trc`` marker file (layout in the module docstring).
+
+    Returns
+    -------
+    SignalTable
+        Columns ``NAME.PosX/Y/Z`` [m], ``frame="opensim"``; missing cells are NaN.
+    """
+    path = Path(path)
+    lines = read_text(path, "a .trc marker file").splitlines()
+    if len(lines) < 6 or not lines[0].startswith("PathFileType"):
+        raise MotionIdError(f"{path}, line 1: not a .trc file (expected 'PathFileType ...')")
+    keys = lines[1].split("\t")
+    vals = lines[2].split("\t")
+    if len(keys) != len(vals):
+        raise MotionIdError(f"{path}, line 3: {len(vals)} values for {len(keys)} header keys")
+    info = {k.strip(): v.strip() for k, v in zip(keys, vals, strict=True)}
+    units = info.get("Units", "")
+    if units not in _TRC_UNITS:
+        raise MotionIdError(f"{path}, line 3: Units {units!r}; expected one of {list(_TRC_UNITS)}")
+    try:
+        n_markers = int(info["NumMarkers"])
+    except (KeyError, ValueError):
+        raise MotionIdError(f"{path}, line 3: NumMarkers {info.get('NumMarkers')!r} is not a "
+                            f"whole number") from None
+    names = [n.strip() for n in lines[3].split("\t")[2:] if n.strip()]
+    if [c.strip() for c in lines[3].split("\t")[:2]] != ["Frame#", "Time"]:
+        raise MotionIdError(f"{path}, line 4: expected 'Frame#<tab>Time<tab>marker names'")
+    if len(names) != n_markers:
+        raise MotionIdError(f"{path}, line 4: {len(names)} marker names, NumMarkers is {n_markers}")
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise MotionIdError(f"{path}, line 4: marker name(s) {dup} appear twice")
+    header = ["Frame#", "Time"] + [f"{n}.Pos{a}" for n in names for a in "XYZ"]
+    labels = [c for c in lines[4].split("\t") if c.strip()]
+    if len(labels) != 3 * n_markers:
+        raise MotionIdError(
+            f"{path}, line 5: {len(labels)} coordinate labels for {n_markers} markers (need "
+            f"{3 * n_markers})"
+        )
+    return _trc_rows(path, lines, header, units)
+
+
+def _trc_rows(path: Path, lines: list[str], header: list[str], units: str) -> SignalTable:
+    rows, linenos = [], []
+    for lineno, line in enumerate(lines[5:], start=6):
+        if not line.strip():
+            continue
+        fields = [f.strip() for f in line.rstrip("\r\n").split("\t")]
+        while len(fields) > len(header) and fields[-1] == "":
+            fields.pop()
+        if len(fields) < len(header):
+            fields += [""] * (len(header) - len(fields))  # trailing missing markers
+        if len(fields) != len(header):
+            raise MotionIdError(f"{path}, line {lineno}: {len(fields)} fields, expected "
+                                f"{len(header)}")
+        row = []
+        for j, tok in enumerate(fields):
+            if tok == "" or tok.lower() == "nan":
+                if j < 2:
+                    raise MotionIdError(f"{path}, line {lineno}, column {header[j]!r}: empty")
+                row.append(np.nan)
+                continue
+            try:
+                row.append(float(tok))
+            except ValueError:
+                raise MotionIdError(f"{path}, line {lineno}, column {header[j]!r}: {tok[:40]!r} "
+                                    f"is not a number") from None
+        rows.append(row)
+        linenos.append(lineno)
+    if not rows:
+        raise MotionIdError(f"{path}: no data rows")
+    values = np.array(rows)
+    if np.isinf(values).any():
+        i, j = np.argwhere(np.isinf(values))[0]
+        raise MotionIdError(f"{path}, line {linenos[i]}, column {header[j]!r}: not finite")
+    t = values[:, 1]
+    check_time(path, t, np.asarray(linenos), "Time")
+    scale = _TRC_UNITS[units]
+    data = {h: values[:, j] * scale for j, h in enumerate(header) if j >= 2}
+    return SignalTable(time=t, data=data, units={h: "m" for h in data}, source=str(path),
+                       frame="opensim", meta={"format": "trc", "original_units": units})
+
+
+def write_trc(table: SignalTable, path: str | Path) -> Path:
+    """Write the markers of ``table`` as a ``.trc`` file in millimetres (OpenSim frame)."""
+    path = Path(path)
+    names = table.markers
+    if not names:
+        raise MotionIdError(f"{table.source}: no markers to write")
+    rate = table.rate_hz
+    n = table.time.size
+    with path.open("w") as fh:
+        fh.write(f"PathFileType\t4\t(X/Y/Z)\t{path.name}\n")
+        fh.write("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+                 "OrigDataStartFrame\tOrigNumFrames\n")
+        fh.write(f"{rate:g}\t{rate:g}\t{n}\t{len(names)}\tmm\t{rate:g}\t1\t{n}\n")
+        fh.write("Frame#\tTime\t" + "\t".join(f"{m}\t\t" for m in names).rstrip("\t") + "\n")
+        fh.write("\t\t" + "\t".join(f"X{i}\tY{i}\tZ{i}" for i in range(1, len(names) + 1))
+                 + "\n\n")
+        for i in range(n):
+            cells = [str(i + 1), f"{table.time[i]:.6f}"]
+            for m in names:
+                xyz = table.marker(m)[i]
+                if xyz.size == 2:
+                    xyz = np.array([xyz[0], xyz[1], 0.0])
+                cells += ["" if np.isnan(v) else f"{1000.0 * v:.5f}" for v in xyz]
+            fh.write("\t".join(cells) + "\n")
+    return path
+
+
+def read_mot(path: str | Path) -> SignalTable:
+    """Read an OpenSim ``.mot`` or ``.sto`` file (layout in the module docstring)."""
+    path = Path(path)
+    lines = read_text(path, "a .mot/.sto file").splitlines()
+    end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
+    if end is None:
+        raise MotionIdError(f"{path}: no 'endheader' line (not an OpenSim .mot/.sto file)")
+    settings = {}
+    for line in lines[:end]:
+        if "=" in line:
+            k, v = line.split("=", 1)
+            settings[k.strip()] = v.strip()
+    in_degrees = settings.get("inDegrees", "no").lower() == "yes"
+    parsed = parse_delimited(path, delimiter="auto", comment="#", header_prefix="",
+                             skip_lines=end + 1)
+    if parsed.header[0].lower() != "time":
+        raise MotionIdError(f"{path}, line {parsed.header_line}: the first column must be "
+                            f"'time', found {parsed.header[0]!r}")
+    if "nRows" in settings and settings["nRows"].isdigit() and \
+            int(settings["nRows"]) != parsed.values.shape[0]:
+        raise MotionIdError(f"{path}: header says nRows={settings['nRows']}, the file has "
+                            f"{parsed.values.shape[0]} rows (truncated?)")
+    t = parsed.values[:, 0]
+    check_time(path, t, parsed.lines, parsed.header[0])
+    data, units = {}, {}
+    for j, h in enumerate(parsed.header[1:], start=1):
+        v = parsed.values[:, j]
+        kind = _mot_kind(h)
+        if kind == "angle":
+            data[h], units[h] = (np.deg2rad(v), "rad") if in_degrees else (v, "rad")
+        elif kind == "speed" and in_degrees:
+            data[h], units[h] = np.deg2rad(v), "rad/s"
+        else:
+            data[h], units[h] = v, {"moment": "N*m", "force": "N", "position": "m",
+                                    "speed": "rad/s"}.get(kind, "?")
+    return SignalTable(time=t, data=data, units=units, source=str(path), frame="opensim",
+                       meta={"format": "mot", "header": settings})
+
+
+def _mot_kind(name: str) -> str:
+    low = name.lower()
+    if low.endswith(("_moment", "_torque")) or "moment" in low:
+        return "moment"
+    if low.endswith(("_force", "_vx", "_vy", "_vz")) or "force" in low:
+        return "force"
+    if low.endswith(("_px", "_py", "_pz", "_tx", "_ty", "_tz", "_position")):
+        return "position"
+    if low.endswith(("_speed", "_velocity", "_u")):
+        return "speed"
+    return "angle"
+
+
+def write_mot(columns: dict[str, np.ndarray], path: str | Path, name: str = "motionid",
+              comment: str | None = None) -> Path:
+    """Write columns (``time`` first, SI units, angles in radians) as an OpenSim ``.mot``.
+
+    Angle columns (``*_angle``) are written in degrees with ``inDegrees=yes`` so that OpenSim
+    shows them as coordinates; velocities in deg/s; moments [N*m or N*m/kg] unchanged.
+    """
+    path = Path(path)
+    if "time" not in columns:
+        raise MotionIdError("write_mot: columns must include 'time'")
+    names = ["time"] + [c for c in columns if c != "time"]
+    n = len(columns["time"])
+    out = []
+    for c in names:
+        v = np.asarray(columns[c], dtype=float)
+        if v.shape != (n,):
+            raise MotionIdError(f"write_mot: column {c!r} has shape {v.shape}, time has ({n},)")
+        kind = _mot_kind(c) if c != "time" else "time"
+        out.append(np.rad2deg(v) if kind in ("angle", "speed") else v)
+    with path.open("w") as fh:
+        fh.write(f"{name}\nversion=1\nnRows={n}\nnColumns={len(names)}\ninDegrees=yes\n")
+        if comment:
+            for line in comment.splitlines():
+                fh.write(f"# {line}\n")
+        fh.write("endheader\n")
+        fh.write("\t".join(names) + "\n")
+        for i in range(n):
+            fh.write("\t".join(f"{col[i]:.8g}" for col in out) + "\n")
+    return path
