@@ -178,6 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_simulate)
 
     # Subcommands that live in their own modules register here, one line each.
+    from motionid import cli_data, cli_study
+
+    for module in (cli_data, cli_study):
+        module.register(sub)
     return ap
 
 

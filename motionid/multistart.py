@@ -181,3 +181,20 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
                                       f"{type(exc).__name__}: {exc}")
             finish(i, sol)
     return results  # type: ignore[return-value]
+
+
+def can_fork() -> bool:
+    """True where this process may fork children (POSIX and not a daemonic worker)."""
+    return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
+
+
+def solve_start(tp: TranscribedProblem, p0: np.ndarray, seed: int, timeout: float) -> Solution:
+    """Solve one start of a built NLP; failure is returned as data.
+
+    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here.
+    """
+    if can_fork():
+        out: list[Solution] = []
+        _run_forked(tp, [(seed, p0)], 1, timeout, lambda _i, sol: out.append(sol))
+        return out[0]
+    return run_starts(tp.problem, [(seed, p0)], workers=1, transcribed=tp)[0]

@@ -1,0 +1,69 @@
+"""``motionid study run|status|report``: studies described in one file (see motionid.study)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from motionid.errors import MotionIdError
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run or resume a study; exit 0 when every start has a record."""
+    from motionid.study import load_study, run_study
+
+    if args.workers is not None and args.workers < 1:
+        raise MotionIdError(f"--workers must be >= 1, got {args.workers}")
+    spec = load_study(args.study, output=args.output)
+    run = run_study(spec, workers=args.workers, scheduler=args.scheduler,
+                    progress=not args.quiet, retry_crashed=not args.keep_crashed)
+    print(f"study {spec.name!r}: {run.total} starts, {run.skipped} already done, {run.ran} run now "
+          f"({run.done} succeeded, {run.failed} failed in all"
+          + (f"; {run.redone_corrupt} corrupt records redone" if run.redone_corrupt else "")
+          + f") in {run.seconds:.1f} s; results in {run.output}")
+    return 0
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    """Print how far a study has got (works while it runs)."""
+    from motionid.study import format_status, study_status
+
+    st = study_status(args.output)
+    print(json.dumps(st, indent=1) if args.json else format_status(st))
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Write the study's tables, figures and HTML page."""
+    from motionid.study import write_report
+
+    files = write_report(args.output, args.to)
+    print(f"wrote {files['report.html']} ({len(files)} files)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``study`` command (``run``, ``status``, ``report``) to the ``motionid`` parser."""
+    st = sub.add_parser("study", help="run, watch and report a study described in one file")
+    ss = st.add_subparsers(dest="study_command", required=True)
+
+    r = ss.add_parser("run", help="run or resume a study (finished starts are kept)")
+    r.add_argument("study", help="study file (.toml, .yml, .yaml)")
+    r.add_argument("--workers", type=int, default=None, help="local worker processes [cores]")
+    r.add_argument("--scheduler", default=None,
+                   help="Dask scheduler address (tcp://HOST:PORT), or 'local' for a LocalCluster")
+    r.add_argument("--output", default=None, help="output folder [the study file's `output`]")
+    r.add_argument("--keep-crashed", action="store_true",
+                   help="do not redo starts recorded as Exception/WorkerDied/Timeout")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_run)
+
+    s = ss.add_parser("status", help="how far a study has got (also while it runs)")
+    s.add_argument("output", help="the study's output folder")
+    s.add_argument("--json", action="store_true", help="machine-readable")
+    s.set_defaults(func=cmd_status)
+
+    p = ss.add_parser("report", help="tables, figures and one self-contained HTML page")
+    p.add_argument("output", help="the study's output folder")
+    p.add_argument("--to", default=None, help="report folder [OUT/report]")
+    p.set_defaults(func=cmd_report)
