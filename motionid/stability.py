@@ -1,22 +1,36 @@
-"""Local stability of an identified closed loop: equilibrium and eigenvalues.
+"""Local stability of an identified closed loop: equilibrium and eigenvalues, also on a grid.
 
-The grid-based practical-stability evaluation of the source (SPEC §5) builds on these pieces.
+Without feedback delays the closed loop ``x' = f(x)`` is linearized exactly, ``A = df/dx``.
+With delays the linearization is a delay-differential equation
+``x'(t) = sum_j B_j x(t - j h)`` (the delay line distributes each delay over the samples
+``j h``); it is discretized with step ``h`` (delayed terms sampled at mid-step and held over
+the step, exact matrix exponential for the present-state part) into a companion matrix whose
+eigenvalues ``mu`` give ``s = log(mu) / h``. This is the standard finite-dimensional
+approximation of the rightmost spectrum of a delay system (Breda, Maset & Vermiglio 2005);
+its error shrinks with ``h``.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+from scipy.linalg import expm
 
 from motionid.controllers.base import Controller
+from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 
+#: Step [s] of the discretization of delayed loops for eigenvalues.
+EIGEN_STEP = 0.01
+
 
 def _closed_loop(plant: Plant, controller: Controller) -> tuple[ca.Function, ca.Function]:
+    """``f(x, p)`` and ``df/dx`` with every delayed state equal to the present one."""
     x = ca.SX.sym("x", plant.n_x)
     p = ca.SX.sym("p", controller.n_p)
-    xdot = plant.forward(x, controller.torque(x, p), ca.DM.zeros(len(plant.input_names)))
+    tau = controller.torque(x, p, DelayLine([x], 1.0))
+    xdot = plant.forward(x, tau, ca.DM.zeros(len(plant.input_names)))
     return ca.Function("f", [x, p], [xdot]), ca.Function("A", [x, p], [ca.jacobian(xdot, x)])
 
 
@@ -24,8 +38,8 @@ def equilibrium(plant: Plant, controller: Controller, parameters, guess=None,
                 tol: float = 1e-12) -> np.ndarray:
     """Static equilibrium ``x*`` (zero rates, platform at rest) near ``guess`` (default upright).
 
-    Solved by Newton's method on the accelerations; raises :class:`MotionIdError` when it
-    does not converge.
+    Delays do not move an equilibrium. Solved by Newton's method on the accelerations; raises
+    :class:`MotionIdError` when it does not converge.
     """
     p = controller.check_parameters(parameters)
     f, jac = _closed_loop(plant, controller)
@@ -41,12 +55,78 @@ def equilibrium(plant: Plant, controller: Controller, parameters, guess=None,
     raise MotionIdError(f"no static equilibrium found near {guess} for {controller.as_dict(p)}")
 
 
-def upright_eigenvalues(plant: Plant, controller: Controller, parameters) -> np.ndarray:
+def lag_jacobians(plant: Plant, controller: Controller, parameters, step: float = EIGEN_STEP
+                  ) -> tuple[ca.Function, int]:
+    """``J(x) = [B_0, B_1, ... B_L]`` (``n_x x n_x (L + 1)``): the closed loop's sensitivity to
+    the state ``j step`` seconds ago, all lags held at ``x``; and ``L`` (0 without delays)."""
+    p = controller.check_parameters(parameters)
+    L = lags_needed(controller.max_delay(p), step)
+    nx = plant.n_x
+    X = ca.SX.sym("X", nx, L + 1)
+    line = DelayLine([X[:, j] for j in range(L + 1)], step)
+    # delayed terms are held over each step of the discretization: sample them at mid-step
+    shift = 0.5 * step if L > 0 else 0.0
+    tau = controller.torque(X[:, 0], ca.DM(p), lambda d: line(d - shift))
+    xdot = plant.forward(X[:, 0], tau, ca.DM.zeros(len(plant.input_names)))
+    J = ca.jacobian(xdot, ca.vec(X))
+    x = ca.SX.sym("x", nx)
+    J_at = ca.substitute(J, ca.vec(X), ca.repmat(x, L + 1, 1))
+    return ca.Function("lag_jacobians", [x], [J_at]), L
+
+
+def eigenvalues_at(plant: Plant, controller: Controller, parameters, states: np.ndarray,
+                   step: float = EIGEN_STEP) -> np.ndarray:
+    """Eigenvalues [1/s] of the closed loop linearized at each of ``states`` (shape (B, n_x)).
+
+    Returns an array of shape ``(B, n_x)`` without delays (exact), ``(B, n_x (L + 1))`` with
+    delays (discretized with ``step``; see the module docstring).
+    """
+    states = np.array(states, float, ndmin=2)
+    B, nx = states.shape
+    J, L = lag_jacobians(plant, controller, parameters, step)
+    Js = np.asarray(J.map(B)(states.T)).reshape(nx, B, nx * (L + 1))
+    Js = np.transpose(Js, (1, 0, 2))  # (B, nx, nx (L + 1)); column block j: lag j
+    if L == 0:
+        return np.linalg.eigvals(Js)
+    B0 = Js[:, :, :nx]
+    aug = np.zeros((B, 2 * nx, 2 * nx))
+    aug[:, :nx, :nx] = B0 * step
+    aug[:, :nx, nx:] = np.eye(nx) * step
+    E = expm(aug)
+    phi, gamma = E[:, :nx, :nx], E[:, :nx, nx:]
+    n = nx * (L + 1)
+    T = np.zeros((B, n, n))
+    T[:, :nx, :nx] = phi
+    T[:, :nx, nx:] = gamma @ Js[:, :, nx:]
+    T[:, nx:, :-nx] = np.eye(n - nx)
+    mu = np.linalg.eigvals(T).astype(complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (np.log(np.abs(mu)) + 1j * np.angle(mu)) / step
+
+
+def upright_eigenvalues(plant: Plant, controller: Controller, parameters,
+                        step: float = EIGEN_STEP, keep: int = 8) -> np.ndarray:
     """Eigenvalues [1/s] of the closed loop linearized at its equilibrium near upright,
     sorted by decreasing imaginary part, then by real part (as in the source's Tables XV-XVI).
+
+    With delays only the ``keep`` rightmost of the discretized spectrum are returned.
     """
     p = controller.check_parameters(parameters)
     x_eq = equilibrium(plant, controller, p)
-    _, jac = _closed_loop(plant, controller)
-    ev = np.linalg.eigvals(np.asarray(jac(x_eq, p)))
+    ev = eigenvalues_at(plant, controller, p, x_eq[None, :], step)[0]
+    if ev.size > plant.n_x:
+        ev = ev[np.isfinite(ev)]
+        ev = ev[np.argsort(-ev.real)][:keep]
     return np.array(sorted(ev, key=lambda z: (-z.imag, z.real)))
+
+
+def operating_grid(ranges: np.ndarray, points: int = 11) -> np.ndarray:
+    """All combinations of ``points`` values per state spanning ``ranges`` (shape (n_x, 2)):
+    shape ``(points ** n_x, n_x)``; 11 values of 4 states give the source's 14,641 points."""
+    ranges = np.asarray(ranges, float)
+    if not isinstance(points, int | np.integer) or points < 2:
+        raise MotionIdError(f"grid points per state must be an integer >= 2, got {points!r}")
+    if ranges.ndim != 2 or ranges.shape[1] != 2 or np.any(ranges[:, 0] > ranges[:, 1]):
+        raise MotionIdError(f"ranges must be (low, high) per state, got {ranges.tolist()}")
+    axes = [np.linspace(lo, hi, points) for lo, hi in ranges]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, ranges.shape[0])

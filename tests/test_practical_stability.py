@@ -1,0 +1,113 @@
+"""Grid eigenvalues, delayed-loop eigenvalues, and the forward-simulation stability test."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionid.batch_simulate import simulate_batch
+from motionid.cli import main
+from motionid.controllers import make_controller
+from motionid.demo import TRUE_PARAMETERS
+from motionid.errors import MotionIdError
+from motionid.io import write_csv
+from motionid.practical_stability import data_ranges, evaluate_stability, held_out_window
+from motionid.simulate import synthetic_recording
+from motionid.stability import _closed_loop, eigenvalues_at, equilibrium, operating_grid, upright_eigenvalues
+from motionid.validation import TRUE_FPDTD
+
+RANGES = np.radians([[-3.87, 2.41], [-9.49, 11.50], [-16.53, 18.38], [-50.74, 65.00]])
+
+
+def test_grid_has_the_sources_size_and_spans_the_ranges():
+    g = operating_grid(RANGES)
+    assert g.shape == (14641, 4)
+    np.testing.assert_allclose(g.min(axis=0), RANGES[:, 0])
+    np.testing.assert_allclose(g.max(axis=0), RANGES[:, 1])
+    with pytest.raises(MotionIdError, match="points"):
+        operating_grid(RANGES, 1)
+
+
+def test_batched_eigenvalues_equal_pointwise_linearization(plant):
+    ctrl = make_controller("fpd")
+    p = ctrl.check_parameters(TRUE_PARAMETERS["fpd"])
+    g = operating_grid(RANGES, 3)
+    _, jac = _closed_loop(plant, ctrl)
+    ref = np.array([np.sort_complex(np.linalg.eigvals(np.asarray(jac(x, p)))) for x in g])
+    np.testing.assert_allclose(np.sort_complex(eigenvalues_at(plant, ctrl, p, g)), ref,
+                               atol=1e-10)
+
+
+def test_delayed_eigenvalues_converge_and_predict_the_simulated_decay(plant):
+    ctrl = make_controller("fpdtd")
+    coarse = upright_eigenvalues(plant, ctrl, TRUE_FPDTD, step=0.01)
+    fine = upright_eigenvalues(plant, ctrl, TRUE_FPDTD, step=0.0025)
+    rightmost = fine[np.argmax(fine.real)]
+    assert abs(coarse[np.argmax(coarse.real)] - rightmost) < 0.01
+    # independent check: decay and frequency of the free response after the fast modes died out
+    x_eq = equilibrium(plant, ctrl, TRUE_FPDTD)
+    dt = 0.002
+    sim = simulate_batch(plant, ctrl, TRUE_FPDTD, (x_eq + [0.01, 0.0, 0.0, 0.0])[None, :],
+                         np.zeros(int(12 / dt)), dt, store_every=1)
+    hip = sim.states[:, 0, 1] - x_eq[1]
+    t = sim.time
+    late = t > 4
+    peaks = np.flatnonzero((hip[1:-1] > hip[:-2]) & (hip[1:-1] > hip[2:]) & late[1:-1]) + 1
+    rate = np.polyfit(t[peaks], np.log(hip[peaks]), 1)[0]
+    omega = 2 * np.pi / np.mean(np.diff(t[peaks]))
+    assert rate == pytest.approx(rightmost.real, rel=0.05)
+    assert omega == pytest.approx(abs(rightmost.imag), rel=0.02)
+
+
+@pytest.fixture(scope="module")
+def synthetic(plant):
+    # the validation FPDTD: well damped (rightmost eigenvalue -0.77 /s) and delayed
+    ctrl = make_controller("fpdtd")
+    rec = synthetic_recording(plant, ctrl, TRUE_FPDTD, duration=40.0, seed=5,
+                              process_noise=0.05, sensor_noise=0.0)
+    return ctrl, rec
+
+
+def test_true_stable_controller_is_practically_stable_and_a_weak_one_is_not(plant, synthetic):
+    ctrl, rec = synthetic
+    fit, held = rec.window(0, 20), held_out_window(rec, (0.0, 20.0), 20.0)
+    ranges = data_ranges(fit, plant.coordinate_names)
+    good = evaluate_stability(plant, ctrl, TRUE_FPDTD, ranges=ranges, held_out=held,
+                              points=3, duration=20.0)
+    d = good.to_dict()
+    assert d["grid_points"] == 81 and d["forward_stable_percent"] == 100.0
+    assert d["eigen_stable_percent"] > 50 and d["seconds"] > 0
+    weak = {**TRUE_FPDTD, "kpass_ankle": 0.0, "kp_ankle_ankle": 100.0}
+    bad = evaluate_stability(plant, ctrl, weak, ranges=ranges, held_out=held, points=3,
+                             duration=20.0).to_dict()
+    assert bad["eigen_stable_percent"] == 0.0 and bad["forward_stable_percent"] == 0.0
+    assert bad["fallen_percent"] > 50
+    with pytest.raises(MotionIdError, match="shorter than"):
+        evaluate_stability(plant, ctrl, TRUE_FPDTD, ranges=ranges, held_out=held, duration=30.0)
+    with pytest.raises(MotionIdError, match="outside the fit window"):
+        held_out_window(rec, (0.0, 30.0), 20.0)
+
+
+def test_cli_stability_writes_the_documented_fields(plant, synthetic, tmp_path, capsys):
+    ctrl, rec = synthetic
+    csv = write_csv(rec, tmp_path / "syn.csv")
+    result = {
+        "controller": "fpd", "controller_config": ctrl.to_dict(), "plant": plant.to_dict(),
+        "parameters": TRUE_FPDTD, "problem": {"window": [0.0, 20.0]},
+        "recording": {"source": str(csv)},
+    }
+    rj = tmp_path / "r.json"
+    rj.write_text(json.dumps(result))
+    out = tmp_path / "s.json"
+    code = main(["stability", str(rj), "--points", "3", "--duration", "15", "--output", str(out),
+                 "--plot", str(tmp_path / "s.png")])
+    assert code == 0
+    s = json.loads(out.read_text())
+    for key in ("upright_eigenvalues", "eigen_stable_percent", "forward_stable_percent",
+                "grid_points", "seconds"):
+        assert key in s
+    assert len(s["upright_eigenvalues"]) == 8 and all(re < 0 for re, _ in s["upright_eigenvalues"])
+    assert (tmp_path / "s.png").stat().st_size > 10_000
+    rj.write_text(json.dumps({"controller": "fpd"}))
+    assert main(["stability", str(rj)]) == 2
+    assert "not a 'motionid identify' result" in capsys.readouterr().err
