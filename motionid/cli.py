@@ -159,6 +159,23 @@ def cmd_stability(args) -> int:
     return 0
 
 
+def cmd_validate_standing(args) -> int:
+    from motionid.demo import bundled_recording
+    from motionid.report.validation_plots import plot_validation
+    from motionid.validation import run_standing_validation
+
+    plant = _plant_from_args(args, bundled_recording())
+    summary = run_standing_validation(
+        args.output, plant, realizations=args.realizations, lengths=args.lengths,
+        starts=args.starts, workers=args.workers, nodes_per_second=args.nodes_per_second,
+        sensor_noise=args.sensor_noise, seed=args.seed,
+        solver_options={"max_iter": args.max_iter, "max_wall_time": args.max_wall_time},
+    )
+    print((Path(args.output) / "validation.md").read_text())
+    print(f"wrote {plot_validation(summary, Path(args.output) / 'validation.png')}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from motionid.demo import run_demo
 
@@ -243,6 +260,26 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--output", help="JSON to write")
     st.add_argument("--plot", help="PNG to write")
     st.set_defaults(func=cmd_stability)
+
+    v = sub.add_parser("validate", help="synthetic validation studies with known controllers")
+    vsub = v.add_subparsers(dest="study", required=True)
+    vs = vsub.add_parser("standing", help="recover a known FPDTD from synthetic data (SPEC 6)",
+                         description="Synthetic FPDTD data with pink sensor noise; identify from "
+                         "several data lengths and noise realizations; bias and spread table "
+                         "and figure. Resumable: finished problems in OUTPUT/problems are kept.")
+    vs.add_argument("--output", default="motionid-validation", help="folder [motionid-validation]")
+    vs.add_argument("--realizations", type=int, default=10, help="sensor-noise realizations [10]")
+    vs.add_argument("--lengths", type=float, nargs="+", default=[10, 30, 50, 70, 90],
+                    help="data lengths [s] [10 30 50 70 90]")
+    vs.add_argument("--starts", type=int, default=10, help="random starts per problem [10]")
+    vs.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    vs.add_argument("--nodes-per-second", type=float, default=100.0, help="nodes/s [100]")
+    vs.add_argument("--sensor-noise", type=float, default=0.0001, help="pink noise RMS [rad]")
+    vs.add_argument("--seed", type=int, default=0, help="seed [0]")
+    vs.add_argument("--max-iter", type=int, default=500, help="IPOPT iteration limit [500]")
+    vs.add_argument("--max-wall-time", type=float, default=900.0, help="per start [s] [900]")
+    body(vs)
+    vs.set_defaults(func=cmd_validate_standing)
 
     # Subcommands that live in their own modules register here, one line each.
     from motionid import cli_data, cli_study

@@ -157,7 +157,8 @@ def simulate(plant: Plant, controller: Controller, parameters, perturbation: Per
 def synthetic_recording(plant: Plant, controller: Controller, parameters, *,
                         duration: float = 30.0, seed: int = 0, rate_hz: float = 100.0,
                         process_noise: float = 0.25, sensor_noise: float = 0.0005,
-                        measurement_noise: float = 0.0) -> Recording:
+                        measurement_noise: float = 0.0, noise_seed: int | None = None
+                        ) -> Recording:
     """A recording made by simulating a known controller under random platform pulses.
 
     The closed loop is integrated at 1 kHz; the recording keeps every ``1000 / rate_hz``-th
@@ -177,13 +178,16 @@ def synthetic_recording(plant: Plant, controller: Controller, parameters, *,
         Pink noise RMS [rad] in the controller's angle feedback.
     measurement_noise : float
         Gaussian noise standard deviation [rad] added to the recorded angles.
+    noise_seed : int, optional
+        Seed of the process and sensor noise alone (default ``seed + 1``), so that noise
+        realizations can vary under one perturbation.
     """
     fine = 1000.0
     if not float(fine / rate_hz).is_integer():
         raise MotionIdError(f"rate_hz must divide 1000 Hz, got {rate_hz}")
     pert = Perturbation.random_pulses(duration, seed, rate_hz=fine)
     x = simulate(plant, controller, parameters, pert, process_noise=process_noise,
-                 sensor_noise=sensor_noise, seed=seed + 1)
+                 sensor_noise=sensor_noise, seed=seed + 1 if noise_seed is None else noise_seed)
     k = int(fine / rate_hz)
     sel = slice(None, None, k)
     rng = np.random.default_rng(seed + 2)

@@ -10,8 +10,8 @@ with Keys' cubic-convolution kernel ``K`` (``a = -1/2``; Keys 1981, IEEE Trans A
 ``K`` interpolates (``x(t - j h)`` is returned exactly at ``d = j h``), reproduces quadratics,
 and is continuously differentiable in ``d``, so an identified delay has a gradient everywhere.
 The lag ``-1`` that the kernel needs for ``d < h`` is replaced by lag 0 (the present sample),
-and lags beyond ``L`` by lag ``L``; the optimizer clamps samples before the first node to the
-first node in the same way (constant initial history).
+and lags beyond ``L`` by lag ``L``. The optimizer takes the first ``L`` intervals of a window
+as the history of the rest (their states are tracked, their dynamics not imposed).
 
 With a numeric delay (a Python or NumPy float) the four weights are computed here and the
 result is an exact linear combination of four samples; with a CasADi delay the weights are

@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from motionid.controllers.delay import DelayLine, lags_needed
+from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
@@ -132,12 +133,19 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     plant, ctrl = pb.plant, pb.controller
     nx, nq, ntau, n_p = plant.n_x, plant.n_q, plant.n_tau, ctrl.n_p
     N, M = pb.n_nodes, pb.episodes
-    K = M * (N - 1)  # intervals over all episodes
     sx = state_scale(pb)
     sp = ctrl.scale()
     layout = Layout(nx, N, M, n_p, sx, sp)
-    # an interval sees nodes k - L ... k + 1 (L > 0 only for laws with feedback delays)
+    # An interval sees nodes k - L ... k + 1 (L > 0 only for laws with feedback delays). The
+    # first L intervals of the window are its history: their states are tracked but their
+    # dynamics are not imposed, since the controller's inputs there lie before the window.
     L = lags_needed(ctrl.max_delay(pb.upper), pb.step)
+    if L >= N - 1:
+        raise MotionIdError(
+            f"controller {ctrl.name!r}: its delays need {L} nodes of history, the window has "
+            f"only {N} nodes; use a longer window"
+        )
+    K = M * (N - 1 - L)  # intervals with dynamics, over all episodes
     n_nodes_v = L + 2
     nv = n_nodes_v * nx + n_p
 
@@ -164,31 +172,32 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     f_hess = ca.Function("interval_hess", [v, u, noise, lam], [ca.vertcat(*hess.nonzeros())]).map(K)
 
     # ---- where each interval's unknowns sit in z -------------------------------------------
-    e_idx = np.repeat(np.arange(M), N - 1)
-    k_idx = np.tile(np.arange(N - 1), M)
-    # node k - L + i of each interval, clamped to node 0 (constant history before the window)
-    node = np.maximum(k_idx[None, :] - L + np.arange(n_nodes_v)[:, None], 0)  # (L + 2, K)
+    e_idx = np.repeat(np.arange(M), N - 1 - L)
+    k_idx = np.tile(np.arange(L, N - 1), M)
+    node = k_idx[None, :] - L + np.arange(n_nodes_v)[:, None]  # node k - L + i, shape (L + 2, K)
     state_rows = [e_idx * nx * N + node[i] * nx + c for i in range(n_nodes_v) for c in range(nx)]
     idx = np.vstack(state_rows
                     + [np.full(K, layout.n_states_total + j) for j in range(n_p)])  # (nv, K)
-    U = ca.DM(np.tile(pb.inputs.T, (1, M)))
-    NZ = ca.DM(np.concatenate(list(pb.process_noise), axis=0).T)
+    U = ca.DM(np.tile(pb.inputs[L:].T, (1, M)))
+    NZ = ca.DM(np.concatenate([w[L:] for w in pb.process_noise], axis=0).T)
 
     z = ca.MX.sym("z", layout.size)
     V = ca.reshape(z[idx.ravel(order="F").tolist()], nv, K)
     g_dyn = ca.vec(f_res(V, U, NZ))
     n_dyn = K * nx
 
-    # episodes share their initial state (source §4.2.4): z_0 - z_e = 0 at node 0
+    # episodes share their initial state (source §4.2.4): z_0 - z_e = 0 at node 0, and with
+    # delays the whole history (nodes 0 ... L), which is the same measured past for all
+    n_tie = (L + 1) * nx
     tie_rows, tie_cols, tie_vals = [], [], []
     g_tie = []
     for e in range(1, M):
-        for i in range(nx):
-            r = n_dyn + (e - 1) * nx + i
+        for i in range(n_tie):
+            r = n_dyn + (e - 1) * n_tie + i
             tie_rows += [r, r]
             tie_cols += [i, e * nx * N + i]
             tie_vals += [1.0, -1.0]
-        g_tie.append(z[0:nx] - z[e * nx * N:e * nx * N + nx])
+        g_tie.append(z[0:n_tie] - z[e * nx * N:e * nx * N + n_tie])
     g = ca.vertcat(g_dyn, *g_tie)
     m = int(g.shape[0])
 
@@ -221,12 +230,9 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     # ---- Hessian of the Lagrangian (upper triangle) -----------------------------------------
     hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
     kk = np.repeat(np.arange(K), hr.size)
-    r_glob = idx[np.tile(hr, K), kk]
-    c_glob = idx[np.tile(hc, K), kk]
-    rows, cols = np.minimum(r_glob, c_glob), np.maximum(r_glob, c_glob)
-    # where history clamping maps two different interval unknowns onto one z entry, their
-    # cross term lands on the diagonal and counts twice there (d2/dz2 of f(z, z))
-    twice = np.flatnonzero((np.tile(hr, K) != np.tile(hc, K)) & (rows == cols))
+    # v -> z is increasing (nodes in time order, then parameters): the triangle is kept
+    rows = idx[np.tile(hr, K), kk]
+    cols = idx[np.tile(hc, K), kk]
     pen_v = ca.SX.sym("pen_v", n_p)
     pen = ctrl.penalty(pen_v * ca.DM(sp))
     pen_hess = ca.triu(ca.hessian(pen, pen_v)[0]) if not _is_zero(pen) else ca.SX(n_p, n_p)
@@ -234,14 +240,14 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     p0_idx = layout.n_states_total
     hess_scatter = Scatter.from_triplets(
         layout.size, layout.size,
-        np.r_[rows, rows[twice], obj_idx, p0_idx + pr], np.r_[cols, cols[twice], obj_idx, p0_idx + pc],
+        np.r_[rows, obj_idx, p0_idx + pr], np.r_[cols, obj_idx, p0_idx + pc],
     )
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", m)
     LAM = ca.reshape(lam_g[:n_dyn], nx, K)
     interval_h = ca.vec(f_hess(V, U, NZ, LAM))
     f_pen_h = ca.Function("penalty_hess", [pen_v], [ca.vertcat(*pen_hess.nonzeros())])
-    hess_vals = ca.vertcat(interval_h, interval_h[twice.tolist()],
+    hess_vals = ca.vertcat(interval_h,
                            lam_f * ca.DM(2 * c * obj_scale**2),
                            lam_f * f_pen_h(z[layout.n_states_total:]))
     H = hess_scatter.assemble(hess_vals)

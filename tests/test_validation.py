@@ -1,0 +1,52 @@
+"""The synthetic validation study: recovery of the known FPDTD, resumability, the table."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionid.cli import main
+from motionid.validation import TRUE_FPDTD, markdown_table, run_standing_validation, true_bounds
+
+
+def test_bounds_are_zero_to_twice_the_truth_either_sign():
+    b = true_bounds(TRUE_FPDTD)
+    assert b["kp_hip_ankle"] == (-60.0, 0.0) and b["kpass_ankle"] == (0.0, 760.0)
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory, plant):
+    out = tmp_path_factory.mktemp("validation")
+    summary = run_standing_validation(out, plant, realizations=2, lengths=(6.0,), starts=1,
+                                      workers=1, sensor_noise=0.0, log=lambda s: None)
+    return out, summary
+
+
+def test_noise_free_data_give_the_true_controller(study):
+    _, summary = study
+    assert summary["failed_problems"] == [0]
+    for name, bias in summary["bias_percent"].items():
+        # 6 s of data: the passive stiffness and the small cross gain (-30 N m/rad) are the
+        # least determined, as in the source
+        limit = 10.0 if name.startswith(("kpass", "kp_hip_ankle")) else 2.5
+        assert abs(bias[0]) < limit, (name, bias)
+
+
+def test_finished_problems_are_kept_and_reused(study, plant):
+    out, summary = study
+    files = sorted(p.name for p in (out / "problems").glob("*.json"))
+    assert files == ["r0_L6.json", "r1_L6.json"]
+    stamp = [(out / "problems" / f).stat().st_mtime_ns for f in files]
+    again = run_standing_validation(out, plant, realizations=2, lengths=(6.0,), starts=1,
+                                    workers=1, sensor_noise=0.0, log=lambda s: None)
+    assert again["identified"] == summary["identified"]
+    assert [(out / "problems" / f).stat().st_mtime_ns for f in files] == stamp
+    table = markdown_table(again)
+    assert table.count("\n| ") == len(TRUE_FPDTD) and "6 s bias / spread %" in table
+    stored = json.loads((out / "validation.json").read_text())
+    assert np.isclose(stored["bias_percent"]["delay_ankle"][0], summary["bias_percent"]["delay_ankle"][0])
+
+
+def test_cli_rejects_lengths_beyond_the_simulated_record(tmp_path, capsys):
+    assert main(["validate", "standing", "--output", str(tmp_path), "--lengths", "99"]) == 2
+    assert "lengths must be within" in capsys.readouterr().err
