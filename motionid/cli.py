@@ -37,6 +37,22 @@ def _prepare(recording, args):
     return recording
 
 
+def _controller_from_args(args):
+    from motionid.controllers import make_controller
+
+    options = {}
+    for item in getattr(args, "controller_option", None) or []:
+        if "=" not in item:
+            raise MotionIdError(f"--controller-option expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            options[k] = json.loads(v)
+        except json.JSONDecodeError:
+            raise MotionIdError(f"--controller-option {k}: {v!r} is not a number, list or "
+                                "JSON value") from None
+    return make_controller(args.controller, **options)
+
+
 def cmd_identify(args) -> int:
     from motionid.identify import identify
     from motionid.io import read_recording
@@ -44,7 +60,7 @@ def cmd_identify(args) -> int:
     rec = _prepare(read_recording(args.recording), args)
     plant = _plant_from_args(args, rec)
     res = identify(
-        rec, args.controller, plant=plant, starts=args.starts, seed=args.seed,
+        rec, _controller_from_args(args), plant=plant, starts=args.starts, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options={"max_iter": args.max_iter},
@@ -207,6 +223,9 @@ def build_parser() -> argparse.ArgumentParser:
     i = sub.add_parser("identify", help="identify a controller from a recording")
     i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
     i.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
+    i.add_argument("--controller-option", action="append", metavar="NAME=VALUE",
+                   help="controller setting, e.g. hidden=8, delays=[0,0.06], max_delay=0.2, "
+                        "points=6 (see the controller's docstring)")
     body(i)
     i.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), help="time window [s]")
     i.add_argument("--starts", type=int, default=10, help="random starts [10]")

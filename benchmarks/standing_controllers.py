@@ -1,0 +1,154 @@
+"""Every standing controller on the bundled recording: fit, held-out validation, time per start.
+
+For PD, FPD, FPDTD, LSCTD, NN, NNTD and the lookup table: identify on ``wang2020_p5_t3``,
+160-260 s (100 s, 6 Hz low-pass, 50 nodes/s, midpoint), then simulate the identified closed loop
+forward on the held-out 260-300 s from the measured state at 260 s (no noise) and compare with
+the data. Also PD and FPD with 2, 3 and 4 episodes (stochastic identification, 0.25 N m noise)
+with their upright eigenvalues, against the source's Tables XV-XVI.
+
+Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
+nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
+table from PD) and, for the networks, small random weights (uniform +-0.3: the +-10 bounds make
+uniform starts explode). Each finished problem is written to ``OUT/<label>.json`` at once and
+skipped when the script runs again.
+
+Usage::
+
+    python benchmarks/standing_controllers.py --output benchmarks/standing_controllers \\
+        --starts 2 [--only pd fpd] [--episodes-study]
+
+Prints per controller: fit RMS [deg], % of the data's RMS explained, held-out RMS [deg],
+seconds and iterations per start (median), parameters.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from motionid.batch_simulate import simulate_batch
+from motionid.controllers import FPD, make_controller
+from motionid.demo import bundled_recording
+from motionid.identify import identify
+from motionid.plants import SegmentParameters, StandingPlant
+
+FIT = (160.0, 260.0)
+HELD_OUT = (260.0, 300.0)
+ORDER = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
+
+
+def nested_starts(name: str, done: dict[str, dict], ctrl, rng) -> list:
+    """Guesses from simpler identified laws (and small network weights)."""
+    pd = done.get("pd", {}).get("parameters")
+    fpd = done.get("fpd", {}).get("parameters")
+    if name == "fpd" and pd:
+        return [FPD.embed_pd(pd)]
+    if name == "table" and pd:
+        return [ctrl.embed_pd(pd)]
+    if name == "fpdtd" and fpd:
+        g = {k: v for k, v in fpd.items() if k.startswith("k")}
+        return [{"kpass_ankle": 0.0, "kpass_hip": 0.0, **g, "delay_ankle": 0.02,
+                 "delay_hip": 0.02, "ref_ankle": fpd["ref_ankle"], "ref_hip": fpd["ref_hip"]}]
+    if name == "lsctd" and fpd:
+        gains = np.zeros(ctrl.n_p)
+        gains[:8] = [fpd[k] for k in FPD.parameter_names[:8]]
+        gains[-2:] = fpd["ref_ankle"], fpd["ref_hip"]
+        return [gains]
+    if name in ("nn", "nntd"):
+        return [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(3 if name == "nn" else 2)]
+    return []
+
+
+def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:
+    """RMS [deg] of simulated minus measured angles on the held-out window (inf if it fell)."""
+    held = rec.window(*HELD_OUT)
+    dt = 0.01
+    n = int(round((HELD_OUT[1] - HELD_OUT[0]) / dt))
+    times = held.time[0] + dt * np.arange(n + 1)
+    ref = held.angles_at(times, plant.coordinate_names)
+    x0 = np.r_[ref[0], held.rates_at(times[:1], plant.coordinate_names)[0]]
+    sim = simulate_batch(plant, ctrl, params, x0[None, :], held.interval_acceleration(times), dt,
+                         reference=ref)
+    data_rms = np.degrees(np.sqrt(np.mean((ref - ref.mean(axis=0)) ** 2, axis=0)))
+    err = np.degrees(sim.rms[0])
+    return {"ankle": float(err[0]), "hip": float(err[1]),
+            "data_ankle": float(data_rms[0]), "data_hip": float(data_rms[1]),
+            "fell_at": float(sim.fell_at[0])}
+
+
+def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng):
+    path = out / f"{label}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    ctrl = make_controller(name)
+    init = nested_starts(name, done, ctrl, rng) if episodes == 1 else (
+        [done[name]["parameters"]] if name in done else [])
+    t0 = time.perf_counter()
+    res = identify(rec, ctrl, plant=plant, starts=starts, seed=0, workers=workers,
+                   episodes=episodes, initial=init,
+                   solver_options={"max_iter": 1000, "max_wall_time": 1500.0},
+                   progress=lambda d, t, s: print(f"  {label} {d}/{t}: {s.status} "
+                                                  f"{s.iterations} it {s.seconds:.0f} s",
+                                                  flush=True))
+    d = res.to_dict(trajectories=False)
+    d["wall_seconds"] = time.perf_counter() - t0
+    d["label"], d["episodes"] = label, episodes
+    ok = [s for s in d["starts"] if s["success"]]
+    d["median_seconds_per_start"] = float(np.median([s["seconds"] for s in d["starts"]]))
+    d["median_iterations"] = float(np.median([s["iterations"] for s in d["starts"]])) if ok else None
+    meas = np.column_stack([rec.angles[j] for j in plant.coordinate_names])
+    data_rms = np.degrees(np.sqrt(np.mean((meas - meas.mean(axis=0)) ** 2)))
+    d["data_rms_deg"] = float(data_rms)
+    if res.best is not None:
+        d["explained_percent"] = float(100 * (1 - d["rms_total_deg"] / data_rms))
+        d["held_out"] = held_out_rms(plant, ctrl, res.best.parameters, full)
+    d["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    path.write_text(json.dumps(d, indent=1))
+    return d
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--output", default="benchmarks/standing_controllers")
+    ap.add_argument("--starts", type=int, default=2, help="random starts per controller [2]")
+    ap.add_argument("--only", nargs="+", choices=ORDER, default=list(ORDER))
+    ap.add_argument("--episodes-study", action="store_true",
+                    help="also PD and FPD with 2, 3, 4 episodes")
+    ap.add_argument("--workers", type=int, default=1)
+    args = ap.parse_args(argv)
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    full = bundled_recording().filtered(6.0)
+    rec = full.window(*FIT)
+    plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
+    rng = np.random.default_rng(7)
+    done: dict[str, dict] = {}
+    jobs = [(n, n, 1) for n in ORDER if n in args.only]
+    if args.episodes_study:
+        jobs += [(f"{n}_ep{m}", n, m) for n in ("pd", "fpd") for m in (2, 3, 4)]
+    print(f"machine: {platform.processor() or platform.machine()}, python {sys.version.split()[0]}")
+    for label, name, m in jobs:
+        print(f"{label}: identifying on {FIT[0]:.0f}-{FIT[1]:.0f} s ...", flush=True)
+        d = run_one(label, name, m, rec, full, plant, args.starts, done, out, args.workers, rng)
+        if m == 1:
+            done[name] = d
+        ho = d.get("held_out") or {}
+        print(f"{label}: fit {d['rms_total_deg'] or float('nan'):.3f} deg "
+              f"({d.get('explained_percent', float('nan')):.0f} % of {d['data_rms_deg']:.3f} deg "
+              f"explained); held-out ankle {ho.get('ankle', float('nan')):.3f} / hip "
+              f"{ho.get('hip', float('nan')):.3f} deg; {d['median_seconds_per_start']:.1f} s and "
+              f"{d['median_iterations']} iterations per start (median of {len(d['starts'])}); "
+              f"{d['agreeing_starts']} agree; eigenvalues {d.get('upright_eigenvalues')}",
+              flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
