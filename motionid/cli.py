@@ -54,6 +54,12 @@ def _controller_from_args(args):
 
 
 def cmd_identify(args) -> int:
+    if args.plant == "gait":
+        from motionid.cli_walking import cmd_identify_gait
+
+        return cmd_identify_gait(args)
+    if args.controller == "foot-placement":
+        raise MotionIdError("--controller foot-placement needs --plant gait")
     from motionid.identify import identify
     from motionid.io import read_recording
 
@@ -222,7 +228,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     i = sub.add_parser("identify", help="identify a controller from a recording")
     i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
-    i.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
+    i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement"], default="pd")
+    i.add_argument("--plant", choices=["standing", "gait"], default="standing",
+                   help="standing (2-link, platform) or gait (9-DOF walking, belt speed) [standing]")
     i.add_argument("--controller-option", action="append", metavar="NAME=VALUE",
                    help="controller setting, e.g. hidden=8, delays=[0,0.06], max_delay=0.2, "
                         "points=6 (see the controller's docstring)")
@@ -299,6 +307,9 @@ def build_parser() -> argparse.ArgumentParser:
     vs.add_argument("--max-wall-time", type=float, default=900.0, help="per start [s] [900]")
     body(vs)
     vs.set_defaults(func=cmd_validate_standing)
+    from motionid.cli_walking import register_walking
+
+    register_walking(vsub)
 
     # Subcommands that live in their own modules register here, one line each.
     from motionid import cli_data, cli_study

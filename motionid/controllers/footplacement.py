@@ -35,7 +35,7 @@ import numpy as np
 from motionid.errors import MotionIdError
 from motionid.swing_path import SwingPath
 
-PARAMETER_NAMES = ("p1", "p2", "kp_hip", "kd_hip", "kp_knee", "kd_knee")
+PARAMETER_NAMES = ("p1_position", "p2_velocity", "kp_hip", "kd_hip", "kp_knee", "kd_knee")
 PARAMETER_UNITS = ("-", "-", "N m/rad", "N m s/rad", "N m/rad", "N m s/rad")
 SIDES = ("right", "left")
 

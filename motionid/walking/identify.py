@@ -1,0 +1,260 @@
+"""Multi-start identification of the foot-placement controller from a walking recording.
+
+Backward Euler on 20 ms nodes (SPEC §8); tracked angles trunk, hips, knees, ankles; states
+initialized from the data (angles and their finite differences; the pelvis, which is not
+measured, at x = 0 and at the height that puts the lowest foot point 1.5 cm into the belt);
+``starts`` seeded random starts of the six controller parameters. A start that fails is kept
+with IPOPT's status and never aborts the run. The result's JSON layout follows the standing
+case (:meth:`motionid.identify.Identification.to_dict`), plus ``r2`` and ``r2_per_angle``.
+"""
+
+from __future__ import annotations
+
+import json
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from motionid.errors import MotionIdError, check_unknown_keywords
+from motionid.plants.gait import NQ, GaitPlant
+from motionid.walking.recording import WalkingRecording
+from motionid.walking.reference import ANGLE_NAMES
+from motionid.walking.schedule import schedule_nodes, swings_from_stance
+from motionid.walking.synthetic import NODE_SPACING, initial_states, make_controller
+from motionid.walking.transcription import TranscribedWalking, WalkingProblem, WalkingSolution
+
+AGREEMENT = 0.05
+#: Ranges of the random starts (SI units); the bounds of the NLP are wider (see ``BOUNDS``).
+START_RANGES = {"p1_position": (0.5, 1.5), "p2_velocity": (0.5, 1.5), "kp_hip": (200.0, 2000.0),
+                "kd_hip": (10.0, 150.0), "kp_knee": (200.0, 2000.0), "kd_knee": (10.0, 150.0)}
+BOUNDS = {"p1_position": (0.0, 3.0), "p2_velocity": (0.0, 3.0), "kp_hip": (0.0, 5000.0),
+          "kd_hip": (0.0, 500.0), "kp_knee": (0.0, 5000.0), "kd_knee": (0.0, 500.0)}
+DEFAULT_SOLVER = {"tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 1500, "print_level": 0,
+                  "linear_solver": "mumps", "mumps_scaling": 0, "sb": "yes", "max_wall_time": 1800.0}
+
+
+def r_squared(model: np.ndarray, measured: np.ndarray) -> tuple[float, dict[str, float]]:
+    """Coefficient of determination overall (all angles pooled about their own means) and per
+    angle: ``1 - SSE / SST``."""
+    err = model - measured
+    dev = measured - measured.mean(axis=0)
+    per = {a: float(1 - np.sum(err[:, i] ** 2) / np.sum(dev[:, i] ** 2))
+           for i, a in enumerate(ANGLE_NAMES)}
+    return float(1 - np.sum(err ** 2) / np.sum(dev ** 2)), per
+
+
+def walking_problem(recording: WalkingRecording, plant: GaitPlant | None = None,
+                    window: tuple[float, float] | None = None,
+                    bounds: dict[str, tuple[float, float]] | None = None,
+                    effort: float = 1e-6) -> WalkingProblem:
+    """The identification NLP's description from a recording (20 ms nodes).
+
+    Raises
+    ------
+    MotionIdError
+        For a window with no complete swing, or bounds naming unknown parameters.
+    """
+    if not isinstance(recording, WalkingRecording):
+        raise MotionIdError(f"walking identification needs a WalkingRecording, got "
+                            f"{type(recording).__name__}")
+    rec = recording.window(*window) if window is not None else recording
+    plant = plant or GaitPlant()
+    ctrl, y_target = make_controller(plant)
+    n = int(np.floor((rec.time[-1] - rec.time[0]) / NODE_SPACING + 1e-6)) + 1
+    t = rec.time[0] + NODE_SPACING * np.arange(n)
+    ang, belt, stance = rec.at(t)
+    sch = schedule_nodes(t, swings_from_stance(t, stance))
+    b = dict(BOUNDS)
+    for k, v in (bounds or {}).items():
+        if k not in b:
+            raise MotionIdError(f"bounds: unknown parameter {k!r}; known: {list(b)}")
+        b[k] = (float(v[0]), float(v[1]))
+    names = ctrl.parameter_names
+    lower = np.array([b[k][0] for k in names])
+    upper = np.array([b[k][1] for k in names])
+    return WalkingProblem(plant, ctrl, y_target, sch, belt, ang, lower, upper, effort=effort,
+                          meta={"source": rec.meta.get("source", ""), "true": rec.meta.get("true")})
+
+
+@dataclass(frozen=True)
+class WalkingIdentification:
+    """All starts of a walking identification and what they agree on."""
+
+    problem: WalkingProblem
+    starts: list[WalkingSolution]
+    best: WalkingSolution | None
+    agreeing_starts: int
+    spread: dict[str, dict[str, float]]
+    build_seconds: float
+
+    @property
+    def r2(self) -> tuple[float, dict[str, float]]:
+        """R^2 of the best start, overall and per angle (NaN when every start failed)."""
+        if self.best is None:
+            return float("nan"), {a: float("nan") for a in ANGLE_NAMES}
+        return r_squared(self.best.states[:, 2:NQ], self.problem.measured)
+
+    def to_dict(self, trajectories: bool = True) -> dict[str, Any]:
+        """JSON-ready result (layout of the standing ``motionid identify --output``)."""
+        pb, best = self.problem, self.best
+        ctrl = pb.controller
+        r2, r2_per = self.r2
+        rms = None
+        if best is not None:
+            e = best.states[:, 2:NQ] - pb.measured
+            rms = {a: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, a in enumerate(ANGLE_NAMES)}
+        out: dict[str, Any] = {
+            "controller": "foot-placement",
+            "controller_config": {"path_x": ctrl.path_x.to_dict(), "path_y": ctrl.path_y.to_dict(),
+                                  "thigh": ctrl.thigh, "shank": ctrl.shank,
+                                  "leg_length": ctrl.leg_length, "gravity": ctrl.gravity,
+                                  "y_target": pb.y_target},
+            "plant": pb.plant.to_dict(),
+            "status": best.status if best else "AllStartsFailed",
+            "parameters": best.parameters if best else None,
+            "parameter_units": dict(zip(ctrl.parameter_names, ctrl.parameter_units, strict=True)),
+            "objective": best.objective if best else None,
+            "rms": rms,
+            "rms_deg": {k: float(np.degrees(v)) for k, v in rms.items()} if rms else None,
+            "rms_total_deg": float(np.degrees(np.sqrt(best.tracking / len(ANGLE_NAMES)))) if best else None,
+            "r2": r2 if best else None,
+            "r2_per_angle": r2_per if best else None,
+            "agreeing_starts": self.agreeing_starts,
+            "agreeing_random_starts": self.agreeing_starts,
+            "random_starts": len(self.starts),
+            "spread": self.spread,
+            "starts": [s.summary() for s in self.starts],
+            "problem": {
+                "window": [float(pb.time[0]), float(pb.time[-1])], "nodes": pb.n_nodes,
+                "scheme": "backward-euler", "episodes": 1, "tracked": list(ANGLE_NAMES),
+                "lower": dict(zip(ctrl.parameter_names, pb.lower.tolist(), strict=True)),
+                "upper": dict(zip(ctrl.parameter_names, pb.upper.tolist(), strict=True)),
+                "swings": [[s.leg, s.start, s.end] for s in pb.schedule.swings],
+                "build_seconds": self.build_seconds,
+            },
+            "recording": {k: v for k, v in pb.meta.items() if v is not None},
+        }
+        if trajectories and best is not None:
+            traj: dict[str, Any] = {"time": pb.time.tolist(),
+                                    "belt_velocity": np.asarray(pb.belt_velocity).tolist()}
+            names = [*pb.plant.coordinate_names, *[f"{c}_rate" for c in pb.plant.coordinate_names]]
+            for i, name in enumerate(names):
+                traj[name] = best.states[:, i].tolist()
+            for i, a in enumerate(ANGLE_NAMES):
+                traj[f"measured_{a}"] = pb.measured[:, i].tolist()
+            for i, j in enumerate(pb.plant.torque_names):
+                traj[f"torque_{j}"] = best.torques[:, i].tolist()
+            traj["reference_thigh"] = best.references[:, 0].tolist()
+            traj["reference_knee"] = best.references[:, 1].tolist()
+            traj["swing_kind"] = pb.schedule.kind.tolist()
+            out["trajectory"] = traj
+        return out
+
+    def save(self, path: str | Path) -> Path:
+        """Write :meth:`to_dict` as JSON."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_dict(), indent=1))
+        return path
+
+
+def start_parameters(seed: int, start: int) -> np.ndarray:
+    """Random start ``start`` of seed ``seed``: uniform within :data:`START_RANGES`."""
+    rng = np.random.default_rng([seed, start])
+    return np.array([rng.uniform(*START_RANGES[k]) for k in START_RANGES])
+
+
+_OPTIONS = {"plant", "starts", "seed", "window", "bounds", "solver_options", "initial",
+            "progress", "effort", "two_stage"}
+
+
+def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIdentification:
+    """Identify the foot-placement controller by multi-start direct collocation.
+
+    Parameters
+    ----------
+    recording : WalkingRecording
+    starts : int
+        Random starts (default 10).
+    seed : int
+        Seed of the starts (default 0); start ``i`` uses ``default_rng([seed, i])``.
+    window : (float, float), optional
+        Time window [s].
+    bounds : dict, optional
+        ``{name: (lower, upper)}`` overriding :data:`BOUNDS`.
+    solver_options : dict, optional
+        IPOPT options over :data:`DEFAULT_SOLVER`.
+    initial : list of dict, optional
+        Extra parameter guesses tried first (seeds -1, -2, ...).
+    progress : callable, optional
+        ``progress(done, total, solution)`` after each start.
+    effort : float
+        Weight of the open-loop torque regularization (default 1e-6).
+    two_stage : bool
+        Default True: each start first solves for the states with its gains held fixed (a
+        tracking problem like the synthetic generator's), then frees the gains from there.
+        Iterations and seconds of a start are those of both stages.
+    plant : GaitPlant, optional
+
+    Returns
+    -------
+    WalkingIdentification
+    """
+    check_unknown_keywords("identify_walking", options, _OPTIONS)
+    starts = options.get("starts", 10)
+    if not isinstance(starts, int | np.integer) or starts < 0:
+        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    seed = int(options.get("seed", 0))
+    pb = walking_problem(recording, options.get("plant"), options.get("window"),
+                         options.get("bounds"), options.get("effort", 1e-6))
+    t0 = _time.perf_counter()
+    tw = TranscribedWalking(pb)
+    names = pb.controller.parameter_names
+    guesses = [(-(i + 1), np.array([float(g[k]) for k in names]))
+               for i, g in enumerate(options.get("initial") or [])]
+    guesses += [(i, start_parameters(seed, i)) for i in range(starts)]
+    if not guesses:
+        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
+    x0 = initial_states(pb.plant, pb.time, pb.measured)
+    opts = {**DEFAULT_SOLVER, **(options.get("solver_options") or {})}
+    progress: Callable | None = options.get("progress")
+    build = _time.perf_counter() - t0
+    solutions = []
+    two_stage = bool(options.get("two_stage", True))
+    for i, (s, p0) in enumerate(guesses):
+        z0 = tw.pack(x0, None, None, np.clip(p0, pb.lower, pb.upper))
+        if two_stage:  # first the states with the start's gains held, then everything
+            first = tw.solve(z0, opts, seed=s, fix_parameters=True)
+            if first.success:
+                z0 = tw.pack(first.states, first.torques, first.references, np.clip(p0, pb.lower, pb.upper))
+        sol = tw.solve(z0, opts, seed=s)
+        if two_stage and first.success:
+            sol = replace(sol, iterations=sol.iterations + first.iterations,
+                          seconds=sol.seconds + first.seconds, initial_parameters=first.initial_parameters)
+        solutions.append(sol)
+        if progress is not None:
+            progress(i + 1, len(guesses), sol)
+    best, n_agree, spread = agreement(solutions, names)
+    return WalkingIdentification(pb, solutions, best, n_agree, spread, build)
+
+
+def agreement(solutions: list[WalkingSolution], names: tuple[str, ...], tolerance: float = AGREEMENT
+              ) -> tuple[WalkingSolution | None, int, dict[str, dict[str, float]]]:
+    """Best successful start, how many are within ``tolerance`` of its objective, their spread."""
+    ok = [s for s in solutions if s.success and np.isfinite(s.objective)]
+    if not ok:
+        return None, 0, {}
+    best = min(ok, key=lambda s: s.objective)
+    near = [s for s in ok if s.objective <= best.objective * (1 + tolerance)]
+    spread = {}
+    for n in names:
+        v = np.array([s.parameters[n] for s in near])
+        mean = float(v.mean())
+        std = float(v.std(ddof=1)) if v.size > 1 else 0.0
+        spread[n] = {"mean": mean, "std": std,
+                     "percent": float(100 * std / abs(mean)) if mean else float("nan")}
+    return best, len(near), spread

@@ -1,0 +1,61 @@
+"""Synthetic walking -> identification, and the command line (long parts marked slow)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from motionid.cli_walking import register
+from motionid.errors import MotionIdError
+from motionid.walking import reference
+from motionid.walking.identify import identify_walking, r_squared
+from motionid.walking.recording import WalkingRecording
+
+
+def test_r_squared_known_answer():
+    rng = np.random.default_rng(0)
+    meas = rng.normal(size=(200, 7))
+    r2, per = r_squared(meas, meas)
+    assert r2 == 1.0 and all(v == 1.0 for v in per.values())
+    r2, per = r_squared(np.tile(meas.mean(axis=0), (200, 1)), meas)
+    assert r2 == pytest.approx(0.0, abs=1e-12) and per["trunk"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_window_without_complete_swing_is_rejected():
+    t = np.arange(0, 0.4, 0.02)
+    ang = dict(zip(reference.ANGLE_NAMES, reference.reference_angles(t, 1.2).T, strict=True))
+    rec = WalkingRecording(t, ang, -1.2 * np.ones(t.size), reference.stance_timeline(t, 1.2))
+    with pytest.raises(MotionIdError, match="no complete swing"):
+        identify_walking(rec, starts=1)
+
+
+def test_cli_registration_parses():
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd")
+    register(sub)
+    args = ap.parse_args(["validate", "walking", "--speed", "0.8", "--output", "v.json"])
+    assert args.speed == 0.8 and args.duration == 10.0 and args.starts == 10
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="not reached yet: on 3 s the truth start ends at P1 1.031, P2 0.942 "
+                   "(+15 %, -14 %), objective 7x the noise floor (see the issue-5 report)", strict=False)
+def test_synthetic_walking_truth_start_recovers_gains(tmp_path):
+    """3 s at 1.2 m/s, 0.5 deg noise: identification started at the truth stays near it."""
+    from motionid.walking.synthetic import TRUE_PARAMETERS, generate_walking
+
+    rec, info = generate_walking(speed=1.2, duration=3.0, seed=0, noise_deg=0.5)
+    assert info["status"] == "Solve_Succeeded"
+    res = identify_walking(rec, starts=1, initial=[TRUE_PARAMETERS])
+    best = res.best
+    assert best is not None
+    for k in ("p1_position", "p2_velocity"):
+        assert best.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.05)
+    assert res.r2[0] >= 0.97
+    d = res.to_dict()
+    json.dumps(d)
+    assert set(d["parameters"]) == set(TRUE_PARAMETERS)

@@ -1,0 +1,133 @@
+"""Walking identification parts: Winter reference, swing schedule, recording, NLP pieces."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from motionid.controllers.footplacement import inverse_kinematics, pelvis_relative_state
+from motionid.errors import MotionIdError
+from motionid.plants.gait import GaitPlant
+from motionid.walking import reference
+from motionid.walking.recording import WalkingRecording, read_walking_csv
+from motionid.walking.schedule import Swing, schedule_nodes, swings_from_stance
+from motionid.walking.synthetic import belt_perturbation, make_controller
+from motionid.walking.transcription import NTAU, NW, NX, WalkingProblem, _interval_functions
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return GaitPlant()
+
+
+def test_winter_reference_reproduces_table():
+    tab = reference.winter_table()
+    a = reference.leg_angles(tab["percent"] / 100.0)
+    # Fourier series of 8 harmonics: within 0.3 deg (hip), 1.2 deg (knee), 0.8 deg (ankle)
+    assert np.max(np.abs(np.degrees(a[:, 0]) - tab["hip"])) < 0.3
+    assert np.max(np.abs(np.degrees(a[:, 1]) + tab["knee"])) < 1.2  # knee sign reversed
+    assert np.max(np.abs(np.degrees(a[:, 2]) - tab["ankle"])) < 0.8
+    assert reference.cycle_duration(1.325) == pytest.approx(1.1396)
+    assert reference.cycle_duration(1.2) == pytest.approx(1.1396 * np.sqrt(1.325 / 1.2))
+    t = np.array([0.0, 0.5]) * reference.cycle_duration(1.2)
+    ang = reference.reference_angles(t, 1.2)
+    np.testing.assert_allclose(ang[0, 4:7], ang[1, 1:4], atol=1e-12)  # left lags half a cycle
+    with pytest.raises(MotionIdError, match="walking speed"):
+        reference.cycle_duration(5.0)
+
+
+def test_swing_paths_from_reference(plant):
+    px, py, y_target = reference.swing_paths(plant)
+    assert (px.order, py.order) == (3, 5)
+    assert sum(px.coefficients) == pytest.approx(1.0) and sum(py.coefficients) == pytest.approx(1.0)
+    assert abs(y_target) < 0.03  # both ankles near the ground at touch-down [m]
+
+
+def test_swings_and_schedule_known_answer():
+    t = np.round(np.arange(0, 2.0001, 0.02), 10)
+    st = {"right": ((t < 0.5) | (t >= 1.0)).astype(int), "left": np.ones(t.size, int)}
+    sw = swings_from_stance(t, st)
+    assert sw == [Swing("right", 0.5, 1.0)]
+    sch = schedule_nodes(t, sw)
+    k = np.flatnonzero(sch.kind == 1)
+    assert k[0] == 25 and k[-1] == 49
+    assert sch.swing_time[k[-1]] == pytest.approx(0.48)
+    assert sch.swing_duration[k[0]] == pytest.approx(0.5)
+    assert np.all(sch.tied_leg[:25] == 0)
+    with pytest.raises(MotionIdError, match="no complete swing"):
+        schedule_nodes(t[:40], swings_from_stance(t[:40], {k: v[:40] for k, v in st.items()}))
+
+
+def _recording(n=60, **drop):
+    t = np.arange(n) * 0.02
+    ang = {a: 0.1 * np.sin(t + i) for i, a in enumerate(reference.ANGLE_NAMES)}
+    st = reference.stance_timeline(t, 1.2)
+    return t, ang, st
+
+
+def test_recording_round_trip_and_bad_input(tmp_path):
+    t, ang, st = _recording()
+    rec = WalkingRecording(t, ang, -1.2 * np.ones(t.size), st)
+    back = read_walking_csv(rec.write_csv(tmp_path / "w.csv"))
+    np.testing.assert_allclose(back.angle_matrix(), rec.angle_matrix(), atol=1e-8)
+    np.testing.assert_array_equal(back.stance["left"], st["left"])
+    with pytest.raises(MotionIdError, match="no belt speed"):
+        WalkingRecording(t, ang, None, st)
+    with pytest.raises(MotionIdError, match="no gait events"):
+        WalkingRecording(t, ang, -1.2 * np.ones(t.size), None)
+    # gait events from vertical forces instead of stance columns
+    grf = {k: 700.0 * v for k, v in st.items()}
+    rec2 = WalkingRecording(t, ang, -1.2 * np.ones(t.size), None, grf)
+    assert np.mean(rec2.stance["right"] == st["right"]) > 0.95
+    p = tmp_path / "nobelt.csv"
+    p.write_text("time," + ",".join(reference.ANGLE_NAMES) + ",right_stance,left_stance\n"
+                 + "\n".join(",".join(["0.0"] * 10).replace("0.0", str(i * 0.02), 1) for i in range(5)))
+    with pytest.raises(MotionIdError, match="no belt speed"):
+        read_walking_csv(p)
+
+
+def test_belt_perturbation_range():
+    t = np.arange(0, 10, 0.02)
+    v = belt_perturbation(t, 1.2, seed=3, amplitude=0.15)
+    assert np.all(v[t < 1.0] == -1.2)
+    assert np.all((-v >= 1.2 * 0.85 - 1e-12) & (-v <= 1.2 * 1.15 + 1e-12))
+    assert np.std(v) > 0.02
+
+
+def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
+    """The IK rows are zero when the references are the closed-form IK of the swing target;
+    the PD torques equal Kp e + Kd e' by hand."""
+    ctrl, y_target = make_controller(plant)
+    t = np.arange(0, 1.0001, 0.02)
+    st = {"right": ((t < 0.3) | (t >= 0.8)).astype(int), "left": np.ones(t.size, int)}
+    sch = schedule_nodes(t, swings_from_stance(t, st))
+    p_true = np.array([0.9, 1.1, 800, 60, 500, 30.0])
+    pb = WalkingProblem(plant, ctrl, y_target, sch, -1.2 * np.ones(t.size), np.zeros((t.size, 7)),
+                        p_true, p_true)
+    f = _interval_functions(pb)["swing_right"]
+    rng = np.random.default_rng(0)
+    q = np.r_[0.0, 0.92, 0.02, 0.1, -0.5, 0.05, -0.1, -0.1, 0.0]
+    v = rng.normal(0, 0.3, 9)
+    w0 = np.r_[q - 0.01, v, np.zeros(NTAU), 0, 0]
+    w_prev = np.r_[q - 0.002, v, np.zeros(NTAU), 0.2, -0.6]
+    tau_t, dur = 0.2, 0.5
+    # the swing target by hand
+    qs = ca.SX.sym("x", 18)
+    rel = ca.Function("r", [qs], list(pelvis_relative_state(plant, qs, "left")))
+    xp, yp, vxp, _ = (float(z) for z in rel(np.r_[q, v]))
+    m0 = np.asarray(plant.landmarks(ca.DM(w0[:9])))
+    start = m0[:, 2] - m0[:, 4]
+    tx, ty = ctrl.swing_target(tau_t, dur, (start[0], start[1]), xp, vxp, 0.9, 1.1, y_target)
+    phi, knee = inverse_kinematics(tx - xp, ty - yp, ctrl.thigh, ctrl.shank)
+    w = np.r_[q, v, np.zeros(NTAU), phi, knee]
+    x_prev = q - 0.004 * v
+    g = np.asarray(f(np.r_[x_prev, v - 0.01], w, w_prev, w0, p_true / ctrl.scale(), -1.2, tau_t,
+                     dur)).ravel()
+    assert g.size == 20
+    np.testing.assert_allclose(g[18:], 0.0, atol=1e-10)
+    th, tk = np.asarray(_interval_functions(pb)["pd_right"](w, w_prev, p_true / ctrl.scale())).ravel()
+    h = pb.h
+    hip_ref, hip_ref_prev = phi - q[2], w_prev[NX + NTAU] - w_prev[2]
+    assert th == pytest.approx(800 * (hip_ref - q[3]) + 60 * ((hip_ref - hip_ref_prev) / h - v[3]), rel=1e-10)
+    assert tk == pytest.approx(500 * (knee - q[4]) + 30 * ((knee - w_prev[NW - 1]) / h - v[4]), rel=1e-10)
