@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.io.text_table import is_number
 
 #: Tokens read as a missing value (NaN) when ``allow_missing`` is set.
 MISSING_TOKENS = frozenset({"", "nan", "NaN", "NAN", "NA", "N/A"})
@@ -196,7 +197,7 @@ def _check_header(path: Path, header: list[str], lineno: int) -> None:
                 f"and {i + 1})"
             )
         seen[h] = i
-    numeric = [h for h in header if _is_number(h)]
+    numeric = [h for h in header if is_number(h)]
     if len(numeric) == len(header):
         raise MotionIdError(
             f"{path}, line {lineno}: expected a header of column names, found numbers "
@@ -213,7 +214,7 @@ def _to_float(path: Path, header: list[str], rows: list[list[str]], linenos: lis
     except ValueError:
         for r, lineno in zip(rows, linenos, strict=True):
             for j, token in enumerate(r):
-                if not _is_number(token):
+                if not is_number(token):
                     shown = "an empty cell" if token == "" else repr(token[:40])
                     raise MotionIdError(
                         f"{path}, line {lineno}, column {header[j]!r}: {shown} is not a number"
@@ -233,11 +234,3 @@ def _to_float(path: Path, header: list[str], rows: list[list[str]], linenos: lis
             f"{path}, line {linenos[i]}, column {header[j]!r}: {rows[i][j]!r} is not finite"
         )
     return values
-
-
-def _is_number(token: str) -> bool:
-    try:
-        float(token)
-    except ValueError:
-        return False
-    return True

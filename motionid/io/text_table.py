@@ -43,7 +43,7 @@ def read_numeric_table(path: str | Path, n_columns: int | None = None,
         try:
             values = [float(t) for t in tokens]
         except ValueError:
-            bad = next(t for t in tokens if not _is_number(t))
+            bad = next(t for t in tokens if not is_number(t))
             raise MotionIdError(f"{path}, line {lineno}: {bad!r} is not a number") from None
         if width is None:
             width = len(values)
@@ -57,7 +57,8 @@ def read_numeric_table(path: str | Path, n_columns: int | None = None,
     return np.asarray(rows, dtype=float)
 
 
-def _is_number(token: str) -> bool:
+def is_number(token: str) -> bool:
+    """True when ``token`` parses as a float."""
     try:
         float(token)
     except ValueError:
