@@ -8,9 +8,9 @@ with their upright eigenvalues, against the source's Tables XV-XVI.
 
 Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
 nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
-table from PD) and, for the networks, small random weights (uniform +-0.3: the +-10 bounds make
-uniform starts explode). Each finished problem is written to ``OUT/<label>.json`` at once and
-skipped when the script runs again.
+table from PD) and, for the networks, small random weights (two for NN, one for NNTD, uniform
++-0.3: the +-10 bounds make uniform starts explode). Each finished problem is written to
+``OUT/<label>.json`` at once and skipped when the script runs again.
 
 Usage::
 
@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from motionid.batch_simulate import simulate_batch
-from motionid.controllers import FPD, make_controller
+from motionid.controllers import FPD, LookupTable, make_controller
 from motionid.demo import bundled_recording
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
@@ -62,7 +62,7 @@ def nested_starts(name: str, done: dict[str, dict], ctrl, rng) -> list:
         gains[-2:] = fpd["ref_ankle"], fpd["ref_hip"]
         return [gains]
     if name in ("nn", "nntd"):
-        return [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(3 if name == "nn" else 2)]
+        return [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
     return []
 
 
@@ -87,7 +87,8 @@ def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers,
     path = out / f"{label}.json"
     if path.exists():
         return json.loads(path.read_text())
-    ctrl = make_controller(name)
+    # the table's grid spans the data (a wider grid leaves the visited cells weakly determined)
+    ctrl = LookupTable.for_data(rec) if name == "table" else make_controller(name)
     init = nested_starts(name, done, ctrl, rng) if episodes == 1 else (
         [done[name]["parameters"]] if name in done else [])
     t0 = time.perf_counter()

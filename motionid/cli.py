@@ -37,8 +37,8 @@ def _prepare(recording, args):
     return recording
 
 
-def _controller_from_args(args):
-    from motionid.controllers import make_controller
+def _controller_from_args(args, recording=None):
+    from motionid.controllers import LookupTable, make_controller
 
     options = {}
     for item in getattr(args, "controller_option", None) or []:
@@ -50,6 +50,8 @@ def _controller_from_args(args):
         except json.JSONDecodeError:
             raise MotionIdError(f"--controller-option {k}: {v!r} is not a number, list or "
                                 "JSON value") from None
+    if args.controller == "table" and recording is not None and "ranges" not in options:
+        return LookupTable.for_data(recording, **options)  # the grid spans the data
     return make_controller(args.controller, **options)
 
 
@@ -66,7 +68,7 @@ def cmd_identify(args) -> int:
     rec = _prepare(read_recording(args.recording), args)
     plant = _plant_from_args(args, rec)
     res = identify(
-        rec, _controller_from_args(args), plant=plant, starts=args.starts, seed=args.seed,
+        rec, _controller_from_args(args, rec), plant=plant, starts=args.starts, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options={"max_iter": args.max_iter},

@@ -133,6 +133,32 @@ class LookupTable(Controller):
         """Coefficients of order 50 N m."""
         return np.full(len(self._names), 50.0)
 
+    @classmethod
+    def for_data(cls, recording, margin: float = 0.2, **options: Any) -> LookupTable:
+        """A table whose grid spans the recording's angles and rates, widened by ``margin``
+        (a fraction of each range) on both sides. A grid much wider than the data leaves the
+        visited cells weakly determined and the fit prone to poor local optima.
+
+        Parameters
+        ----------
+        recording : Recording
+            The data to be fitted (its angles and rates, [rad] and [rad/s]).
+        margin : float
+            Widening on each side as a fraction of the data's range (default 0.2).
+        """
+        from motionid.recording import Recording
+
+        if not isinstance(recording, Recording):
+            raise MotionIdError(f"table.for_data needs a Recording, got {type(recording).__name__}")
+        ranges = {}
+        for joint in JOINTS:
+            for name, values in ((joint, recording.angles[joint]),
+                                 (f"{joint}_rate", recording.rates_at(recording.time, (joint,))[:, 0])):
+                lo, hi = float(np.min(values)), float(np.max(values))
+                pad = margin * max(hi - lo, 1e-6)
+                ranges[name] = (lo - pad, hi + pad)
+        return cls(ranges={**ranges, **options.pop("ranges", {})}, **options)
+
     @cached_property
     def _surfaces(self) -> list[ca.Function]:
         """Per joint: ``(T, dT/du1, dT/du2) = f(u1, u2, c)`` on the clamped range."""

@@ -1,0 +1,71 @@
+"""Each controller of the family identified from synthetic data whose answer is known.
+
+LSCTD and the lookup table contain the generating law exactly, so their gains are recovered;
+a network contains no law exactly, so the NN is judged by what it must do: reproduce the data
+and the generating torques along the trajectory.
+"""
+
+import numpy as np
+import pytest
+
+from motionid import identify
+from motionid.controllers import FPD, LSCTD, NN, LookupTable
+from motionid.demo import TRUE_PARAMETERS
+from motionid.simulate import synthetic_recording
+
+NOISE = {"process_noise": 0.05, "sensor_noise": 0.0, "measurement_noise": 0.0002}
+
+
+def fpd_split_over_delays():
+    """FPD gains spread over the present state and the 60 ms delayed one (stable)."""
+    g = np.array([TRUE_PARAMETERS["fpd"][k] for k in FPD.parameter_names[:8]])
+    return np.r_[0.7 * g, 0.3 * g, TRUE_PARAMETERS["fpd"]["ref_ankle"],
+                 TRUE_PARAMETERS["fpd"]["ref_hip"]]
+
+
+@pytest.mark.slow
+def test_lsctd_gains_recovered(plant):
+    ctrl = LSCTD(delays=(0.0, 0.06))
+    true = fpd_split_over_delays()
+    rec = synthetic_recording(plant, ctrl, true, duration=20.0, seed=21, **NOISE)
+    guess = np.r_[np.array([TRUE_PARAMETERS["fpd"][k] for k in FPD.parameter_names[:8]]),
+                  np.zeros(8), 0.0, 0.0]
+    res = identify(rec.window(1.0, 20.0), ctrl, plant=plant, starts=0, initial=[guess],
+                   workers=1, nodes_per_second=100)
+    p = ctrl.check_parameters(res.best.parameters)
+    big = np.abs(true[:16]) > 100
+    np.testing.assert_allclose(p[:16][big], true[:16][big], rtol=0.1)
+    assert np.degrees(res.best.rms_total) < 0.02
+
+
+def test_table_recovers_a_pd_law(plant):
+    generator = LookupTable(points=5)
+    pd = TRUE_PARAMETERS["pd"]
+    rec = synthetic_recording(plant, generator, generator.embed_pd(pd), duration=15.0, seed=22,
+                              **NOISE)
+    table = LookupTable.for_data(rec, points=5)  # the grid spans the data, from zero torques
+    assert table.ranges["ankle"][0] < rec.angles["ankle"].min() < table.ranges["ankle"][0] + 0.01
+    res = identify(rec, table, plant=plant, starts=0, initial=[np.zeros(table.n_p)], workers=1,
+                   solver_options={"max_iter": 300})
+    s = table.summary(res.best.parameters)
+    assert s["stiffness_ankle_from_ankle"] == pytest.approx(pd["kp_ankle"], rel=0.03)
+    assert s["stiffness_hip_from_hip"] == pytest.approx(pd["kp_hip"], rel=0.05)
+    assert s["damping_ankle_from_ankle_rate"] == pytest.approx(pd["kd_ankle"], rel=0.15)
+    assert np.degrees(res.best.rms_total) < 0.02
+
+
+@pytest.mark.slow
+def test_nn_reproduces_data_and_torques_of_an_fpd(plant):
+    fpd, nn = FPD(), NN()
+    rec = synthetic_recording(plant, fpd, TRUE_PARAMETERS["fpd"], duration=20.0, seed=23, **NOISE)
+    rng = np.random.default_rng(7)
+    res = identify(rec, nn, plant=plant, starts=0, workers=2,
+                   initial=[rng.uniform(-0.3, 0.3, nn.n_p) for _ in range(2)],
+                   solver_options={"max_iter": 1500})
+    best = res.best
+    assert np.degrees(best.rms_total) < 0.05
+    x = best.states[0]
+    tau_nn = nn.evaluate(x, best.parameters)
+    tau_fpd = fpd.evaluate(x, TRUE_PARAMETERS["fpd"])
+    err = np.sqrt(np.mean((tau_nn - tau_fpd) ** 2, axis=0)) / np.std(tau_fpd, axis=0)
+    assert np.all(err < 0.1), err
