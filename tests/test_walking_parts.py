@@ -131,3 +131,33 @@ def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
     hip_ref, hip_ref_prev = phi - q[2], w_prev[NX + NTAU] - w_prev[2]
     assert th == pytest.approx(800 * (hip_ref - q[3]) + 60 * ((hip_ref - hip_ref_prev) / h - v[3]), rel=1e-10)
     assert tk == pytest.approx(500 * (knee - q[4]) + 30 * ((knee - w_prev[NW - 1]) / h - v[4]), rel=1e-10)
+
+
+def test_ik_references_satisfy_the_swing_ik_rows(plant):
+    """``TranscribedWalking.ik_references`` puts the references on the closed-form IK of the
+    swing target at every swing node (the start of the open-loop initialization)."""
+    from motionid.walking.synthetic import initial_states
+    from motionid.walking.transcription import IK_SCALE, TranscribedWalking
+
+    ctrl, y_target = make_controller(plant)
+    t = np.arange(0, 1.0001, 0.02)
+    st = {"right": ((t < 0.3) | (t >= 0.7)).astype(int), "left": np.ones(t.size, int)}
+    sch = schedule_nodes(t, swings_from_stance(t, st))
+    ang = reference.reference_angles(t, 1.2)
+    p = np.array([0.9, 1.1, 800, 60, 500, 30.0])
+    pb = WalkingProblem(plant, ctrl, y_target, sch, -1.2 * np.ones(t.size), ang, p, p)
+    tw = TranscribedWalking(pb)
+    x = initial_states(plant, t, ang)
+    refs = tw.ik_references(x, p)
+    f = _interval_functions(pb)["target_right"]
+    ks = np.flatnonzero(sch.kind == 1)
+    assert ks.size > 5
+    from motionid.controllers.footplacement import ik_residual
+    w = tw.pack(x, None, refs, p)[:NW * t.size].reshape(t.size, NW)
+    for k in ks:
+        ax, ay = np.asarray(f(w[k], w[sch.swing_start[k]], p / ctrl.scale(), sch.swing_time[k],
+                              sch.swing_duration[k])).ravel()
+        if np.hypot(ax, ay) < 0.99 * (ctrl.thigh + ctrl.shank):
+            np.testing.assert_allclose(ik_residual(refs[k, 0], refs[k, 1], ax, ay, ctrl.thigh, ctrl.shank)
+                                       * IK_SCALE, 0.0, atol=1e-10)
+    np.testing.assert_allclose(refs[sch.kind == 0], tw.tied_references(x)[sch.kind == 0])

@@ -28,6 +28,9 @@ from motionid.walking.synthetic import NODE_SPACING, initial_states, make_contro
 from motionid.walking.transcription import TranscribedWalking, WalkingProblem, WalkingSolution
 
 AGREEMENT = 0.05
+#: Effort weight of the open-loop initialization (the synthetic generator's; with the
+#: identification's 1e-6 that solve did not converge in 500 iterations on 3 s of data).
+OPEN_LOOP_EFFORT = 1e-3
 #: Ranges of the random starts (SI units); the bounds of the NLP are wider (see ``BOUNDS``).
 START_RANGES = {"p1_position": (0.5, 1.5), "p2_velocity": (0.5, 1.5), "kp_hip": (200.0, 2000.0),
                 "kd_hip": (10.0, 150.0), "kp_knee": (200.0, 2000.0), "kd_knee": (10.0, 150.0)}
@@ -90,6 +93,7 @@ class WalkingIdentification:
     agreeing_starts: int
     spread: dict[str, dict[str, float]]
     build_seconds: float
+    open_loop: WalkingSolution | None = None
 
     @property
     def r2(self) -> tuple[float, dict[str, float]]:
@@ -128,6 +132,7 @@ class WalkingIdentification:
             "random_starts": len(self.starts),
             "spread": self.spread,
             "starts": [s.summary() for s in self.starts],
+            "open_loop_initialization": self.open_loop.summary() if self.open_loop else None,
             "problem": {
                 "window": [float(pb.time[0]), float(pb.time[-1])], "nodes": pb.n_nodes,
                 "scheme": "backward-euler", "episodes": 1, "tracked": list(ANGLE_NAMES),
@@ -169,7 +174,7 @@ def start_parameters(seed: int, start: int) -> np.ndarray:
 
 
 _OPTIONS = {"plant", "starts", "seed", "window", "bounds", "solver_options", "initial",
-            "progress", "effort", "two_stage"}
+            "progress", "effort", "two_stage", "init"}
 
 
 def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIdentification:
@@ -194,6 +199,13 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         ``progress(done, total, solution)`` after each start.
     effort : float
         Weight of the open-loop torque regularization (default 1e-6).
+    init : str
+        ``"open_loop"`` (experimental, not yet shown to help): before the starts, one tracking
+        solve with every joint driven by open-loop torques (no controller, effort weight
+        :data:`OPEN_LOOP_EFFORT`) turns the data-derived states (pelvis guessed) into
+        dynamically consistent ones; each start then begins from those states and torques, with
+        the reference angles set to the closed-form IK of its swing targets. ``"data"`` (default):
+        each start begins from the data-derived states, zero torques and tied references.
     two_stage : bool
         Default True: each start first solves for the states with its gains held fixed (a
         tracking problem like the synthetic generator's), then frees the gains from there.
@@ -222,15 +234,29 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     x0 = initial_states(pb.plant, pb.time, pb.measured)
     opts = {**DEFAULT_SOLVER, **(options.get("solver_options") or {})}
     progress: Callable | None = options.get("progress")
+    init = options.get("init", "data")
+    if init not in ("open_loop", "data"):
+        raise MotionIdError(f"init must be 'open_loop' or 'data', got {init!r}")
+    tau0 = None
+    open_loop = None
+    if init == "open_loop":  # shared by all starts: every joint open loop, tracking the data
+        sch0 = replace(pb.schedule, kind=np.zeros_like(pb.schedule.kind))
+        tw0 = TranscribedWalking(replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT)))
+        mid = 0.5 * (pb.lower + pb.upper)
+        open_loop = tw0.solve(tw0.pack(x0, None, None, mid), opts, fix_parameters=True)
+        if open_loop.success:
+            x0, tau0 = open_loop.states, open_loop.torques
     build = _time.perf_counter() - t0
     solutions = []
     two_stage = bool(options.get("two_stage", True))
     for i, (s, p0) in enumerate(guesses):
-        z0 = tw.pack(x0, None, None, np.clip(p0, pb.lower, pb.upper))
+        p0 = np.clip(p0, pb.lower, pb.upper)
+        refs0 = tw.ik_references(x0, p0) if tau0 is not None else None
+        z0 = tw.pack(x0, tau0, refs0, p0)
         if two_stage:  # first the states with the start's gains held, then everything
             first = tw.solve(z0, opts, seed=s, fix_parameters=True)
             if first.success:
-                z0 = tw.pack(first.states, first.torques, first.references, np.clip(p0, pb.lower, pb.upper))
+                z0 = tw.pack(first.states, first.torques, first.references, p0)
         sol = tw.solve(z0, opts, seed=s)
         if two_stage and first.success:
             sol = replace(sol, iterations=sol.iterations + first.iterations,
@@ -239,7 +265,7 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         if progress is not None:
             progress(i + 1, len(guesses), sol)
     best, n_agree, spread = agreement(solutions, names)
-    return WalkingIdentification(pb, solutions, best, n_agree, spread, build)
+    return WalkingIdentification(pb, solutions, best, n_agree, spread, build, open_loop)
 
 
 def agreement(solutions: list[WalkingSolution], names: tuple[str, ...], tolerance: float = AGREEMENT

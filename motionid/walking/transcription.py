@@ -33,7 +33,12 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from motionid.controllers.footplacement import FootPlacementController, ik_residual, pelvis_relative_state
+from motionid.controllers.footplacement import (
+    FootPlacementController,
+    ik_residual,
+    inverse_kinematics,
+    pelvis_relative_state,
+)
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking.schedule import NodeSchedule
@@ -181,6 +186,8 @@ def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
             [ca.vertcat(dyn(tau_eff), ik)])
         out[f"pd_{leg}"] = ca.Function(
             f"pd_{leg}", [w, w_prev, ps], [ca.vertcat(th, tk)])
+        out[f"target_{leg}"] = ca.Function(
+            f"target_{leg}", [w, w0, ps, t_sw, t_dur], [ca.vertcat(tx - xp, ty - yp)])
     return out
 
 
@@ -284,6 +291,28 @@ class TranscribedWalking:
             leg = ("right", "left")[sch.kind[k] - 1] if sch.kind[k] else ("right", "left")[sch.tied_leg[k]]
             hip, knee = LEG_JOINTS[leg]
             out[k] = states[k, 2] + states[k, hip], states[k, knee]
+        return out
+
+    def ik_references(self, states: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        """Reference angles (N x 2) consistent with ``states`` and the controller ``parameters``
+        (SI): tied ones at nodes without a controlled swing, the closed-form IK of the swing target
+        at swing nodes (the target pulled into reach when it is not)."""
+        pb = self.problem
+        sch = pb.schedule
+        ctrl = pb.controller
+        out = self.tied_references(states)
+        ps = np.asarray(parameters, dtype=float) / ctrl.scale()
+        w = np.zeros((states.shape[0], NW))
+        w[:, 0:NX] = states
+        reach = 0.999 * (ctrl.thigh + ctrl.shank)
+        for k in np.flatnonzero(sch.kind):
+            leg = ("right", "left")[sch.kind[k] - 1]
+            ax, ay = np.asarray(self._fns[f"target_{leg}"](
+                w[k], w[sch.swing_start[k]], ps, sch.swing_time[k], sch.swing_duration[k])).ravel()
+            d = np.hypot(ax, ay)
+            if d > reach:
+                ax, ay = ax * reach / d, ay * reach / d
+            out[k] = inverse_kinematics(ax, ay, ctrl.thigh, ctrl.shank)
         return out
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
