@@ -135,14 +135,24 @@ def load_window(length: float):
     return rec, rec.window(t0, t0 + length).filtered(6.0)
 
 
-def motionid_problem(rec, w):
+def motionid_problem(rec, w, controller=None):
+    """The identification problem of window ``w`` (controller: PD unless given)."""
     from motionid.controllers import PD
     from motionid.plants import SegmentParameters, StandingPlant
     from motionid.problem import IdentificationProblem
 
     plant = StandingPlant(SegmentParameters(**rec.meta["segments"]))
-    return IdentificationProblem.from_recording(w, plant, PD(), nodes_per_second=50,
-                                                scheme="midpoint")
+    return IdentificationProblem.from_recording(w, plant, controller or PD(),
+                                                nodes_per_second=50, scheme="midpoint")
+
+
+def pd_torque(x, p):
+    """The PD law as sympy: ``x = (theta_a, theta_h, omega_a, omega_h)``, ``p`` by name."""
+    import sympy as sm
+
+    ta, th, oa, oh = x
+    return sm.Matrix([p["kp_ankle"] * (p["ref_ankle"] - ta) - p["kd_ankle"] * oa,
+                      p["kp_hip"] * (p["ref_hip"] - th) - p["kd_hip"] * oh])
 
 
 def midpoint_node_input(u_mean):
@@ -161,8 +171,12 @@ def midpoint_node_input(u_mean):
     return d + alpha * s
 
 
-def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
+def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
+               torque_law=pd_torque):
     """The opty Problem of ``pb`` (see module doc). Returns (problem, helpers dict).
+
+    ``torque_law(x, p)`` is the controller as sympy (default :func:`pd_torque`): ``x`` the four
+    physical states, ``p`` a dict of the physical parameters by ``pb.controller``'s names.
 
     ``scaling="none"`` poses it in SI units (rad, rad/s, N m, N m/rad ...), as an opty user
     would write it. ``scaling="motionid"`` poses exactly motionid's scaled NLP: opty's unknowns
@@ -183,7 +197,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
     values = dict(zip(d["params"], [*seg, pb.plant.gravity], strict=True))
     if scaling == "none":
         sx = np.ones(4)
-        sp = np.ones(6)
+        sp = np.ones(pb.controller.n_p)
         row = np.ones(4)
     elif scaling == "motionid":
         sx = state_scale(pb)
@@ -199,12 +213,13 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
     states = tuple(me.dynamicsymbols("theta_a theta_h omega_a omega_h"))
     ta, th, oa, oh = (float(s_) * x_ for s_, x_ in zip(sx, states, strict=True))
     a = me.dynamicsymbols("a")
-    psyms = sm.symbols(" ".join(PARAMETER_NAMES))
-    kp_a, kd_a, kp_h, kd_h, r_a, r_h = (float(s_) * p_ for s_, p_ in zip(sp, psyms, strict=True))
+    names = tuple(pb.controller.parameter_names)
+    psyms = tuple(sm.Symbol(n) for n in names)
+    p_phys = {n: float(s_) * p_ for n, s_, p_ in zip(names, sp, psyms, strict=True)}
     to_dyn = {d["q"][0]: ta, d["q"][1]: th, d["u"][0]: oa, d["u"][1]: oh, d["a"]: a}
     mass = d["mass_matrix"].xreplace(values).xreplace(to_dyn)
     bias = d["bias"].xreplace(values).xreplace(to_dyn)
-    tau = sm.Matrix([kp_a * (r_a - ta) - kd_a * oa, kp_h * (r_h - th) - kd_h * oh])
+    tau = torque_law((ta, th, oa, oh), p_phys)
     acc = sm.Matrix([oa.diff(t), oh.diff(t)])
     dyn = mass * acc + bias - tau
     eom = sm.Matrix([(ta.diff(t) - oa) / float(row[0]), (th.diff(t) - oh) / float(row[1]),
@@ -237,8 +252,8 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
 
     bounds = {s_: (float(lo / k), float(hi / k))
               for s_, lo, hi, k in zip(states, pb.state_lower, pb.state_upper, sx, strict=True)}
-    named = dict(zip(PARAMETER_NAMES, psyms, strict=True))
-    for i, name in enumerate(PARAMETER_NAMES):
+    named = dict(zip(names, psyms, strict=True))
+    for i, name in enumerate(names):
         bounds[named[name]] = (float(pb.lower[i] / sp[i]), float(pb.upper[i] / sp[i]))
 
     t_problem = time.perf_counter()
@@ -262,7 +277,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
         return int(found[-1]) if found else -1
 
     order = [sym.name for sym in prob.collocator.unknown_parameters]  # opty sorts by name
-    p_scale = dict(zip(PARAMETER_NAMES, sp, strict=True))
+    p_scale = dict(zip(names, sp, strict=True))
 
     def pack(x, p_named):
         """free = [theta_a(N), theta_h(N), omega_a(N), omega_h(N), parameters (opty order)]."""
@@ -272,7 +287,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none"):
     def unpack(free):
         x = free[:4 * N].reshape(4, N).T * sx
         p = dict(zip(order, free[4 * N:], strict=True))
-        return x, {n: float(p[n] * p_scale[n]) for n in PARAMETER_NAMES}
+        return x, {n: float(p[n] * p_scale[n]) for n in names}
 
     def residuals(free):
         """Constraints in physical units: rows (theta', theta', torque, torque) x intervals."""
@@ -302,7 +317,7 @@ def _imports():
     return time.perf_counter() - t0
 
 
-def worker_motionid(length: float) -> dict:
+def worker_motionid(length: float, make_problem=motionid_problem, p0=P0) -> dict:
     imp = _imports()
     import numpy as np
 
@@ -312,10 +327,10 @@ def worker_motionid(length: float) -> dict:
     rec, w = load_window(length)
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
-    pb = motionid_problem(rec, w)
+    pb = make_problem(rec, w)
     tp = transcribe(pb, SolverOptions())
     build = time.perf_counter() - t0
-    sol = tp.solve(np.array(P0))
+    sol = tp.solve(np.array(p0))
     err = tp.tracking_errors(sol.states)[0]
     return {
         "tool": "motionid", "length_s": length, "window_start_s": window_start(length),
@@ -333,18 +348,19 @@ def worker_motionid(length: float) -> dict:
     }
 
 
-def worker_opty(length: float, scaling: str = "none") -> dict:
+def worker_opty(length: float, scaling: str = "none", make_problem=motionid_problem, p0=P0,
+                torque_law=pd_torque, tool=None) -> dict:
     imp = _imports()
     import numpy as np
 
     rec, w = load_window(length)
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
-    pb = motionid_problem(rec, w)
-    prob, hp = build_opty(pb, scaling=scaling)
+    pb = make_problem(rec, w)
+    prob, hp = build_opty(pb, scaling=scaling, torque_law=torque_law)
     build = time.perf_counter() - t0
     x0 = np.clip(pb.initial_states, pb.state_lower, pb.state_upper)
-    free0 = hp["pack"](x0, dict(zip(PARAMETER_NAMES, P0, strict=True)))
+    free0 = hp["pack"](x0, dict(zip(pb.controller.parameter_names, p0, strict=True)))
     t1 = time.perf_counter()
     free, info = prob.solve(free0)
     solve = time.perf_counter() - t1
@@ -353,7 +369,7 @@ def worker_opty(length: float, scaling: str = "none") -> dict:
     status = info["status_msg"].decode() if isinstance(info["status_msg"], bytes) \
         else str(info["status_msg"])
     return {
-        "tool": "opty-si" if scaling == "none" else "opty", "length_s": length,
+        "tool": tool or ("opty-si" if scaling == "none" else "opty"), "length_s": length,
         "window_start_s": window_start(length), "scaling": scaling,
         "n_nodes": pb.n_nodes, "n_unknowns": int(prob.num_free),
         "n_constraints": int(prob.num_constraints),
@@ -444,8 +460,9 @@ WORKERS = {"motionid": worker_motionid, "opty": lambda L: worker_opty(L, scaling
 LABELS = {"motionid": "motionid", "opty": "opty", "opty-si": "opty-SI"}
 
 
-def run_worker(tool: str, length: float) -> dict:
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", tool, str(length)]
+def run_worker(tool: str, length: float, script: str | Path = __file__) -> dict:
+    """Run ``script --worker TOOL LENGTH`` in a fresh process; its last stdout line is JSON."""
+    cmd = [sys.executable, str(Path(script).resolve()), "--worker", tool, str(length)]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=os.environ.copy())
     if proc.returncode != 0:
         raise RuntimeError(f"worker {tool} {length} failed:\n{proc.stderr[-4000:]}")
