@@ -115,6 +115,31 @@ def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers,
     return d
 
 
+def markdown(out: Path) -> str:
+    """Table of every finished problem in ``out``."""
+    rows = ["| problem | P | fit RMS [deg] | explained | held-out ankle / hip RMS [deg] | "
+            "s per start (median) | iterations | starts ok / run | rightmost upright eigenvalue |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    labels = [*ORDER, *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
+    for label in labels:
+        path = out / f"{label}.json"
+        if not path.exists():
+            continue
+        d = json.loads(path.read_text())
+        ho = d.get("held_out") or {}
+        held = ("fell" if not np.isfinite(ho.get("ankle", np.inf)) else
+                f"{ho['ankle']:.2f} / {ho['hip']:.2f}")
+        ev = d.get("upright_eigenvalues") or []
+        right = max(ev, key=lambda z: z[0]) if ev else None
+        eig = "n/a" if right is None else f"{right[0]:+.3f}{right[1]:+.3f}i"
+        ok = sum(1 for s in d["starts"] if s["success"])
+        rows.append(f"| {label} | {len(d['parameters'] or {})} | {d['rms_total_deg']:.3f} | "
+                    f"{d.get('explained_percent', float('nan')):.0f} % | {held} | "
+                    f"{d['median_seconds_per_start']:.0f} | {d['median_iterations']} | "
+                    f"{ok} / {len(d['starts'])} | {eig} |")
+    return "\n".join(rows)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--output", default="benchmarks/standing_controllers")
@@ -123,8 +148,12 @@ def main(argv=None) -> int:
     ap.add_argument("--episodes-study", action="store_true",
                     help="also PD and FPD with 2, 3, 4 episodes")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--table", action="store_true", help="only print the table of finished problems")
     args = ap.parse_args(argv)
     out = Path(args.output)
+    if args.table:
+        print(markdown(out))
+        return 0
     out.mkdir(parents=True, exist_ok=True)
     full = bundled_recording().filtered(6.0)
     rec = full.window(*FIT)
@@ -148,6 +177,7 @@ def main(argv=None) -> int:
               f"{d['median_iterations']} iterations per start (median of {len(d['starts'])}); "
               f"{d['agreeing_starts']} agree; eigenvalues {d.get('upright_eigenvalues')}",
               flush=True)
+    print(markdown(out))
     return 0
 
 
