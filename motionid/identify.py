@@ -111,10 +111,15 @@ class Identification:
 
     def save(self, path: str | Path) -> Path:
         """Write :meth:`to_dict` as JSON."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.to_dict(), indent=1))
-        return path
+        return write_json(self.to_dict(), path)
+
+
+def write_json(data: dict[str, Any], path: str | Path) -> Path:
+    """Write a result dictionary as indented JSON, creating the folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=1))
+    return path
 
 
 def _eigenvalues(pb: IdentificationProblem, best: Solution) -> list[list[float]] | None:

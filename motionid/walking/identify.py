@@ -10,7 +10,6 @@ case (:meth:`motionid.identify.Identification.to_dict`), plus ``r2`` and ``r2_pe
 
 from __future__ import annotations
 
-import json
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from motionid.errors import MotionIdError, check_unknown_keywords
+from motionid.identify import write_json
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.reference import ANGLE_NAMES
@@ -161,10 +161,7 @@ class WalkingIdentification:
 
     def save(self, path: str | Path) -> Path:
         """Write :meth:`to_dict` as JSON."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.to_dict(), indent=1))
-        return path
+        return write_json(self.to_dict(), path)
 
 
 def start_parameters(seed: int, start: int) -> np.ndarray:
