@@ -126,6 +126,11 @@ def markdown(out: Path) -> str:
         if not path.exists():
             continue
         d = json.loads(path.read_text())
+        if d["parameters"] is None:
+            statuses = ", ".join(sorted({s["status"] for s in d["starts"]}))
+            rows.append(f"| {label} | — | failed: {statuses} | | | "
+                        f"{d['median_seconds_per_start']:.0f} | | 0 / {len(d['starts'])} | |")
+            continue
         ho = d.get("held_out") or {}
         held = ("fell" if not np.isfinite(ho.get("ankle", np.inf)) else
                 f"{ho['ankle']:.2f} / {ho['hip']:.2f}")
