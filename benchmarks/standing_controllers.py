@@ -83,12 +83,12 @@ def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:
             "fell_at": float(sim.fell_at[0])}
 
 
-def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng):
+def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng, options=None):
     path = out / f"{label}.json"
     if path.exists():
         return json.loads(path.read_text())
     # the table's grid spans the data (a wider grid leaves the visited cells weakly determined)
-    ctrl = LookupTable.for_data(rec) if name == "table" else make_controller(name)
+    ctrl = LookupTable.for_data(rec) if name == "table" else make_controller(name, **(options or {}))
     init = nested_starts(name, done, ctrl, rng) if episodes == 1 else (
         [done[name]["parameters"]] if name in done else [])
     t0 = time.perf_counter()
@@ -120,7 +120,7 @@ def markdown(out: Path) -> str:
     rows = ["| problem | P | fit RMS [deg] | explained | held-out ankle / hip RMS [deg] | "
             "s per start (median) | iterations | starts ok / run | rightmost upright eigenvalue |",
             "|---|---|---|---|---|---|---|---|---|"]
-    labels = [*ORDER, *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
+    labels = [*ORDER, "nn_wb2", "nntd_wb2", *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
     for label in labels:
         path = out / f"{label}.json"
         if not path.exists():
@@ -154,6 +154,9 @@ def main(argv=None) -> int:
                     help="also PD and FPD with 2, 3, 4 episodes")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--table", action="store_true", help="only print the table of finished problems")
+    ap.add_argument("--nn-weight-bound", type=float, default=None,
+                    help="weight bound of NN and NNTD (default: the controllers' 10); the label "
+                         "gets a _wb<value> suffix")
     args = ap.parse_args(argv)
     out = Path(args.output)
     if args.table:
@@ -165,13 +168,16 @@ def main(argv=None) -> int:
     plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
     rng = np.random.default_rng(7)
     done: dict[str, dict] = {}
-    jobs = [(n, n, 1) for n in ORDER if n in args.only]
+    nn_opts = {} if args.nn_weight_bound is None else {"weight_bound": args.nn_weight_bound}
+    suffix = "" if args.nn_weight_bound is None else f"_wb{args.nn_weight_bound:g}"
+    jobs = [(n + (suffix if n in ("nn", "nntd") else ""), n, 1) for n in ORDER if n in args.only]
     if args.episodes_study:
         jobs += [(f"{n}_ep{m}", n, m) for n in ("pd", "fpd") for m in (2, 3, 4)]
     print(f"machine: {platform.processor() or platform.machine()}, python {sys.version.split()[0]}")
     for label, name, m in jobs:
         print(f"{label}: identifying on {FIT[0]:.0f}-{FIT[1]:.0f} s ...", flush=True)
-        d = run_one(label, name, m, rec, full, plant, args.starts, done, out, args.workers, rng)
+        d = run_one(label, name, m, rec, full, plant, args.starts, done, out, args.workers, rng,
+                    nn_opts if name in ("nn", "nntd") else None)
         if m == 1:
             done[name] = d
         ho = d.get("held_out") or {}
