@@ -70,6 +70,7 @@ class _StageTorque:
             self.g_present = g[:, :nx].T  # (nx, n_tau)
             # columns of vec(H) are column-major: lag j, state i -> j * nx + i
             self.g_history = g[:, nx:].T  # (nx (L + 1), n_tau)
+            self._by_head: dict[int, np.ndarray] = {}
         else:
             self.function = ca.Function("tau", [x, H], [tau])
             self._mapped: dict[int, ca.Function] = {}
@@ -79,10 +80,13 @@ class _StageTorque:
         n_lag = ring.shape[1]
         order = (head + np.arange(n_lag)) % n_lag  # ring slot of lag j
         if self.affine:
-            nx = x.shape[1]
-            g = np.empty_like(self.g_history)
-            for j, slot in enumerate(order):
-                g[slot * nx:(slot + 1) * nx] = self.g_history[j * nx:(j + 1) * nx]
+            g = self._by_head.get(head)
+            if g is None:  # history gains in ring-slot order, one matrix per ring position
+                nx = x.shape[1]
+                g = np.empty_like(self.g_history)
+                for j, slot in enumerate(order):
+                    g[slot * nx:(slot + 1) * nx] = self.g_history[j * nx:(j + 1) * nx]
+                self._by_head[head] = g
             return self.offset + x @ self.g_present + ring.reshape(ring.shape[0], -1) @ g
         B = x.shape[0]
         if B not in self._mapped:

@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from motionid.report.save import save_figure  # noqa: E402
+
 DEG = 180.0 / np.pi
 
 
@@ -60,8 +62,4 @@ def plot_stability(report, path: str | Path, title: str | None = None) -> Path:
     ax.set_ylabel(f"{ex['joints'][0]} angle [deg]")
     ax.legend(loc="upper right", fontsize=8)
     fig.suptitle(title or "Practical stability", fontsize=12)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

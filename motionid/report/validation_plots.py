@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from motionid.report.save import save_figure  # noqa: E402
+
 
 def plot_validation(summary: dict[str, Any], path: str | Path) -> Path:
     """Bias and spread [% of true] of every identified parameter against data length [s].
@@ -41,8 +43,4 @@ def plot_validation(summary: dict[str, Any], path: str | Path) -> Path:
     fig.suptitle(f"FPDTD recovered from synthetic data: {summary['realizations']} sensor-noise "
                  f"realizations, {summary['starts']} starts each (dotted: source's 2.5 % / 10 %)",
                  fontsize=11)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

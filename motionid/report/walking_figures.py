@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from motionid.report.save import save_figure  # noqa: E402
 from motionid.walking.reference import ANGLE_NAMES  # noqa: E402
 
 
@@ -34,11 +35,7 @@ def plot_angles(result: dict[str, Any], path: str | Path) -> Path:
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"walking identification: overall R² = {result.get('r2', float('nan')):.3f}")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def swing_geometry(result: dict[str, Any], swing: int = 0) -> dict[str, np.ndarray]:
@@ -122,11 +119,7 @@ def plot_swing(result: dict[str, Any], path: str | Path, swing: int = 0) -> Path
     ax.set_title(f"{leg} swing {g['time'][0]:.2f}-{g['time'][-1]:.2f} s (red: swing leg, blue: stance)")
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_gains(results: list[dict[str, Any]], path: str | Path, labels: list[str] | None = None,
@@ -146,11 +139,7 @@ def plot_gains(results: list[dict[str, Any]], path: str | Path, labels: list[str
     ax.set_ylim(0, 2)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def write_figures(result: dict[str, Any], folder: str | Path, true: dict[str, float] | None = None

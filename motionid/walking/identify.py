@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from motionid.errors import MotionIdError, check_unknown_keywords
-from motionid.identify import write_json
+from motionid.identify import agreement, write_json
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.reference import ANGLE_NAMES
@@ -27,7 +27,6 @@ from motionid.walking.schedule import schedule_nodes, swings_from_stance
 from motionid.walking.synthetic import NODE_SPACING, initial_states, make_controller
 from motionid.walking.transcription import TranscribedWalking, WalkingProblem, WalkingSolution
 
-AGREEMENT = 0.05
 #: Effort weight of the open-loop initialization (the synthetic generator's; with the
 #: identification's 1e-6 that solve did not converge in 500 iterations on 3 s of data).
 OPEN_LOOP_EFFORT = 1e-3
@@ -263,21 +262,3 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
             progress(i + 1, len(guesses), sol)
     best, n_agree, spread = agreement(solutions, names)
     return WalkingIdentification(pb, solutions, best, n_agree, spread, build, open_loop)
-
-
-def agreement(solutions: list[WalkingSolution], names: tuple[str, ...], tolerance: float = AGREEMENT
-              ) -> tuple[WalkingSolution | None, int, dict[str, dict[str, float]]]:
-    """Best successful start, how many are within ``tolerance`` of its objective, their spread."""
-    ok = [s for s in solutions if s.success and np.isfinite(s.objective)]
-    if not ok:
-        return None, 0, {}
-    best = min(ok, key=lambda s: s.objective)
-    near = [s for s in ok if s.objective <= best.objective * (1 + tolerance)]
-    spread = {}
-    for n in names:
-        v = np.array([s.parameters[n] for s in near])
-        mean = float(v.mean())
-        std = float(v.std(ddof=1)) if v.size > 1 else 0.0
-        spread[n] = {"mean": mean, "std": std,
-                     "percent": float(100 * std / abs(mean)) if mean else float("nan")}
-    return best, len(near), spread
