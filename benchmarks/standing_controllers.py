@@ -8,8 +8,8 @@ with their upright eigenvalues, against the source's Tables XV-XVI.
 
 Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
 nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
-table from PD) and, for the networks, small random weights (two for NN, one for NNTD, uniform
-+-0.3: the +-10 bounds make uniform starts explode). Each finished problem is written to
+table from PD, the networks from FPD through ``embed_fpd``) and, for the networks, small random
+weights (two for NN, one for NNTD, uniform +-0.3: the +-10 bounds make uniform starts explode). Each finished problem is written to
 ``OUT/<label>.json`` at once and skipped when the script runs again.
 
 Usage::
@@ -44,8 +44,8 @@ HELD_OUT = (260.0, 300.0)
 ORDER = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
 
 
-def nested_starts(name: str, done: dict[str, dict], ctrl, rng) -> list:
-    """Guesses from simpler identified laws (and small network weights)."""
+def nested_starts(name: str, done: dict[str, dict], ctrl, rng, small_weights: bool = True) -> list:
+    """Guesses from simpler identified laws (and, with ``small_weights``, small network weights)."""
     pd = done.get("pd", {}).get("parameters")
     fpd = done.get("fpd", {}).get("parameters")
     if name == "fpd" and pd:
@@ -62,7 +62,10 @@ def nested_starts(name: str, done: dict[str, dict], ctrl, rng) -> list:
         gains[-2:] = fpd["ref_ankle"], fpd["ref_hip"]
         return [gains]
     if name in ("nn", "nntd"):
-        return [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
+        nested = [ctrl.embed_fpd(fpd)] if fpd else []
+        if not small_weights:
+            return nested
+        return nested + [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
     return []
 
 
@@ -83,13 +86,14 @@ def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:
             "fell_at": float(sim.fell_at[0])}
 
 
-def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng, options=None):
+def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng, options=None,
+            small_weights=True):
     path = out / f"{label}.json"
     if path.exists():
         return json.loads(path.read_text())
     # the table's grid spans the data (a wider grid leaves the visited cells weakly determined)
     ctrl = LookupTable.for_data(rec) if name == "table" else make_controller(name, **(options or {}))
-    init = nested_starts(name, done, ctrl, rng) if episodes == 1 else (
+    init = nested_starts(name, done, ctrl, rng, small_weights) if episodes == 1 else (
         [done[name]["parameters"]] if name in done else [])
     t0 = time.perf_counter()
     res = identify(rec, ctrl, plant=plant, starts=starts, seed=0, workers=workers,
@@ -120,7 +124,7 @@ def markdown(out: Path) -> str:
     rows = ["| problem | P | fit RMS [deg] | explained | held-out ankle / hip RMS [deg] | "
             "s per start (median) | iterations | starts ok / run | rightmost upright eigenvalue |",
             "|---|---|---|---|---|---|---|---|---|"]
-    labels = [*ORDER, "nn_wb2", "nntd_wb2", *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
+    labels = [*ORDER, "nn_wb2", "nntd_wb2", "nn_nested", "nntd_nested", *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
     for label in labels:
         path = out / f"{label}.json"
         if not path.exists():
@@ -157,6 +161,9 @@ def main(argv=None) -> int:
     ap.add_argument("--nn-weight-bound", type=float, default=None,
                     help="weight bound of NN and NNTD (default: the controllers' 10); the label "
                          "gets a _wb<value> suffix")
+    ap.add_argument("--nested-only", action="store_true",
+                    help="networks: only the start nested from FPD (no small random weights); "
+                         "the label gets a _nested suffix")
     args = ap.parse_args(argv)
     out = Path(args.output)
     if args.table:
@@ -170,6 +177,7 @@ def main(argv=None) -> int:
     done: dict[str, dict] = {}
     nn_opts = {} if args.nn_weight_bound is None else {"weight_bound": args.nn_weight_bound}
     suffix = "" if args.nn_weight_bound is None else f"_wb{args.nn_weight_bound:g}"
+    suffix += "_nested" if args.nested_only else ""
     jobs = [(n + (suffix if n in ("nn", "nntd") else ""), n, 1) for n in ORDER if n in args.only]
     if args.episodes_study:
         jobs += [(f"{n}_ep{m}", n, m) for n in ("pd", "fpd") for m in (2, 3, 4)]
@@ -177,7 +185,7 @@ def main(argv=None) -> int:
     for label, name, m in jobs:
         print(f"{label}: identifying on {FIT[0]:.0f}-{FIT[1]:.0f} s ...", flush=True)
         d = run_one(label, name, m, rec, full, plant, args.starts, done, out, args.workers, rng,
-                    nn_opts if name in ("nn", "nntd") else None)
+                    nn_opts if name in ("nn", "nntd") else None, not args.nested_only)
         if m == 1:
             done[name] = d
         ho = d.get("held_out") or {}

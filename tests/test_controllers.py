@@ -138,3 +138,20 @@ def test_delay_longer_than_window_and_negative_delay_bounds_are_rejected(recordi
     with pytest.raises(MotionIdError, match="episodes"):
         IdentificationProblem.from_recording(recording.window(170, 172), plant, FPDTD(),
                                              episodes=0)
+
+
+@pytest.mark.parametrize("name", ["nn", "nntd"])
+def test_network_embeds_an_fpd_law(name):
+    """FPD is nested in the networks: embed_fpd gives the FPD torques over the data's range."""
+    fpd = {"kp_ankle_ankle": 900.0, "kp_ankle_hip": -40.0, "kd_ankle_ankle": 250.0,
+           "kd_ankle_hip": 10.0, "kp_hip_ankle": -60.0, "kp_hip_hip": 300.0,
+           "kd_hip_ankle": 5.0, "kd_hip_hip": 60.0, "ref_ankle": 0.03, "ref_hip": -0.02}
+    net = make_controller(name)
+    p = net.embed_fpd(fpd)
+    assert p.size == len(net.parameter_names)
+    x = np.random.default_rng(1).uniform([-0.08, -0.15, -0.3, -0.6], [0.08, 0.15, 0.3, 0.6], (200, 4))
+    np.testing.assert_allclose(net.evaluate(x, p), FPD().evaluate(x, fpd), atol=1e-3, rtol=0)
+    with pytest.raises(MotionIdError, match="weight_bound"):
+        make_controller(name, weight_bound=2.0).embed_fpd(fpd)
+    with pytest.raises(MotionIdError, match="hidden"):
+        make_controller(name, hidden=1).embed_fpd(fpd)

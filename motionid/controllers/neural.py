@@ -128,6 +128,47 @@ class NeuralNetwork(Controller):
         hidden = activation(w1 @ u + b1, self.negative_slope)
         return TORQUE_SCALE * (w2 @ hidden + b2)
 
+    def embed_fpd(self, fpd_parameters: dict[str, float], bias: float = 3.0,
+                  jitter: float = 0.01, seed: int = 0) -> np.ndarray:
+        """Weights whose network equals an FPD law (to about 1e-3 N m, the activation's
+        smoothing) wherever the torque stays within ``+-(bias - 0.1) * TORQUE_SCALE`` [N m]
+        (about 290 N m by default).
+
+        Two hidden units carry the two FPD torque rows and work in the linear part of the
+        activation (pre-activation offset by ``bias``); the output biases cancel the offset and
+        add the reference terms; delayed inputs get zero weights. The other units get small
+        random weights (``+-jitter``, seeded) into the hidden layer and zero output weights, so
+        that their gradients do not vanish. FPD is thus nested in the network, and an identified
+        FPD optimum is a start that already fits the data.
+
+        Raises
+        ------
+        MotionIdError
+            With fewer than 2 hidden units, or weights beyond ``weight_bound``.
+        """
+        from motionid.controllers.linear import FPD
+
+        if self.hidden < 2:
+            raise MotionIdError(f"{self.name}.embed_fpd needs at least 2 hidden units, got {self.hidden}")
+        p = FPD().check_parameters(fpd_parameters)
+        k = p[:8].reshape(2, 4)  # tau = k @ [ref - theta, -theta']
+        const = k[:, :2] @ p[8:10]
+        rng = np.random.default_rng(seed)
+        H, n_in = self.hidden, self.n_inputs
+        w1 = rng.uniform(-jitter, jitter, (H, n_in))
+        b1 = rng.uniform(-jitter, jitter, H)
+        w2 = np.zeros((2, H))
+        w1[:2, :] = 0.0
+        w1[:2, :4] = -k * np.asarray(INPUT_SCALE) / TORQUE_SCALE
+        b1[:2] = bias
+        w2[0, 0] = w2[1, 1] = 1.0
+        b2 = const / TORQUE_SCALE - activation(bias, self.negative_slope)
+        out = np.concatenate([w1.ravel(), b1, w2.ravel(), b2])
+        if np.max(np.abs(out)) > self.weight_bound:
+            raise MotionIdError(f"{self.name}.embed_fpd: weight {np.max(np.abs(out)):.3g} exceeds "
+                                f"weight_bound {self.weight_bound:g}")
+        return out
+
     def to_dict(self) -> dict:
         """Configuration: hidden units, delays, activation slope, weight bound."""
         return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
