@@ -9,8 +9,8 @@ with their upright eigenvalues, against the source's Tables XV-XVI.
 Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
 nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
 table from PD, the networks from FPD through ``embed_fpd``) and, for the networks, small random
-weights (two for NN, one for NNTD, uniform +-0.3: the +-10 bounds make uniform starts explode). Each finished problem is written to
-``OUT/<label>.json`` at once and skipped when the script runs again.
+weights (two for NN, one for NNTD, uniform +-0.3: the +-10 bounds make uniform starts explode).
+Each finished problem is written to ``OUT/<label>.json`` at once and skipped when the script runs again.
 
 Usage::
 
@@ -124,7 +124,8 @@ def markdown(out: Path) -> str:
     rows = ["| problem | P | fit RMS [deg] | explained | held-out ankle / hip RMS [deg] | "
             "s per start (median) | iterations | starts ok / run | rightmost upright eigenvalue |",
             "|---|---|---|---|---|---|---|---|---|"]
-    labels = [*ORDER, "nn_wb2", "nntd_wb2", "nn_nested", "nntd_nested", *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
+    labels = [*ORDER, "nn_wb2", "nntd_wb2", "nn_nested", "nntd_nested",
+              *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
     for label in labels:
         path = out / f"{label}.json"
         if not path.exists():
