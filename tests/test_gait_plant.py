@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 from motionid.errors import MotionIdError
 from motionid.plants import derive_gait
 from motionid.plants.anthropometry import winter_table
-from motionid.plants.gait import GaitPlant
+from motionid.plants.gait import DAMPING_SMOOTHING, GaitPlant
 from motionid.plants.gait_parameters import GaitParameters
 
 P = GaitParameters.default()
@@ -131,10 +131,20 @@ def test_vertical_force_follows_cubic_spring_and_vanishes_in_the_air(plant):
     grf = plant.ground_reaction_forces(flat_state(-depth))
     sigma = P["contact_smoothing"]
     d = 0.5 * (np.hypot(depth, sigma) + depth)
-    assert grf["right"]["fy"] == pytest.approx(2 * P["kc"] * d**3, rel=1e-12)  # heel + toe
+    floor = 0.5 * (1.0 + np.hypot(1.0, DAMPING_SMOOTHING))  # smooth floor of the damping factor
+    assert grf["right"]["fy"] == pytest.approx(2 * P["kc"] * d**3 * floor, rel=1e-12)  # heel + toe
     assert grf["right"]["cop_x"] == pytest.approx(0.5 * (P["hxd"] + P["txd"]), abs=1e-12)
     air = plant.ground_reaction_forces(flat_state(0.05))
     assert air["right"]["fy"] < 1e-6 and air["left"]["fy"] < 1e-6
+
+
+def test_ground_never_pulls_a_foot_that_leaves_it_fast(plant):
+    x = flat_state(-0.01)
+    x[10] = 3.0  # pelvis (and both feet) moving up at 3 m/s while 1 cm in the belt
+    fy = plant.ground_reaction_forces(x)["right"]["fy"]
+    assert 0.0 <= fy < 1e-2 * 2 * P["kc"] * 0.01**3
+    x[10] = -0.5  # moving down: the damping adds to the spring
+    assert plant.ground_reaction_forces(x)["right"]["fy"] > 2 * P["kc"] * 0.01**3
 
 
 def test_friction_follows_belt_and_saturates(plant):

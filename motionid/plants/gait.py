@@ -18,7 +18,10 @@ Contact (two points per foot, heel and toe, source appendix D.1 and Ackermann & 
 ``d`` is the smooth penetration [m] and :math:`\dot d = \tfrac12 (y/\sqrt{y^2+\sigma^2} - 1)\,v_y`
 its rate, which is ``-v_y`` in contact and vanishes in the air: the damping term is gait2d's
 ``(1 - c_c v_y)`` in contact (SPEC §8 writes the source's "constraint vertical velocity" as
-``d'``). With ``n = 3`` ``k_c`` is in N/m^3 as in the constants file.
+``d'``). The factor ``1 + c_c d'`` is floored smoothly at zero (``pos`` below, smoothing
+:data:`DAMPING_SMOOTHING`): a foot leaving the belt faster than ``1/c_c`` (1.2 m/s) would
+otherwise be pulled down, and trajectory optimization exploits that (measured: -17.6 kN on a
+synthetic walk before the floor). With ``n = 3`` ``k_c`` is in N/m^3 as in the constants file.
 
 Passive joint torques at the six joints (hip, knee, ankle; gait2d's form, smoothed):
 ``-k_lim (pos(q - q_max)^2 - pos(q_min - q)^2) - b q'`` with
@@ -93,6 +96,10 @@ def base_functions() -> dict[str, ca.Function]:
         "com": ca.Function("gait_com", [q, p], [com]),
         "energy": ca.Function("gait_energy", [q, u, p], [energy]),
     }
+
+
+#: Smoothing of the contact damping factor's floor at zero (dimensionless).
+DAMPING_SMOOTHING = 1e-2
 
 
 def _smooth_positive(z: Any, eps: float) -> Any:
@@ -191,7 +198,10 @@ class GaitPlant(Plant):
             r = ca.sqrt(y * y + sigma * sigma)
             d = 0.5 * (r - y)
             d_rate = 0.5 * (y / r - 1.0) * vy
-            fy = pp["kc"] * d**n * (1.0 + pp["cc"] * d_rate)
+            damping = 1.0 + pp["cc"] * d_rate
+            if pp["cc"] != 0.0:  # the ground pushes, never pulls (a foot leaving it fast)
+                damping = _smooth_positive(damping, DAMPING_SMOOTHING)
+            fy = pp["kc"] * d**n * damping
             fx = -pp["mu"] * fy * ca.tanh((vx - v_belt) / (2.0 * pp["vs"]))
             forces += [fx, fy]
             depth.append(d)
