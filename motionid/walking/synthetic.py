@@ -26,12 +26,15 @@ from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking import reference
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
-from motionid.walking.transcription import TranscribedWalking, WalkingProblem
+from motionid.walking.transcription import DEFAULT_SMOOTHNESS, TranscribedWalking, WalkingProblem
 
 #: The stated true controller of the synthetic recordings (SI units).
 TRUE_PARAMETERS = {"p1_position": 0.9, "p2_velocity": 1.1, "kp_hip": 800.0, "kd_hip": 60.0,
                    "kp_knee": 500.0, "kd_knee": 30.0}
 NODE_SPACING = 0.02  # [s]
+#: Weight of the pelvis tracking [1/m^2] that holds the synthetic walker on the belt at the
+#: height of the reference gait (x = 0, lowest foot point 1.5 cm into the belt).
+PELVIS_WEIGHT = 10.0
 
 
 def make_controller(plant: GaitPlant) -> tuple[FootPlacementController, float]:
@@ -85,7 +88,8 @@ def initial_states(plant: GaitPlant, time: np.ndarray, angles: np.ndarray, sink:
 def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
                      noise_deg: float = 0.5, parameters: dict[str, float] | None = None,
                      effort: float = 1e-3, amplitude: float = 0.15,
-                     solver_options: dict[str, Any] | None = None, plant: GaitPlant | None = None
+                     solver_options: dict[str, Any] | None = None, plant: GaitPlant | None = None,
+                     smoothness: float = DEFAULT_SMOOTHNESS, pelvis_weight: float = PELVIS_WEIGHT
                      ) -> tuple[WalkingRecording, dict[str, Any]]:
     """Synthetic perturbed walking by the model under a known foot-placement controller.
 
@@ -103,6 +107,10 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
         True controller (default :data:`TRUE_PARAMETERS`).
     effort : float
         Weight of the open-loop torque term of the tracking optimization.
+    smoothness : float
+        Weight of the squared accelerations (:class:`WalkingProblem`).
+    pelvis_weight : float
+        Weight of the pelvis tracking (:data:`PELVIS_WEIGHT`).
     amplitude : float
         Relative amplitude of the belt-speed changes.
     solver_options : dict, optional
@@ -129,9 +137,12 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     stance = reference.stance_timeline(t, speed, offset)
     sch = schedule_nodes(t, swings_from_stance(t, stance))
     belt = belt_perturbation(t, speed, seed, amplitude)
-    pb = WalkingProblem(plant, ctrl, y_target, sch, belt, target, p, p, effort=effort)
+    x0 = initial_states(plant, t, target)
+    pb = WalkingProblem(plant, ctrl, y_target, sch, belt, target, p, p, effort=effort,
+                        smoothness=smoothness, pelvis_target=x0[:, 0:2],
+                        pelvis_weight=pelvis_weight)
     tw = TranscribedWalking(pb)
-    z0 = tw.pack(initial_states(plant, t, target), None, None, p)
+    z0 = tw.pack(x0, None, None, p)
     opts = {"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000, "print_level": 0,
             "linear_solver": "mumps", "mumps_scaling": 0, "sb": "yes"}
     opts.update(solver_options or {})

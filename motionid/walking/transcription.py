@@ -18,7 +18,9 @@ parameters divided by their typical magnitudes. Constraints at nodes ``k = 1 .. 
   swing (2 rows), so the reference rate at a swing's first node is the leg's actual rate.
 
 Objective: mean over nodes of the summed squared error of the seven tracked angles [rad^2],
-plus ``effort`` times the mean summed squared open-loop torque over ``TORQUE_SCALE``.
+plus ``effort`` times the mean summed squared open-loop torque over ``TORQUE_SCALE``, plus
+optionally ``smoothness`` times the mean summed squared accelerations and a pelvis tracking
+term (see :class:`WalkingProblem`).
 
 The NLP is written as CasADi MX over mapped SX functions of one interval (one per constraint
 type), so the exact sparse Jacobian and Hessian come from CasADi's AD; IPOPT with MUMPS solves it.
@@ -49,6 +51,10 @@ NW = NX + NTAU + 2
 TORQUE_SCALE = 100.0  # [N m]
 FORCE_SCALE = 100.0  # [N, N m]
 IK_SCALE = 10.0  # [1/m]
+#: Default weight of the squared accelerations, in the synthetic generator and the
+#: identification alike (without it the generator's walk chattered from node to node: 40 % of
+#: the accelerations changed sign every node, ankle rates up to 30 rad/s).
+DEFAULT_SMOOTHNESS = 1e-6
 ANGLE_ROWS = tuple(range(2, NQ))  # trunk, right hip/knee/ankle, left hip/knee/ankle
 LEG_JOINTS = {"right": (3, 4), "left": (6, 7)}  # hip, knee coordinate indices
 ANKLE_COLUMN = {"right": 2, "left": 4}  # landmark columns
@@ -75,6 +81,13 @@ class WalkingProblem:
         Bounds of the controller parameters (SI units).
     effort : float
         Weight of the open-loop torque term.
+    smoothness : float
+        Weight of the mean summed squared accelerations of the nine coordinates
+        [(rad/s^2)^2, (m/s^2)^2], from the differences of the rates: it keeps the solution free
+        of node-to-node chatter.
+    pelvis_target : ndarray, shape (N, 2), optional
+        Pelvis ``x, y`` [m] to track with weight ``pelvis_weight`` (used by the synthetic
+        generator, where nothing else holds the walker on the belt at a realistic height).
     """
 
     plant: GaitPlant
@@ -87,6 +100,9 @@ class WalkingProblem:
     upper: np.ndarray
     effort: float = 1e-4
     meta: dict = field(default_factory=dict)
+    smoothness: float = 0.0
+    pelvis_target: np.ndarray | None = None
+    pelvis_weight: float = 0.0
 
     @property
     def time(self) -> np.ndarray:
@@ -122,6 +138,7 @@ class WalkingSolution:
     torques: np.ndarray = field(repr=False)  # (N, 6) applied torques [N m], PD included
     references: np.ndarray = field(repr=False)  # (N, 2)
     seed: int = 0
+    fitted_start: dict[str, float] | None = None  # the start after the torque fit, if any
 
     def summary(self) -> dict:
         """JSON-ready record of the start (no trajectories)."""
@@ -131,7 +148,8 @@ class WalkingSolution:
         return {"seed": self.seed, "status": self.status, "success": self.success,
                 "message": self.message, "objective": f(self.objective), "tracking": f(self.tracking),
                 "iterations": self.iterations, "seconds": round(self.seconds, 3),
-                "parameters": self.parameters, "initial_parameters": self.initial_parameters}
+                "parameters": self.parameters, "initial_parameters": self.initial_parameters,
+                "fitted_start": self.fitted_start}
 
 
 def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
@@ -229,6 +247,12 @@ class TranscribedWalking:
         tracking = ca.sumsqr(err) / n
         effort = ca.sumsqr(W[NX:NX + NTAU, :]) / n
         f = tracking + problem.effort * effort
+        if problem.smoothness > 0:
+            acc = (W[NQ:NX, 1:] - W[NQ:NX, :-1]) / problem.h
+            f = f + problem.smoothness * ca.sumsqr(acc) / n
+        if problem.pelvis_target is not None and problem.pelvis_weight > 0:
+            pel = ca.DM(np.asarray(problem.pelvis_target, dtype=float).T)
+            f = f + problem.pelvis_weight * ca.sumsqr(W[0:2, :] - pel) / n
         self._fns = fns
         self._nlp = {"x": ca.veccat(ca.vec(W), P), "f": f, "g": g}
         self._tracking_fn = ca.Function("tracking", [W], [tracking])
