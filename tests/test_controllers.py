@@ -116,6 +116,7 @@ def test_table_penalty_grows_with_roughness():
     (lambda: LSCTD(delays=(0.0, -0.06)), "delays"),
     (lambda: LSCTD(delays=(0.06, 0.06)), "increasing"),
     (lambda: NN(hidden=0), "hidden"),
+    (lambda: NN(weight_decay=-1e-4), "weight_decay"),
     (lambda: NNTD(delays=(0.0, -1.0)), "delays"),
     (lambda: LookupTable(points=1), "points"),
     (lambda: LookupTable(points=3), "too few"),
@@ -155,3 +156,11 @@ def test_network_embeds_an_fpd_law(name):
         make_controller(name, weight_bound=2.0).embed_fpd(fpd)
     with pytest.raises(MotionIdError, match="hidden"):
         make_controller(name, hidden=1).embed_fpd(fpd)
+
+
+def test_network_weight_decay_is_the_penalty():
+    p = np.random.default_rng(2).uniform(-1, 1, NN().n_p)
+    assert NN().penalty(p) == 0.0
+    got = float(ca.DM(NN(weight_decay=1e-4).penalty(ca.DM(p))))
+    assert got == pytest.approx(1e-4 * np.sum(p**2), rel=1e-12)
+    assert NN(weight_decay=1e-4).to_dict()["weight_decay"] == 1e-4

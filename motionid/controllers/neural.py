@@ -56,12 +56,17 @@ class NeuralNetwork(Controller):
         Activation slope for large negative inputs (1.7 as printed; 0.3 conventional).
     weight_bound : float
         Bound on the magnitude of every weight and bias (default 10, dimensionless).
+    weight_decay : float
+        ``weight_decay * sum(p^2)`` [deg^2] is added to the objective (default 0, the source's
+        objective). A small value makes the optimum unique: without it unused hidden units and
+        the symmetry between units leave flat directions in which IPOPT wanders.
     """
 
     name = "nn"
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
-                 negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0) -> None:
+                 negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,
+                 weight_decay: float = 0.0) -> None:
         if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
             raise MotionIdError(f"{self.name}: hidden must be a positive integer, got {hidden!r}")
         try:
@@ -75,6 +80,9 @@ class NeuralNetwork(Controller):
             raise MotionIdError(f"{self.name}: negative_slope must be finite, got {negative_slope!r}")
         if not (np.isfinite(weight_bound) and weight_bound > 0):
             raise MotionIdError(f"{self.name}: weight_bound must be positive, got {weight_bound!r}")
+        if not (np.isfinite(weight_decay) and weight_decay >= 0):
+            raise MotionIdError(f"{self.name}: weight_decay must be >= 0, got {weight_decay!r}")
+        self.weight_decay = float(weight_decay)
         self.hidden = int(hidden)
         self.delays = tuple(float(v) for v in d)
         self.negative_slope = float(negative_slope)
@@ -109,6 +117,10 @@ class NeuralNetwork(Controller):
     def max_delay(self, upper: np.ndarray) -> float:
         """The longest input delay [s]."""
         return self.delays[-1]
+
+    def penalty(self, p: Any) -> Any:
+        """``weight_decay`` times the sum of squared weights and biases [deg^2]."""
+        return 0.0 if self.weight_decay == 0 else self.weight_decay * ca.sumsqr(p)
 
     def _split(self, p: Any):
         H, I = self.hidden, self.n_inputs
@@ -172,7 +184,8 @@ class NeuralNetwork(Controller):
     def to_dict(self) -> dict:
         """Configuration: hidden units, delays, activation slope, weight bound."""
         return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
-                "negative_slope": self.negative_slope, "weight_bound": self.weight_bound}
+                "negative_slope": self.negative_slope, "weight_bound": self.weight_bound,
+                "weight_decay": self.weight_decay}
 
 
 class NN(NeuralNetwork):
