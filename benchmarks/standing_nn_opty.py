@@ -7,7 +7,8 @@ parameters, bounds +-10, scale 1):
 
 * ``u = x / INPUT_SCALE`` (``x = [theta_a, theta_h, omega_a, omega_h]``),
 * ``tau = TORQUE_SCALE * (W2 f(W1 u + b1) + b2)``, ``TORQUE_SCALE = 100`` N m,
-* ``f(z) = z + c (z - sqrt(z^2 + 1e-4)) / 2``, ``c = negative_slope - 1 = 0.7``.
+* ``f(z) = z + c (z - sqrt(z^2 + 1e-4)) / 2``, ``c = negative_slope - 1 = 0.7``,
+* the default weight decay ``1e-4 * sum(p^2)`` [deg^2] in both objectives.
 
 For opty the law is written as a sympy expression (:func:`nn_torque`); the ``check`` step
 asserts that it equals ``NN().torque`` to 1e-10 N m at random states and parameters, and
@@ -61,6 +62,8 @@ from standing_pd import (  # noqa: E402
 
 SEED = 7
 HALF_RANGE = 0.3
+START_ENV = "MOTIONID_BENCH_NN_START"  # how the driver tells its workers the start rule
+FPD_CACHE = Path("/tmp/motionid_bench_nn_fpd")
 LABELS = {"motionid": "motionid (exact Hessian)", "opty": "opty (L-BFGS, scaled)"}
 
 
@@ -70,12 +73,30 @@ def nn_controller():
     return NN()
 
 
-def nn_p0():
-    """The common start of the 30 NN parameters: uniform(-0.3, 0.3), default_rng(7)."""
+def nn_p0(length: float | None = None):
+    """The common start of the 30 NN parameters.
+
+    ``--start small`` (default): uniform(-0.3, 0.3), ``default_rng(7)``. ``--start fpd``: the
+    network equal to motionid's FPD optimum on the same window (``NN().embed_fpd``; the FPD fit
+    is computed once per length, cached in ``FPD_CACHE`` and not part of either tool's time).
+    """
     import numpy as np
 
-    return np.random.default_rng(SEED).uniform(-HALF_RANGE, HALF_RANGE,
-                                               nn_controller().n_p).tolist()
+    if os.environ.get(START_ENV, "small") == "small":
+        return np.random.default_rng(SEED).uniform(-HALF_RANGE, HALF_RANGE,
+                                                   nn_controller().n_p).tolist()
+    cache = FPD_CACHE / f"fpd_{length:g}.json"
+    if not cache.exists():
+        from motionid.controllers import FPD
+        from motionid.identify import identify
+
+        rec, w = load_window(length)
+        plant = motionid_problem(rec, w).plant
+        res = identify(w, FPD(), plant=plant, starts=2, seed=0, workers=1, nodes_per_second=50,
+                       scheme="midpoint")
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        cache.write_text(json.dumps(res.best.parameters))
+    return nn_controller().embed_fpd(json.loads(cache.read_text())).tolist()
 
 
 def nn_torque(x, p):
@@ -107,11 +128,11 @@ def nn_problem(rec, w):
 # workers (fresh process each)
 # ---------------------------------------------------------------------------------------------
 def w_motionid(length: float) -> dict:
-    return worker_motionid(length, make_problem=nn_problem, p0=nn_p0())
+    return worker_motionid(length, make_problem=nn_problem, p0=nn_p0(length))
 
 
 def w_opty(length: float) -> dict:
-    return worker_opty(length, scaling="motionid", make_problem=nn_problem, p0=nn_p0(),
+    return worker_opty(length, scaling="motionid", make_problem=nn_problem, p0=nn_p0(length),
                        torque_law=nn_torque, tool="opty")
 
 
@@ -158,7 +179,7 @@ def w_check(length: float) -> dict:
     assert same_data, "load_window differs from motionid.demo.bundled_recording()"
     # 3. opty's NLP at motionid's optimum, against motionid's own functions
     tp = transcribe(pb, SolverOptions())
-    sol = tp.solve(np.array(nn_p0()))
+    sol = tp.solve(np.array(nn_p0(length)))
     prob, hp = build_opty(pb, scaling="motionid", torque_law=nn_torque)
     p_arr = np.array([sol.parameters[n] for n in names])
     z = tp.layout.pack(sol.states, p_arr)
@@ -212,7 +233,7 @@ def w_cross(length: float) -> dict:
                    "iterations": hp["iterations"](), "ipopt_status": int(info["status"]),
                    "seconds": time.perf_counter() - t0, "parameters": p}
 
-    p0 = nn_p0()
+    p0 = nn_p0(length)
     sol_m = tp.solve(np.array(p0))
     x_o, o = o_solve(hp["pack"](np.clip(pb.initial_states, pb.state_lower, pb.state_upper),
                                 dict(zip(names, p0, strict=True))))
@@ -285,9 +306,13 @@ def main(argv=None) -> int:
                     help="lengths [s] at which each tool is restarted from the other's end "
                          "point (after the measurements)")
     ap.add_argument("--output", type=Path, help="write all runs and medians as JSON")
+    ap.add_argument("--start", choices=("small", "fpd"), default="small",
+                    help="NN start: small random weights (default) or the network equal to "
+                         "motionid's FPD optimum on the window (embed_fpd)")
     ap.add_argument("--worker", nargs=2, metavar=("TOOL", "LENGTH"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
+    os.environ[START_ENV] = os.environ.get(START_ENV, args.start) if args.worker else args.start
     if args.worker:
         tool, length = args.worker
         print(json.dumps(WORKERS[tool](float(length))))
@@ -295,6 +320,9 @@ def main(argv=None) -> int:
 
     started = time.time()
     code_before = git_state()
+    if args.start == "fpd":  # the FPD fits, once per length, before any timed run
+        for L in args.lengths:
+            nn_p0(L)
     runs, summaries, checks, ratios, comparisons, loads = [], [], [], {}, {}, []
     check_lengths = [min(args.lengths)] if args.check_lengths is None else args.check_lengths
     if check_lengths:
@@ -374,9 +402,11 @@ def main(argv=None) -> int:
                         "loadavg_1min_after_runs": {"median": statistics.median(loads),
                                                     "min": min(loads), "max": max(loads)}},
             "versions": {"casadi": casadi.__version__, "opty": opty.__version__},
-            "settings": {"controller": nn_controller().to_dict(), "P0": nn_p0(),
-                         "P0_rule": f"numpy.random.default_rng({SEED}).uniform(-{HALF_RANGE}, "
-                                    f"{HALF_RANGE}, 30)",
+            "settings": {"controller": nn_controller().to_dict(), "start": args.start,
+                         "P0": {L: nn_p0(L) for L in args.lengths},
+                         "P0_rule": (f"numpy.random.default_rng({SEED}).uniform(-{HALF_RANGE}, "
+                                     f"{HALF_RANGE}, 30)" if args.start == "small" else
+                                     "NN().embed_fpd(motionid FPD optimum on the window)"),
                          "ipopt_motionid": ipopt_options(),
                          "ipopt_opty": {**ipopt_options(),
                                         "hessian_approximation": "limited-memory"},

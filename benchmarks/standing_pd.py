@@ -238,16 +238,22 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
     meas = pb.measured  # (N, 2): ankle, hip
     c = DEG**2 / meas.size
     s_a, s_h = float(sx[0]), float(sx[1])
+    # the networks' weight decay, wd * sum(p^2) [deg^2], as in motionid's objective
+    wd = float(getattr(pb.controller, "weight_decay", 0.0))
+    sp_free = np.ones(len(names))  # parameter scales in opty's order (filled below)
 
     def obj(free):
         e_a = s_a * free[:N] - meas[:, 0]
         e_h = s_h * free[N:2 * N] - meas[:, 1]
-        return c * (np.dot(e_a, e_a) + np.dot(e_h, e_h))
+        pen = wd * float(np.sum((sp_free * free[4 * N:]) ** 2)) if wd else 0.0
+        return c * (np.dot(e_a, e_a) + np.dot(e_h, e_h)) + pen
 
     def obj_grad(free):
         g = np.zeros_like(free)
         g[:N] = 2.0 * c * s_a * (s_a * free[:N] - meas[:, 0])
         g[N:2 * N] = 2.0 * c * s_h * (s_h * free[N:2 * N] - meas[:, 1])
+        if wd:
+            g[4 * N:] = 2.0 * wd * sp_free**2 * free[4 * N:]
         return g
 
     bounds = {s_: (float(lo / k), float(hi / k))
@@ -278,6 +284,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
 
     order = [sym.name for sym in prob.collocator.unknown_parameters]  # opty sorts by name
     p_scale = dict(zip(names, sp, strict=True))
+    sp_free[:] = [p_scale[n] for n in order]
 
     def pack(x, p_named):
         """free = [theta_a(N), theta_h(N), omega_a(N), omega_h(N), parameters (opty order)]."""

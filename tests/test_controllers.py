@@ -160,7 +160,7 @@ def test_network_embeds_an_fpd_law(name):
 
 def test_network_weight_decay_is_the_penalty():
     p = np.random.default_rng(2).uniform(-1, 1, NN().n_p)
-    assert NN().penalty(p) == 0.0
+    assert NN(weight_decay=0.0).penalty(p) == 0.0
     got = float(ca.DM(NN(weight_decay=1e-4).penalty(ca.DM(p))))
     assert got == pytest.approx(1e-4 * np.sum(p**2), rel=1e-12)
     assert NN(weight_decay=1e-4).to_dict()["weight_decay"] == 1e-4

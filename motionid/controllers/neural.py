@@ -33,6 +33,9 @@ TORQUE_SCALE = 100.0
 #: Printed activation: slope 1.7 for x << 0.
 PRINTED_NEGATIVE_SLOPE = 1.7
 SMOOTHING = 1e-4
+#: Default weight decay [deg^2]: 0.6 % of the FPD fit's objective on the bundled recording;
+#: ``weight_decay=0`` is the source's objective.
+WEIGHT_DECAY = 1e-4
 
 
 def activation(x: Any, negative_slope: float = PRINTED_NEGATIVE_SLOPE) -> Any:
@@ -57,16 +60,18 @@ class NeuralNetwork(Controller):
     weight_bound : float
         Bound on the magnitude of every weight and bias (default 10, dimensionless).
     weight_decay : float
-        ``weight_decay * sum(p^2)`` [deg^2] is added to the objective (default 0, the source's
-        objective). A small value makes the optimum unique: without it unused hidden units and
-        the symmetry between units leave flat directions in which IPOPT wanders.
+        ``weight_decay * sum(p^2)`` [deg^2] is added to the objective (default
+        :data:`WEIGHT_DECAY`; 0 is the source's objective). It makes the optimum unique: without
+        it unused hidden units and the symmetry between units leave flat directions in which
+        IPOPT wanders (measured on 20 s of the bundled recording from the FPD-nested start:
+        1000 iterations without converging; with 1e-4, 160 iterations, 7.7 s).
     """
 
     name = "nn"
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,
-                 weight_decay: float = 0.0) -> None:
+                 weight_decay: float = WEIGHT_DECAY) -> None:
         if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
             raise MotionIdError(f"{self.name}: hidden must be a positive integer, got {hidden!r}")
         try:
