@@ -87,13 +87,3 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free():
     for k in ("p1_position", "p2_velocity"):
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.01)
     assert r_squared(sol.states[:, 2:NQ], pb.measured)[0] > 0.999
-    # the torque fit of the starts finds the true gains from the true open-loop torques
-    from motionid.walking.identify import START_RANGES
-    from motionid.walking.regression import fit_swing_torques
-
-    mid = np.array([np.mean(START_RANGES[k]) for k in names])
-    fit = fit_swing_torques(tw, info["states"], info["torques"], mid)
-    got = dict(zip(names, fit.parameters, strict=True))
-    print("torque fit", got, fit.rms_torque, "N m")
-    for k in ("p1_position", "p2_velocity", "kp_hip", "kp_knee"):
-        assert got[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.1)

@@ -23,15 +23,9 @@ from motionid.identify import agreement, write_json
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.reference import ANGLE_NAMES
-from motionid.walking.regression import fit_swing_torques
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
 from motionid.walking.synthetic import NODE_SPACING, initial_states, make_controller
-from motionid.walking.transcription import (
-    DEFAULT_SMOOTHNESS,
-    TranscribedWalking,
-    WalkingProblem,
-    WalkingSolution,
-)
+from motionid.walking.transcription import TranscribedWalking, WalkingProblem, WalkingSolution
 
 #: Effort weight of the open-loop initialization (the synthetic generator's; with the
 #: identification's 1e-6 that solve did not converge in 500 iterations on 3 s of data).
@@ -58,7 +52,7 @@ def r_squared(model: np.ndarray, measured: np.ndarray) -> tuple[float, dict[str,
 def walking_problem(recording: WalkingRecording, plant: GaitPlant | None = None,
                     window: tuple[float, float] | None = None,
                     bounds: dict[str, tuple[float, float]] | None = None,
-                    effort: float = 1e-6, smoothness: float = DEFAULT_SMOOTHNESS) -> WalkingProblem:
+                    effort: float = 1e-6, smoothness: float = 0.0) -> WalkingProblem:
     """The identification NLP's description from a recording (20 ms nodes).
 
     Raises
@@ -203,18 +197,16 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     effort : float
         Weight of the open-loop torque regularization (default 1e-6).
     smoothness : float
-        Weight of the squared accelerations (default
-        :data:`motionid.walking.transcription.DEFAULT_SMOOTHNESS`, the generator's).
+        Weight of the squared accelerations (default 0: the source's objective; on 3 s of
+        synthetic walking the generator's 1e-6 outweighed the tracking term tenfold and every
+        start ended with the swing gains near zero).
     init : str
         ``"open_loop"`` (default): before the starts, one tracking solve with every joint driven
         by open-loop torques (no controller, effort weight :data:`OPEN_LOOP_EFFORT`) turns the
         data-derived states (pelvis guessed) into dynamically consistent ones; each start then
-        moves its random parameters to the PD law that best explains that solution's swing hip
-        and knee torques (:func:`motionid.walking.regression.fit_swing_torques`, seconds) and
-        begins from those states and torques with the reference angles from the closed-form IK.
-        ``"data"``: each start begins from the data-derived states, zero torques, tied
-        references and its random parameters (it tends to end with the controller switched
-        off: swing gains near zero).
+        begins from those states and torques, with the reference angles set to the closed-form
+        IK of its swing targets. ``"data"``: each start begins from the data-derived states,
+        zero torques and tied references.
     two_stage : bool
         Default True: each start first solves for the states with its gains held fixed (a
         tracking problem like the synthetic generator's), then frees the gains from there.
@@ -232,7 +224,7 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     seed = int(options.get("seed", 0))
     pb = walking_problem(recording, options.get("plant"), options.get("window"),
                          options.get("bounds"), options.get("effort", 1e-6),
-                         options.get("smoothness", DEFAULT_SMOOTHNESS))
+                         options.get("smoothness", 0.0))
     t0 = _time.perf_counter()
     tw = TranscribedWalking(pb)
     names = pb.controller.parameter_names
@@ -261,26 +253,18 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     two_stage = bool(options.get("two_stage", True))
     for i, (s, p0) in enumerate(guesses):
         p0 = np.clip(p0, pb.lower, pb.upper)
-        fitted = None
-        if tau0 is not None:  # the start moved to the PD law that best explains the swing torques
-            fitted = fit_swing_torques(tw, x0, tau0, p0)
-            p_init = fitted.parameters
-            refs0 = tw.ik_references(x0, p_init)
-        else:
-            p_init, refs0 = p0, None
-        z0 = tw.pack(x0, tau0, refs0, p_init)
+        refs0 = tw.ik_references(x0, p0) if tau0 is not None else None
+        z0 = tw.pack(x0, tau0, refs0, p0)
         first = None
         if two_stage:  # first the states with the start's gains held, then everything
             first = tw.solve(z0, opts, seed=s, fix_parameters=True)
             if first.success:
-                z0 = tw.pack(first.states, first.torques, first.references, p_init)
+                z0 = tw.pack(first.states, first.torques, first.references, p0)
         sol = tw.solve(z0, opts, seed=s)
-        extra_it = (first.iterations if first else 0)
-        extra_s = (first.seconds if first else 0.0) + (fitted.seconds if fitted else 0.0)
-        sol = replace(sol, iterations=sol.iterations + extra_it, seconds=sol.seconds + extra_s,
-                      initial_parameters=dict(zip(names, p0.tolist(), strict=True)),
-                      fitted_start=(dict(zip(names, fitted.parameters.tolist(), strict=True))
-                                    if fitted else None))
+        if first is not None:
+            sol = replace(sol, iterations=sol.iterations + first.iterations,
+                          seconds=sol.seconds + first.seconds,
+                          initial_parameters=first.initial_parameters)
         solutions.append(sol)
         if progress is not None:
             progress(i + 1, len(guesses), sol)

@@ -51,9 +51,9 @@ NW = NX + NTAU + 2
 TORQUE_SCALE = 100.0  # [N m]
 FORCE_SCALE = 100.0  # [N, N m]
 IK_SCALE = 10.0  # [1/m]
-#: Default weight of the squared accelerations, in the synthetic generator and the
-#: identification alike (without it the generator's walk chattered from node to node: 40 % of
-#: the accelerations changed sign every node, ankle rates up to 30 rad/s).
+#: Default weight of the squared accelerations in the synthetic generator (without it the
+#: generated walk chattered from node to node: 40 % of the accelerations changed sign every
+#: node, ankle rates up to 30 rad/s).
 DEFAULT_SMOOTHNESS = 1e-6
 ANGLE_ROWS = tuple(range(2, NQ))  # trunk, right hip/knee/ankle, left hip/knee/ankle
 LEG_JOINTS = {"right": (3, 4), "left": (6, 7)}  # hip, knee coordinate indices
@@ -138,7 +138,6 @@ class WalkingSolution:
     torques: np.ndarray = field(repr=False)  # (N, 6) applied torques [N m], PD included
     references: np.ndarray = field(repr=False)  # (N, 2)
     seed: int = 0
-    fitted_start: dict[str, float] | None = None  # the start after the torque fit, if any
 
     def summary(self) -> dict:
         """JSON-ready record of the start (no trajectories)."""
@@ -148,8 +147,7 @@ class WalkingSolution:
         return {"seed": self.seed, "status": self.status, "success": self.success,
                 "message": self.message, "objective": f(self.objective), "tracking": f(self.tracking),
                 "iterations": self.iterations, "seconds": round(self.seconds, 3),
-                "parameters": self.parameters, "initial_parameters": self.initial_parameters,
-                "fitted_start": self.fitted_start}
+                "parameters": self.parameters, "initial_parameters": self.initial_parameters}
 
 
 def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
