@@ -9,8 +9,9 @@ with their upright eigenvalues, against the source's Tables XV-XVI.
 Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
 nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
 table from PD, the networks from FPD through ``embed_fpd``) and, for the networks, small random
-weights (two for NN, one for NNTD, uniform +-0.3: the +-10 bounds make uniform starts explode).
-Each finished problem is written to ``OUT/<label>.json`` at once and skipped when the script runs again.
+weights (two for NN, one for NNTD, uniform +-0.3: the +-10 bounds make uniform starts explode);
+every network start begins at the FPD optimum's states. Each finished problem is written to
+``OUT/<label>.json`` at once and skipped when the script runs again.
 
 Usage::
 
@@ -95,9 +96,15 @@ def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers,
     ctrl = LookupTable.for_data(rec) if name == "table" else make_controller(name, **(options or {}))
     init = nested_starts(name, done, ctrl, rng, small_weights) if episodes == 1 else (
         [done[name]["parameters"]] if name in done else [])
+    extra = {}
+    if name in ("nn", "nntd") and episodes == 1 and "fpd" in done:
+        # the nested start begins at the FPD optimum's states, so it is feasible from the start
+        fpd = identify(rec, FPD(), plant=plant, starts=0, initial=[done["fpd"]["parameters"]],
+                       workers=1)
+        extra["initial_states"] = fpd.best.states[0]
     t0 = time.perf_counter()
     res = identify(rec, ctrl, plant=plant, starts=starts, seed=0, workers=workers,
-                   episodes=episodes, initial=init,
+                   episodes=episodes, initial=init, **extra,
                    solver_options={"max_iter": 1000, "max_wall_time": 1500.0},
                    progress=lambda d, t, s: print(f"  {label} {d}/{t}: {s.status} "
                                                   f"{s.iterations} it {s.seconds:.0f} s",

@@ -47,6 +47,9 @@ class IdentificationProblem:
         Parameter bounds (SI units).
     state_lower, state_upper : ndarray, shape (n_x,)
         State bounds.
+    start_states : ndarray, shape (N, n_x) or (episodes, N, n_x), optional
+        State trajectory every start begins from instead of ``initial_states`` (e.g. the
+        optimum of a simpler, nested controller); ``initial_states`` still sets the scaling.
     """
 
     plant: Plant
@@ -63,6 +66,7 @@ class IdentificationProblem:
     state_lower: np.ndarray
     state_upper: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    start_states: np.ndarray | None = None
 
     @property
     def n_nodes(self) -> int:

@@ -45,3 +45,19 @@ def test_noise_free_data_is_fitted_to_discretization_error(plant):
     res = identify(rec, "pd", plant=plant, starts=0, workers=1,
                    initial=[true], bounds={k: (v, v) for k, v in true.items()})
     assert np.degrees(res.best.rms_total) < 0.01
+
+
+def test_initial_states_start_every_start_and_bad_shapes_are_named(recording, plant):
+    """A start from a solution's own states and parameters is already optimal (few iterations)."""
+    from motionid import identify
+    from motionid.errors import MotionIdError
+
+    w = recording.window(160.0, 166.0).filtered(6.0)
+    first = identify(w, "pd", plant=plant, starts=1, workers=1)
+    again = identify(w, "pd", plant=plant, starts=0, initial=[first.best.parameters],
+                     initial_states=first.best.states[0], workers=1)
+    print("iterations", first.best.iterations, "->", again.best.iterations)
+    assert again.best.iterations <= 10 and again.best.iterations < first.best.iterations / 2
+    assert again.best.objective == pytest.approx(first.best.objective, rel=1e-6)
+    with pytest.raises(MotionIdError, match="initial_states must be finite with shape"):
+        identify(w, "pd", plant=plant, starts=1, initial_states=np.zeros((3, 4)), workers=1)

@@ -53,7 +53,8 @@ class TranscribedProblem:
         """Scaled ``z``: states from the data (or ``states``), the given parameters."""
         pb = self.problem
         if states is None:
-            states = np.broadcast_to(pb.initial_states, (pb.episodes, *pb.initial_states.shape))
+            start = pb.initial_states if pb.start_states is None else pb.start_states
+            states = np.broadcast_to(start, (pb.episodes, *pb.initial_states.shape))
         z = self.layout.pack(states, parameters)
         return np.clip(z, self.z_lower, self.z_upper)
 
