@@ -42,10 +42,9 @@ def test_cli_registration_parses():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="not reached yet: from data-derived states (pelvis guessed, zero torques) IPOPT "
-                   "does not converge in 500 iterations even noise-free with every joint open loop; "
-                   "started at the TRUE states it stays at the truth (see the slow test below)",
-                   strict=False)
+@pytest.mark.xfail(reason="3 s hold about 4 swings, too few: started at the truth the identification "
+                   "ends at P1 0.80 (-11 %), P2 1.154 (+5 %), R^2 0.999 (measured 2026-12-13); the "
+                   "acceptance runs use 10 s (BENCHMARKS.md)", strict=False)
 def test_synthetic_walking_truth_start_recovers_gains(tmp_path):
     """3 s at 1.2 m/s, 0.5 deg noise: identification started at the truth stays near it."""
     from motionid.walking.synthetic import TRUE_PARAMETERS, generate_walking
