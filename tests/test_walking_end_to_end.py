@@ -86,3 +86,22 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free():
     for k in ("p1_position", "p2_velocity"):
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.01)
     assert r_squared(sol.states[:, 2:NQ], pb.measured)[0] > 0.999
+
+
+@pytest.mark.slow
+def test_bundled_synthetic_walking_gains_recovered():
+    """Acceptance (issue 5) on the bundled 10 s, 0.8 m/s synthetic walk with 0.5 deg noise: one
+    random start (seed 0, start 0). Measured 2026-12-13 through the CLI: P1 0.8745 (-2.8 %),
+    P2 1.124 (+2.2 %), R^2 0.9994, 745 iterations, 8 min plus a 17 min open-loop stage."""
+    from pathlib import Path
+
+    from motionid.walking.recording import read_walking_csv
+
+    data = Path(__file__).parent / "data"
+    rec = read_walking_csv(data / "synthetic_walking_0.8.csv")
+    true = json.loads((data / "synthetic_walking_0.8_truth.json").read_text())["true"]
+    res = identify_walking(rec, starts=1, seed=0, solver_options={"max_iter": 1500})
+    assert res.best is not None, [s.summary() for s in res.starts]
+    for k in ("p1_position", "p2_velocity"):
+        assert res.best.parameters[k] == pytest.approx(true[k], rel=0.05)
+    assert res.r2[0] >= 0.97
