@@ -45,3 +45,98 @@ def _dm_from_scipy(a: sparse.csc_matrix) -> ca.DM:
     a.sort_indices()
     sp = ca.Sparsity(a.shape[0], a.shape[1], a.indptr.tolist(), a.indices.tolist())
     return ca.DM(sp, a.data.tolist())
+
+
+@dataclass(frozen=True)
+class SharedNodeSum:
+    """Sums the state-row entries of per-interval Hessian blocks over the intervals that share
+    a node, by shifting whole blocks instead of scattering one triplet per entry and interval.
+
+    An interval ``k`` of episode ``e`` sees the nodes ``k - L ... k + 1`` ("slots" ``0 ...
+    L + 1``) and the parameters. Its Hessian entry in row (slot ``i``, state ``a``) and column
+    (slot ``i + d``, state ``b``) or (parameter ``j``) lands in the global Hessian at row (node
+    ``n = k - L + i``, state ``a``): the entry's *key* ``(a, d, b)`` or ``(a, j)`` does not
+    depend on ``k``. The interval function returns, for each slot ``i``, a dense column over
+    the keys (:meth:`slot_outputs`, zero for keys the slot lacks); mapped over the intervals
+    this is a keys x intervals matrix, which shifted by ``i`` columns (dense zero blocks) is the
+    slot's share of the keys x nodes matrix ``G``; ``G`` is the sum of the shifted matrices (a
+    few dense additions), and its entries at :attr:`valid` are the global entries at
+    :attr:`rows`, :attr:`cols`.
+
+    Measured on the NNTD, 100 s of data (``transcribe`` then the Hessian function, 2026-12-13):
+    construction 73 s and 9.6 GB peak RSS with one scatter triplet per entry and interval (26.9
+    million) against 18 s and 1.8 GB this way, and 1.34 s against 0.89 s per evaluation.
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    slot_keys: tuple[np.ndarray, ...]  # per slot: key row of each of its entries
+    slot_entries: tuple[np.ndarray, ...]  # per slot: the entries (indices into the input)
+    slots: tuple[int, ...]
+    n_keys: int
+    n_nodes: int
+    n_episodes: int
+    per_episode: int
+    valid: np.ndarray  # column-major positions of the global entries in G
+
+    @classmethod
+    def build(cls, rows_v: np.ndarray, cols_v: np.ndarray, n_x: int, lags: int,
+              n_nodes: int, n_episodes: int, n_states_v: int) -> SharedNodeSum:
+        """From the entries' ``(row, col)`` in one interval's unknowns ``v`` (upper triangle,
+        rows in the state slots ``< n_states_v``, parameters after them)."""
+        rows_v = np.asarray(rows_v, dtype=np.int64)
+        cols_v = np.asarray(cols_v, dtype=np.int64)
+        if np.any(rows_v >= n_states_v) or np.any(cols_v < rows_v):
+            raise ValueError("SharedNodeSum takes upper-triangle entries with a state row")
+        slot, a = np.divmod(rows_v, n_x)
+        is_state = cols_v < n_states_v
+        d = np.where(is_state, cols_v // n_x - slot, 0)
+        b = np.where(is_state, cols_v % n_x, cols_v - n_states_v)
+        keys, key_of = np.unique(np.stack([is_state.astype(np.int64), a, d, b], axis=1),
+                                 axis=0, return_inverse=True)
+        key_of = key_of.ravel()
+        n_keys = keys.shape[0]
+        N, M, L = n_nodes, n_episodes, lags
+        per_ep = N - 1 - L  # intervals with dynamics in each episode
+        slots, slot_entries, slot_keys = [], [], []
+        valid = np.zeros((n_keys, N), dtype=bool)
+        for i in np.unique(slot):
+            t = np.flatnonzero(slot == i)
+            t = t[np.argsort(key_of[t])]  # one entry per key within a slot
+            slots.append(int(i))
+            slot_entries.append(t)
+            slot_keys.append(key_of[t])
+            valid[np.ix_(key_of[t], np.arange(i, i + per_ep))] = True
+        col, u = np.nonzero(np.tile(valid, (1, M)).T)  # column-major order of G
+        e, n = np.divmod(col, N)
+        base = e * n_x * N
+        is_s, ka, kd, kb = (keys[u, c] for c in range(4))
+        rows = base + n * n_x + ka
+        cols = np.where(is_s == 1, base + (n + kd) * n_x + kb, M * n_x * N + kb)
+        return cls(rows, cols, tuple(slot_keys), tuple(slot_entries), tuple(slots), n_keys,
+                   N, M, per_ep, col * n_keys + u)
+
+    def slot_outputs(self, entries: list) -> list:
+        """Per slot, a dense keys x 1 column of the given per-interval entries (the outputs
+        of the interval function, in the order of :attr:`slots`)."""
+        out = []
+        for k, t in zip(self.slot_keys, self.slot_entries, strict=True):
+            sp = ca.Sparsity.triplet(self.n_keys, 1, k.tolist(), [0] * k.size)
+            out.append(ca.densify(ca.SX(sp, ca.vertcat(*(entries[j] for j in t)))))
+        return out
+
+    def values(self, mapped: list) -> ca.MX:
+        """The global entries (at ``rows``, ``cols``) from the mapped slot outputs (each
+        keys x intervals, intervals of episode 0 first)."""
+        N, per, nk = self.n_nodes, self.per_episode, self.n_keys
+        terms = []
+        for i, y in zip(self.slots, mapped, strict=True):
+            blocks = ca.horzsplit(y, [per * e for e in range(self.n_episodes + 1)])
+            parts = []
+            for blk in blocks:
+                parts += [ca.DM.zeros(nk, i), blk, ca.DM.zeros(nk, N - per - i)]
+            terms.append(ca.horzcat(*parts))
+        while len(terms) > 1:  # pairwise: each addition copies the union of two patterns
+            terms = [terms[j] + terms[j + 1] if j + 1 < len(terms) else terms[j]
+                     for j in range(0, len(terms), 2)]
+        return ca.vec(terms[0])[self.valid.tolist()]

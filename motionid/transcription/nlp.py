@@ -4,8 +4,10 @@ The closed-loop residual of one interval is a function of ``v = [x_k, x_k+1, P]`
 small CasADi functions give its value, its Jacobian nonzeros and the nonzeros of its
 multiplier-weighted Hessian (exact, by automatic differentiation); they are mapped over all
 intervals of all episodes and scattered into the global sparse constraint Jacobian and Hessian
-of the Lagrangian (:mod:`motionid.transcription.assembly`), which are handed to IPOPT. Cost of
-construction and of every evaluation grows linearly with the number of nodes.
+of the Lagrangian (:mod:`motionid.transcription.assembly`; Hessian entries are summed over the
+intervals that share a node by shifting whole blocks, parameter-parameter entries by the map
+itself), which are handed to IPOPT. Cost of construction and of every evaluation grows
+linearly with the number of nodes.
 
 All unknowns are scaled (see :class:`~motionid.transcription.layout.Layout`); the objective
 handed to IPOPT is the mean squared tracking error in degrees squared; dynamic residual rows are
@@ -25,7 +27,7 @@ from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
-from motionid.transcription.assembly import Scatter
+from motionid.transcription.assembly import Scatter, SharedNodeSum
 from motionid.transcription.layout import Layout
 
 DEG = 180.0 / np.pi
@@ -168,9 +170,22 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     res = plant.residual(xm, xdot, tau, u) / ca.DM(row_scale)
     jac = ca.jacobian(res, v)
     hess = ca.triu(ca.hessian(ca.dot(lam, res), v)[0])
+    hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
+    h_nz = hess.nonzeros()
+    n_sv = n_nodes_v * nx  # unknowns of v that are states; the parameters follow
+    local = np.flatnonzero(hr < n_sv)  # entries with a state row
+    shared = np.flatnonzero(hr >= n_sv)  # parameter-parameter: one sum over all intervals
     f_res = ca.Function("residual", [v, u, noise], [res]).map(K)
     f_jac = ca.Function("interval_jac", [v, u, noise], [ca.vertcat(*jac.nonzeros())]).map(K)
-    f_hess = ca.Function("interval_hess", [v, u, noise, lam], [ca.vertcat(*hess.nonzeros())]).map(K)
+    # entries with a state row are summed over the intervals sharing their node (one
+    # output per node slot, see SharedNodeSum); parameter-parameter entries over all
+    # intervals by the map itself
+    node_sum = SharedNodeSum.build(hr[local], hc[local], nx, L, N, M, n_sv)
+    f_hess = ca.Function("interval_hess", [v, u, noise, lam],
+                         node_sum.slot_outputs([h_nz[i] for i in local])).map(K)
+    f_hess_p = ca.Function("interval_hess_p", [v, u, noise, lam],
+                           [ca.vertcat(*(h_nz[i] for i in shared))]).map(
+                               "interval_hess_p_sum", "serial", K, [], [0])
 
     # ---- where each interval's unknowns sit in z -------------------------------------------
     e_idx = np.repeat(np.arange(M), N - 1 - L)
@@ -229,26 +244,24 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         f = f + penalty
 
     # ---- Hessian of the Lagrangian (upper triangle) -----------------------------------------
-    hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
-    kk = np.repeat(np.arange(K), hr.size)
-    # v -> z is increasing (nodes in time order, then parameters): the triangle is kept
-    rows = idx[np.tile(hr, K), kk]
-    cols = idx[np.tile(hc, K), kk]
+    p0_idx = layout.n_states_total
     pen_v = ca.SX.sym("pen_v", n_p)
     pen = ctrl.penalty(pen_v * ca.DM(sp))
     pen_hess = ca.triu(ca.hessian(pen, pen_v)[0]) if not _is_zero(pen) else ca.SX(n_p, n_p)
     pr, pc = (np.asarray(a) for a in pen_hess.sparsity().get_triplet())
-    p0_idx = layout.n_states_total
     hess_scatter = Scatter.from_triplets(
         layout.size, layout.size,
-        np.r_[rows, obj_idx, p0_idx + pr], np.r_[cols, obj_idx, p0_idx + pc],
+        np.r_[node_sum.rows, p0_idx + hr[shared] - n_sv, obj_idx, p0_idx + pr],
+        np.r_[node_sum.cols, p0_idx + hc[shared] - n_sv, obj_idx, p0_idx + pc],
     )
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", m)
     LAM = ca.reshape(lam_g[:n_dyn], nx, K)
-    interval_h = ca.vec(f_hess(V, U, NZ, LAM))
     f_pen_h = ca.Function("penalty_hess", [pen_v], [ca.vertcat(*pen_hess.nonzeros())])
-    hess_vals = ca.vertcat(interval_h,
+    slot_vals = f_hess(V, U, NZ, LAM)
+    slot_vals = list(slot_vals) if isinstance(slot_vals, tuple | list) else [slot_vals]
+    hess_vals = ca.vertcat(node_sum.values(slot_vals),
+                           f_hess_p(V, U, NZ, LAM),
                            lam_f * ca.DM(2 * c * obj_scale**2),
                            lam_f * f_pen_h(z[layout.n_states_total:]))
     H = hess_scatter.assemble(hess_vals)
