@@ -136,7 +136,7 @@ class SharedNodeSum:
             for blk in blocks:
                 parts += [ca.DM.zeros(nk, i), blk, ca.DM.zeros(nk, N - per - i)]
             terms.append(ca.horzcat(*parts))
-        while len(terms) > 1:  # pairwise: each addition copies the union of two patterns
+        while len(terms) > 1:  # pairwise sum of the dense shifted matrices
             terms = [terms[j] + terms[j + 1] if j + 1 < len(terms) else terms[j]
                      for j in range(0, len(terms), 2)]
         return ca.vec(terms[0])[self.valid.tolist()]
