@@ -43,9 +43,7 @@ def test_shared_node_sum_equals_the_triplet_scatter(lags, episodes):
     f = ca.Function("f", [ent], ns.slot_outputs([ent[i] for i in range(rows_v.size)]))
     n_int = episodes * (n_nodes - 1 - lags)
     Y = ca.MX.sym("Y", rows_v.size, n_int)
-    mapped = f.map(n_int)(Y)
-    mapped = list(mapped) if isinstance(mapped, tuple | list) else [mapped]
-    g = ca.Function("g", [Y], [ns.values(mapped)])
+    g = ca.Function("g", [Y], [ns.values(f.map(n_int)(Y))])
     y = rng.normal(size=(rows_v.size, n_int))
     vals = np.asarray(g(y)).ravel()
 

@@ -125,9 +125,11 @@ class SharedNodeSum:
             out.append(ca.densify(ca.SX(sp, ca.vertcat(*(entries[j] for j in t)))))
         return out
 
-    def values(self, mapped: list) -> ca.MX:
+    def values(self, mapped) -> ca.MX:
         """The global entries (at ``rows``, ``cols``) from the mapped slot outputs (each
-        keys x intervals, intervals of episode 0 first)."""
+        keys x intervals, intervals of episode 0 first; one MX when there is one slot, as a
+        one-output CasADi function returns it)."""
+        mapped = list(mapped) if isinstance(mapped, tuple | list) else [mapped]
         N, per, nk = self.n_nodes, self.per_episode, self.n_keys
         terms = []
         for i, y in zip(self.slots, mapped, strict=True):

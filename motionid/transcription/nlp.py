@@ -258,9 +258,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     lam_g = ca.MX.sym("lam_g", m)
     LAM = ca.reshape(lam_g[:n_dyn], nx, K)
     f_pen_h = ca.Function("penalty_hess", [pen_v], [ca.vertcat(*pen_hess.nonzeros())])
-    slot_vals = f_hess(V, U, NZ, LAM)
-    slot_vals = list(slot_vals) if isinstance(slot_vals, tuple | list) else [slot_vals]
-    hess_vals = ca.vertcat(node_sum.values(slot_vals),
+    hess_vals = ca.vertcat(node_sum.values(f_hess(V, U, NZ, LAM)),
                            f_hess_p(V, U, NZ, LAM),
                            lam_f * ca.DM(2 * c * obj_scale**2),
                            lam_f * f_pen_h(z[layout.n_states_total:]))
