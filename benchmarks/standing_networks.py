@@ -9,7 +9,7 @@ seconds and peak memory, and writes them as JSON.
 Usage::
 
     python benchmarks/standing_networks.py --network nn --length 100 \\
-        [--fpd-json OUT/fpd.json] [--weight-decay 1e-4] --output nn_100.json
+        [--fpd-json OUT/fpd.json] [--weight-decay 1e-4] [--warm-start] --output nn_100.json
 """
 
 from __future__ import annotations
@@ -43,6 +43,8 @@ def main(argv=None) -> int:
     ap.add_argument("--fpd-json", type=Path, help="FPD result JSON whose parameters start FPD")
     ap.add_argument("--weight-decay", type=float, default=1e-4)
     ap.add_argument("--max-wall-time", type=float, default=1800.0)
+    ap.add_argument("--warm-start", action="store_true",
+                    help="IPOPT's warm-start settings for the network (SolverOptions.warm_start)")
     ap.add_argument("--output", type=Path)
     a = ap.parse_args(argv)
 
@@ -62,10 +64,12 @@ def main(argv=None) -> int:
     pn = IdentificationProblem.from_recording(rec, plant, net, nodes_per_second=50,
                                               scheme="midpoint")
     t0 = time.perf_counter()
-    tn = transcribe(pn, SolverOptions(max_iter=1000, max_wall_time=a.max_wall_time))
+    tn = transcribe(pn, SolverOptions(max_iter=1000, max_wall_time=a.max_wall_time,
+                                      warm_start=a.warm_start))
     build = time.perf_counter() - t0
     sn = tn.solve(net.embed_fpd(sf.parameters), states=sf.states)
     out = {"network": a.network, "length_s": a.length, "weight_decay": a.weight_decay,
+           "warm_start": a.warm_start,
            "status": sn.status, "iterations": sn.iterations, "solve_s": sn.seconds,
            "build_s": build, "fpd_rms_deg": float(np.degrees(sf.rms_total)),
            "rms_deg": float(np.degrees(sn.rms_total)) if sn.success else None,

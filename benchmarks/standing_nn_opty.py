@@ -63,6 +63,7 @@ from standing_pd import (  # noqa: E402
 SEED = 7
 HALF_RANGE = 0.3
 START_ENV = "MOTIONID_BENCH_NN_START"  # how the driver tells its workers the start rule
+WARM_ENV = "MOTIONID_BENCH_NN_WARM"  # "1": both tools with motionid's warm-start IPOPT settings
 FPD_CACHE = Path("/tmp/motionid_bench_nn_fpd")
 LABELS = {"motionid": "motionid (exact Hessian)", "opty": "opty (L-BFGS, scaled)"}
 
@@ -127,13 +128,18 @@ def nn_problem(rec, w):
 # ---------------------------------------------------------------------------------------------
 # workers (fresh process each)
 # ---------------------------------------------------------------------------------------------
+def warm() -> bool:
+    """Whether this run gives both tools the warm-start IPOPT settings (``--warm-start``)."""
+    return os.environ.get(WARM_ENV) == "1"
+
+
 def w_motionid(length: float) -> dict:
-    return worker_motionid(length, make_problem=nn_problem, p0=nn_p0(length))
+    return worker_motionid(length, make_problem=nn_problem, p0=nn_p0(length), warm_start=warm())
 
 
 def w_opty(length: float) -> dict:
     return worker_opty(length, scaling="motionid", make_problem=nn_problem, p0=nn_p0(length),
-                       torque_law=nn_torque, tool="opty")
+                       torque_law=nn_torque, tool="opty", warm_start=warm())
 
 
 def w_check(length: float) -> dict:
@@ -309,10 +315,15 @@ def main(argv=None) -> int:
     ap.add_argument("--start", choices=("small", "fpd"), default="small",
                     help="NN start: small random weights (default) or the network equal to "
                          "motionid's FPD optimum on the window (embed_fpd)")
+    ap.add_argument("--warm-start", action="store_true",
+                    help="both tools with motionid's warm-start IPOPT settings "
+                         "(SolverOptions.warm_start: mu_init 1e-5, bound_push/frac 1e-8)")
     ap.add_argument("--worker", nargs=2, metavar=("TOOL", "LENGTH"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
     os.environ[START_ENV] = os.environ.get(START_ENV, args.start) if args.worker else args.start
+    if not args.worker:
+        os.environ[WARM_ENV] = "1" if args.warm_start else "0"
     if args.worker:
         tool, length = args.worker
         print(json.dumps(WORKERS[tool](float(length))))
@@ -407,8 +418,8 @@ def main(argv=None) -> int:
                          "P0_rule": (f"numpy.random.default_rng({SEED}).uniform(-{HALF_RANGE}, "
                                      f"{HALF_RANGE}, 30)" if args.start == "small" else
                                      "NN().embed_fpd(motionid FPD optimum on the window)"),
-                         "ipopt_motionid": ipopt_options(),
-                         "ipopt_opty": {**ipopt_options(),
+                         "ipopt_motionid": ipopt_options(warm()),
+                         "ipopt_opty": {**ipopt_options(warm()),
                                         "hessian_approximation": "limited-memory"},
                          "repeats": args.repeats, "opty_repeats_requested": args.opty_repeats,
                          "budget_s": args.budget_s, "check_lengths": check_lengths,

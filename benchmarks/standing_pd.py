@@ -81,15 +81,15 @@ PARAMETER_NAMES = ("kp_ankle", "kd_ankle", "kp_hip", "kd_hip", "ref_ankle", "ref
 DEG = 180.0 / 3.141592653589793
 
 
-def ipopt_options() -> dict:
+def ipopt_options(warm_start: bool = False) -> dict:
     """motionid's default IPOPT options (``SolverOptions().ipopt()``), given to opty as well.
 
     Only ``hessian_approximation`` differs: opty supplies no Hessian, so it runs with
-    ``limited-memory``.
+    ``limited-memory``. ``warm_start`` adds motionid's warm-start settings (for both tools).
     """
     from motionid.solver import SolverOptions
 
-    return SolverOptions().ipopt()
+    return SolverOptions(warm_start=warm_start).ipopt()
 
 
 def git_state() -> dict:
@@ -172,8 +172,10 @@ def midpoint_node_input(u_mean):
 
 
 def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
-               torque_law=pd_torque):
+               torque_law=pd_torque, warm_start: bool = False):
     """The opty Problem of ``pb`` (see module doc). Returns (problem, helpers dict).
+
+    ``warm_start`` gives IPOPT motionid's warm-start settings (``SolverOptions.warm_start``).
 
     ``torque_law(x, p)`` is the controller as sympy (default :func:`pd_torque`): ``x`` the four
     physical states, ``p`` a dict of the physical parameters by ``pb.controller``'s names.
@@ -268,7 +270,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
                    integration_method="midpoint", parallel=False, bounds=bounds,
                    time_symbol=t)
     t_problem = time.perf_counter() - t_problem
-    for k, v in ipopt_options().items():
+    for k, v in ipopt_options(warm_start).items():
         if k != "hessian_approximation":
             prob.add_option(k, v)
     prob.add_option("hessian_approximation", "limited-memory")  # what cyipopt sets anyway
@@ -324,7 +326,8 @@ def _imports():
     return time.perf_counter() - t0
 
 
-def worker_motionid(length: float, make_problem=motionid_problem, p0=P0) -> dict:
+def worker_motionid(length: float, make_problem=motionid_problem, p0=P0,
+                    warm_start: bool = False) -> dict:
     imp = _imports()
     import numpy as np
 
@@ -335,7 +338,7 @@ def worker_motionid(length: float, make_problem=motionid_problem, p0=P0) -> dict
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
     pb = make_problem(rec, w)
-    tp = transcribe(pb, SolverOptions())
+    tp = transcribe(pb, SolverOptions(warm_start=warm_start))
     build = time.perf_counter() - t0
     sol = tp.solve(np.array(p0))
     err = tp.tracking_errors(sol.states)[0]
@@ -356,7 +359,7 @@ def worker_motionid(length: float, make_problem=motionid_problem, p0=P0) -> dict
 
 
 def worker_opty(length: float, scaling: str = "none", make_problem=motionid_problem, p0=P0,
-                torque_law=pd_torque, tool=None) -> dict:
+                torque_law=pd_torque, tool=None, warm_start: bool = False) -> dict:
     imp = _imports()
     import numpy as np
 
@@ -364,7 +367,7 @@ def worker_opty(length: float, scaling: str = "none", make_problem=motionid_prob
     rss_data = peak_rss_mib()
     t0 = time.perf_counter()
     pb = make_problem(rec, w)
-    prob, hp = build_opty(pb, scaling=scaling, torque_law=torque_law)
+    prob, hp = build_opty(pb, scaling=scaling, torque_law=torque_law, warm_start=warm_start)
     build = time.perf_counter() - t0
     x0 = np.clip(pb.initial_states, pb.state_lower, pb.state_upper)
     free0 = hp["pack"](x0, dict(zip(pb.controller.parameter_names, p0, strict=True)))

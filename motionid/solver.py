@@ -7,6 +7,9 @@ from typing import Any
 
 from motionid.errors import MotionIdError
 
+#: IPOPT settings of a start near an optimum (``SolverOptions.warm_start``).
+WARM_START = {"mu_init": 1e-5, "bound_push": 1e-8, "bound_frac": 1e-8}
+
 
 @dataclass(frozen=True)
 class SolverOptions:
@@ -28,11 +31,19 @@ class SolverOptions:
         IPOPT linear solver (``"mumps"`` ships with CasADi).
     print_level : int
         IPOPT verbosity 0-12.
+    warm_start : bool
+        The start is already near an optimum, e.g. a network set equal to a nested law's
+        optimum (``NN().embed_fpd``) with that optimum's states: IPOPT begins with the
+        barrier parameter at 1e-5 instead of 0.1 and moves the start only 1e-8 into its
+        bounds instead of 1e-2 (``mu_init``, ``bound_push``, ``bound_frac``), so that the
+        first iterations do not push a good start away from where it fits. Measured on the
+        bundled recording from the FPD optimum (``benchmarks/standing_networks.py``): NN on
+        30 s 114 iterations in 9.5 s against 463 in 117 s. Leave it off for random starts.
     extra : dict
-        Any other IPOPT option by its IPOPT name. By default ``mumps_scaling = 0``: the NLP's
-        unknowns and rows are already scaled to order one, and MUMPS's own scaling made FPD
-        solves on the bundled recording about 7 times slower (119 s vs 17 s for one start,
-        same optimum; PD unchanged).
+        Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
+        By default ``mumps_scaling = 0``: the NLP's unknowns and rows are already scaled to
+        order one, and MUMPS's own scaling made FPD solves on the bundled recording about 7
+        times slower (119 s vs 17 s for one start, same optimum; PD unchanged).
     """
 
     tol: float = 1e-8
@@ -42,6 +53,7 @@ class SolverOptions:
     hessian: str = "exact"
     linear_solver: str = "mumps"
     print_level: int = 0
+    warm_start: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -53,6 +65,8 @@ class SolverOptions:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and v > 0):
                 raise MotionIdError(f"solver option {name} must be positive, got {v!r}")
+        if not isinstance(self.warm_start, bool):
+            raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
@@ -69,6 +83,8 @@ class SolverOptions:
             "sb": "yes",
             "mumps_scaling": 0,
         }
+        if self.warm_start:
+            opts.update(WARM_START)
         opts.update(self.extra)
         return opts
 
