@@ -38,6 +38,7 @@ from motionid.batch_simulate import simulate_batch
 from motionid.controllers import FPD, LookupTable, make_controller
 from motionid.demo import bundled_recording
 from motionid.identify import identify
+from motionid.nesting import NESTS_IN, embed
 from motionid.plants import SegmentParameters, StandingPlant
 
 FIT = (160.0, 260.0)
@@ -46,28 +47,13 @@ ORDER = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
 
 
 def nested_starts(name: str, done: dict[str, dict], ctrl, rng, small_weights: bool = True) -> list:
-    """Guesses from simpler identified laws (and, with ``small_weights``, small network weights)."""
-    pd = done.get("pd", {}).get("parameters")
-    fpd = done.get("fpd", {}).get("parameters")
-    if name == "fpd" and pd:
-        return [FPD.embed_pd(pd)]
-    if name == "table" and pd:
-        return [ctrl.embed_pd(pd)]
-    if name == "fpdtd" and fpd:
-        g = {k: v for k, v in fpd.items() if k.startswith("k")}
-        return [{"kpass_ankle": 0.0, "kpass_hip": 0.0, **g, "delay_ankle": 0.02,
-                 "delay_hip": 0.02, "ref_ankle": fpd["ref_ankle"], "ref_hip": fpd["ref_hip"]}]
-    if name == "lsctd" and fpd:
-        gains = np.zeros(ctrl.n_p)
-        gains[:8] = [fpd[k] for k in FPD.parameter_names[:8]]
-        gains[-2:] = fpd["ref_ankle"], fpd["ref_hip"]
-        return [gains]
-    if name in ("nn", "nntd"):
-        nested = [ctrl.embed_fpd(fpd)] if fpd else []
-        if not small_weights:
-            return nested
-        return nested + [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
-    return []
+    """The simpler identified law embedded (``motionid.nesting``) and, for the networks with
+    ``small_weights``, small random weights."""
+    inner = NESTS_IN.get(name)
+    nested = [embed(ctrl, inner, done[inner]["parameters"])] if inner in done else []
+    if name in ("nn", "nntd") and small_weights:
+        nested += [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
+    return nested
 
 
 def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:

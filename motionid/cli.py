@@ -67,8 +67,10 @@ def cmd_identify(args) -> int:
 
     rec = _prepare(read_recording(args.recording), args)
     plant = _plant_from_args(args, rec)
+    chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
+              if v is not None}
     res = identify(
-        rec, _controller_from_args(args, rec), plant=plant, starts=args.starts, seed=args.seed,
+        rec, _controller_from_args(args, rec), plant=plant, **chosen, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options={"max_iter": args.max_iter},
@@ -238,7 +240,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "points=6 (see the controller's docstring)")
     body(i)
     i.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), help="time window [s]")
-    i.add_argument("--starts", type=int, default=10, help="random starts [10]")
+    i.add_argument("--starts", type=int, default=None,
+                   help="random starts [10; 0 with --start-from]")
+    i.add_argument("--start-from", metavar="RESULT.json",
+                   help="start at a simpler law's identified optimum (PD for fpd/table, FPD for "
+                        "fpdtd/lsctd/nn/nntd): its parameters embedded, its states, IPOPT's "
+                        "warm-start settings")
     i.add_argument("--seed", type=int, default=0, help="seed of the starts [0]")
     i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")

@@ -42,8 +42,10 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     if getattr(args, "controller", "foot-placement") != "foot-placement":
         raise MotionIdError(f"--plant gait works with --controller foot-placement, got "
                             f"{args.controller!r}")
+    if getattr(args, "start_from", None):
+        raise MotionIdError("--start-from works with the standing plant only")
     rec = read_walking_csv(args.recording)
-    res = identify_walking(rec, starts=args.starts, seed=args.seed,
+    res = identify_walking(rec, starts=10 if args.starts is None else args.starts, seed=args.seed,
                            window=tuple(args.window) if args.window else None,
                            solver_options={"max_iter": args.max_iter},
                            progress=_printer("foot-placement"))

@@ -162,7 +162,7 @@ def agreement(solutions: list[Solution], names: tuple[str, ...], tolerance: floa
 
 _OPTIONS = {"plant", "starts", "seed", "workers", "nodes_per_second", "scheme", "episodes",
             "process_noise", "noise_seed", "bounds", "solver_options", "initial", "progress",
-            "initial_states"}
+            "initial_states", "start_from"}
 
 
 def identify(recording: Recording, controller: str | Controller = "pd", **options: Any
@@ -178,7 +178,8 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     plant : Plant, optional
         Body model; default a :class:`StandingPlant` from ``recording.meta["segments"]``.
     starts : int
-        Number of random starts (default 10), uniform within the bounds.
+        Number of random starts (default 10, or 0 with ``start_from``), uniform within the
+        bounds.
     seed : int
         Seed of the starts (default 0); start ``i`` uses ``numpy.random.default_rng([seed, i])``.
     workers : int, optional
@@ -205,6 +206,14 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         set to a nested law's optimum (e.g. ``NN().embed_fpd``), the optimum's states make the
         start feasible: measured on 100 s, an NN start from the FPD optimum's states converged in
         248 iterations, from the measured states it ran 30 min at 4 GB without converging.
+    start_from : path, dict or Identification, optional
+        The identified optimum of a simpler law this one contains (PD for FPD and the table,
+        FPD for FPDTD, LSCTD and the networks; :mod:`motionid.nesting`): its parameters,
+        embedded in this law, are the first guess, and its state trajectory (interpolated onto
+        this window's nodes) the states every start begins from, unless ``initial_states`` is
+        given. IPOPT then runs with ``SolverOptions.warm_start`` unless ``solver_options``
+        says otherwise. Measured on the bundled recording, 100 s: NN from the FPD optimum in
+        248 iterations (without the warm-start settings).
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
 
@@ -223,13 +232,17 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
                 "(--segments FILE or --mass KG --height M on the command line)"
             )
         plant = StandingPlant(SegmentParameters(**seg))
-    starts = options.get("starts", 10)
+    source = options.get("start_from")
+    starts = options.get("starts", 10 if source is None else 0)
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     seed = int(options.get("seed", 0))
     solver = options.get("solver_options")
     if not isinstance(solver, SolverOptions):
-        solver = SolverOptions.from_mapping(solver)
+        settings = dict(solver or {})
+        if source is not None:
+            settings.setdefault("warm_start", True)
+        solver = SolverOptions.from_mapping(settings)
     problem = IdentificationProblem.from_recording(
         recording, plant, ctrl,
         nodes_per_second=options.get("nodes_per_second", 50.0),
@@ -248,7 +261,15 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
                 f"initial_states must be finite with shape {want} or {(problem.episodes, *want)} "
                 f"(nodes x states of this window), got shape {arr.shape}")
         problem = replace(problem, start_states=arr)
-    guesses = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(options.get("initial") or [])]
+    initial = list(options.get("initial") or [])
+    if source is not None:
+        from motionid.nesting import start_from
+
+        nested, nested_states = start_from(source, ctrl, problem.time, plant.state_names)
+        initial.insert(0, nested)
+        if start_states is None:
+            problem = replace(problem, start_states=nested_states)
+    guesses = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(initial)]
     guesses += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
     if not guesses:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")

@@ -1,0 +1,137 @@
+"""Starts at the optimum of a simpler law that the identified one contains.
+
+Each richer standing law contains a simpler one: FPD contains PD (zero cross-joint gains), the
+lookup table contains PD (:meth:`LookupTable.embed_pd`), FPDTD contains FPD (no passive
+stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero delayed gains)
+and the networks contain FPD (:meth:`NN.embed_fpd`). Started at the simpler law's optimum, its
+parameters embedded and its state trajectory as the states, IPOPT begins at a point that is
+(nearly) feasible and already fits as well as the simpler law; together with
+:attr:`SolverOptions.warm_start` this is how the networks are identified on long recordings.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from motionid.controllers import FPD, Controller
+from motionid.errors import MotionIdError
+
+#: Which simpler law each controller can start from.
+NESTS_IN: dict[str, str] = {"fpd": "pd", "table": "pd", "fpdtd": "fpd", "lsctd": "fpd",
+                            "nn": "fpd", "nntd": "fpd"}
+
+
+def embed(controller: Controller, inner: str, parameters: Mapping[str, float]) -> np.ndarray:
+    """Parameters of ``controller`` whose law equals the ``inner`` law's (SI units).
+
+    Raises
+    ------
+    MotionIdError
+        If ``controller`` does not contain ``inner`` (see :data:`NESTS_IN`) or a parameter of
+        the inner law is missing.
+    """
+    name = controller.name
+    if NESTS_IN.get(name) != inner:
+        can = NESTS_IN.get(name)
+        raise MotionIdError(
+            f"controller {name!r} cannot start from a {inner!r} result"
+            + (f"; it contains {can!r}" if can else "; it contains no simpler law"))
+    missing = [k for k in _inner_names(inner) if k not in parameters]
+    if missing:
+        raise MotionIdError(f"the {inner!r} result lacks parameter(s) {', '.join(missing)}")
+    p = {k: float(v) for k, v in parameters.items()}
+    if name == "fpd":
+        return controller.check_parameters(FPD.embed_pd(p))
+    if name == "table":
+        return controller.check_parameters(controller.embed_pd(p))
+    if name in ("nn", "nntd"):
+        return controller.check_parameters(controller.embed_fpd(p))
+    gains = {k: p[k] for k in FPD.parameter_names[:8]}
+    if name == "fpdtd":
+        return controller.check_parameters({"kpass_ankle": 0.0, "kpass_hip": 0.0, **gains,
+                                            "delay_ankle": 0.0, "delay_hip": 0.0,
+                                            "ref_ankle": p["ref_ankle"], "ref_hip": p["ref_hip"]})
+    if controller.delays[0] != 0.0:  # lsctd
+        raise MotionIdError(f"lsctd: starting from FPD needs a first delay of 0 s, got "
+                            f"delays {list(controller.delays)}")
+    out = np.zeros(controller.n_p)
+    out[:8] = [gains[k] for k in FPD.parameter_names[:8]]
+    out[-2:] = p["ref_ankle"], p["ref_hip"]
+    return controller.check_parameters(out)
+
+
+def _inner_names(inner: str) -> tuple[str, ...]:
+    from motionid.controllers import make_controller
+
+    return make_controller(inner).parameter_names
+
+
+def load_result(source: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any], str]:
+    """A result dictionary (``motionid identify --output`` layout) and a label for messages."""
+    if isinstance(source, Mapping):
+        return dict(source), "the start-from result"
+    if hasattr(source, "to_dict"):
+        return source.to_dict(), "the start-from result"
+    path = Path(source)
+    try:
+        return json.loads(path.read_text()), str(path)
+    except FileNotFoundError:
+        raise MotionIdError(f"{path}: no such result file") from None
+    except ValueError as exc:
+        raise MotionIdError(f"{path}: not a JSON result ({exc})") from None
+
+
+def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,
+              state_names: tuple[str, ...]) -> np.ndarray:
+    """The result's state trajectory interpolated onto ``time``, shape ``(N, n_states)``.
+
+    Raises
+    ------
+    MotionIdError
+        If the result has no trajectory, lacks a state, or ``time`` reaches outside it.
+    """
+    traj = result.get("trajectory")
+    if not traj:
+        raise MotionIdError(f"{label} has no state trajectory (saved without trajectories); "
+                            "save it with motionid identify --output or Identification.save")
+    t = np.asarray(traj.get("time", []), dtype=float)
+    missing = [s for s in state_names if s not in traj]
+    if t.size < 2 or missing:
+        raise MotionIdError(f"{label}: trajectory lacks "
+                            f"{', '.join(missing) if missing else 'time'}")
+    tol = 1e-6 * max(1.0, float(t[-1] - t[0]))
+    if time[0] < t[0] - tol or time[-1] > t[-1] + tol:
+        raise MotionIdError(
+            f"{label} covers {t[0]:g}...{t[-1]:g} s, the window to identify is "
+            f"{time[0]:g}...{time[-1]:g} s; identify the simpler law on (at least) this window")
+    return np.column_stack([np.interp(time, t, np.asarray(traj[s], dtype=float))
+                            for s in state_names])
+
+
+def start_from(source: str | Path | Mapping[str, Any], controller: Controller, time: np.ndarray,
+               state_names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Parameters and states [SI] of a start at a nested law's identified optimum.
+
+    Parameters
+    ----------
+    source : path, dict or Identification
+        The simpler law's result (``motionid identify --output`` JSON, its dictionary, or the
+        :class:`~motionid.identify.Identification` itself).
+    controller : Controller
+        The law to identify; must contain the result's law (:data:`NESTS_IN`).
+    time : ndarray, shape (N,)
+        Node times of the window to identify [s].
+    state_names : tuple of str
+        The plant's state names.
+    """
+    result, label = load_result(source)
+    inner = result.get("controller")
+    if result.get("parameters") is None:
+        raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
+    return (embed(controller, str(inner), result["parameters"]),
+            states_on(result, label, np.asarray(time, dtype=float), state_names))

@@ -1,0 +1,107 @@
+"""Starting a law at the optimum of a simpler law it contains (motionid.nesting)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionid import identify
+from motionid.cli import main
+from motionid.controllers import LookupTable, make_controller
+from motionid.demo import TRUE_PARAMETERS, bundled_recording
+from motionid.errors import MotionIdError
+from motionid.nesting import NESTS_IN, embed, start_from
+
+# close to quiet stance, within the networks' linear region and the default table's grid
+STATES = np.random.default_rng(3).uniform(-1, 1, (200, 4)) * [0.03, 0.05, 0.1, 0.2]
+TOLERANCE_NM = {"nn": 2e-2, "nntd": 2e-2}  # the activation's smoothing (NN.embed_fpd)
+
+
+@pytest.mark.parametrize("outer", sorted(NESTS_IN))
+def test_embedded_law_gives_the_inner_laws_torques(outer):
+    inner = NESTS_IN[outer]
+    ctrl = make_controller(outer)
+    p_in = TRUE_PARAMETERS[inner]
+    p_out = embed(ctrl, inner, p_in)
+    want = make_controller(inner).evaluate(STATES, p_in)
+    got = ctrl.evaluate(STATES, p_out)
+    assert np.abs(want).max() > 10.0  # the check is not trivially about zero torques
+    np.testing.assert_allclose(got, want, atol=TOLERANCE_NM.get(outer, 1e-6))
+
+
+@pytest.mark.parametrize("outer, inner, message", [
+    ("nn", "pd", "controller 'nn' cannot start from a 'pd' result; it contains 'fpd'"),
+    ("pd", "fpd", "controller 'pd' cannot start from a 'fpd' result; it contains no simpler"),
+])
+def test_a_law_that_does_not_contain_the_result_is_rejected(outer, inner, message):
+    with pytest.raises(MotionIdError, match=message):
+        embed(make_controller(outer), inner, TRUE_PARAMETERS[inner])
+
+
+def test_missing_parameter_and_lsctd_without_a_present_state_delay_are_named():
+    fpd = dict(TRUE_PARAMETERS["fpd"])
+    del fpd["kd_hip_hip"]
+    with pytest.raises(MotionIdError, match="lacks parameter\\(s\\) kd_hip_hip"):
+        embed(make_controller("nn"), "fpd", fpd)
+    with pytest.raises(MotionIdError, match="first delay of 0 s, got delays \\[0.06, 0.12\\]"):
+        embed(make_controller("lsctd", delays=(0.06, 0.12)), "fpd", TRUE_PARAMETERS["fpd"])
+
+
+def _result(t0=160.0, t1=170.0, trajectory=True):
+    t = np.linspace(t0, t1, 11)
+    d = {"controller": "fpd", "parameters": TRUE_PARAMETERS["fpd"], "status": "Solve_Succeeded"}
+    if trajectory:
+        d["trajectory"] = {"time": t.tolist(), "ankle": (0.01 * t).tolist(),
+                           "hip": np.zeros_like(t).tolist(), "ankle_rate": np.ones_like(t).tolist(),
+                           "hip_rate": np.zeros_like(t).tolist()}
+    return d
+
+
+def test_states_are_interpolated_onto_the_new_nodes_and_a_short_result_is_rejected(tmp_path):
+    names = ("ankle", "hip", "ankle_rate", "hip_rate")
+    nodes = np.linspace(161.0, 169.0, 7)
+    p, x = start_from(_result(), make_controller("nn"), nodes, names)
+    np.testing.assert_allclose(x[:, 0], 0.01 * nodes)
+    assert x.shape == (7, 4) and p.shape == (30,)
+    with pytest.raises(MotionIdError, match="covers 160...170 s, the window to identify is "
+                                            "161...175 s"):
+        start_from(_result(), make_controller("nn"), np.linspace(161.0, 175.0, 7), names)
+    path = tmp_path / "fpd.json"
+    path.write_text(json.dumps(_result(trajectory=False)))
+    with pytest.raises(MotionIdError, match=f"{path} has no state trajectory"):
+        start_from(path, make_controller("nn"), nodes, names)
+    with pytest.raises(MotionIdError, match="nope.json: no such result file"):
+        start_from(tmp_path / "nope.json", make_controller("nn"), nodes, names)
+
+
+def test_nn_from_an_identified_fpd_fits_at_least_as_well():
+    rec = bundled_recording().window(160.0, 170.0).filtered(6.0)
+    fpd = identify(rec, "fpd", starts=0, initial=[TRUE_PARAMETERS["fpd"]], workers=1)
+    nn = identify(rec, "nn", start_from=fpd, workers=1)
+    assert len(nn.starts) == 1 and nn.starts[0].seed == -1  # only the nested start
+    assert nn.best is not None and nn.best.objective <= fpd.best.objective
+
+
+def test_cli_start_from_and_a_table_from_pd(tmp_path, capsys):
+    folder = str(bundled_recording().meta["source"])
+    pd_json = tmp_path / "pd.json"
+    assert main(["identify", folder, "--controller", "pd", "--window", "160", "175",
+                 "--starts", "1", "--workers", "1", "--output", str(pd_json)]) == 0
+    out = tmp_path / "table.json"
+    assert main(["identify", folder, "--controller", "table", "--window", "160", "175",
+                 "--start-from", str(pd_json), "--workers", "1", "--output", str(out)]) == 0
+    pd, table = (json.loads(p.read_text()) for p in (pd_json, out))
+    assert [s["seed"] for s in table["starts"]] == [-1]
+    assert table["objective"] <= pd["objective"] * (1 + 1e-6)
+    capsys.readouterr()
+    assert main(["identify", folder, "--controller", "nn", "--window", "160", "175",
+                 "--start-from", str(pd_json), "--output", str(tmp_path / "nn.json")]) == 2
+    assert "controller 'nn' cannot start from a 'pd' result; it contains 'fpd'" in \
+        capsys.readouterr().err
+
+
+def test_table_grid_spans_the_states_used_above():
+    """The table equals PD inside its grid only: the states of the first test lie inside it."""
+    for i, name in enumerate(("ankle", "hip", "ankle_rate", "hip_rate")):
+        lo, hi = LookupTable().ranges[name]
+        assert lo <= STATES[:, i].min() and STATES[:, i].max() <= hi
