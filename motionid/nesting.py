@@ -2,8 +2,9 @@
 
 Each richer standing law contains a simpler one: FPD contains PD (zero cross-joint gains), the
 lookup table contains PD (:meth:`LookupTable.embed_pd`), FPDTD contains FPD (no passive
-stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero delayed gains)
-and the networks contain FPD (:meth:`NN.embed_fpd`). Started at the simpler law's optimum, its
+stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero delayed gains),
+the networks contain FPD (:meth:`NN.embed_fpd`) and the NNTD contains the NN
+(:meth:`NN.embed_network`). Started at the simpler law's optimum, its
 parameters embedded and its state trajectory as the states, IPOPT begins at a point that is
 (nearly) feasible and already fits as well as the simpler law; together with
 :attr:`SolverOptions.warm_start` this is how the networks are identified on long recordings.
@@ -18,16 +19,21 @@ from typing import Any
 
 import numpy as np
 
-from motionid.controllers import FPD, Controller
+from motionid.controllers import FPD, Controller, make_controller
 from motionid.errors import MotionIdError
 
-#: Which simpler law each controller can start from.
-NESTS_IN: dict[str, str] = {"fpd": "pd", "table": "pd", "fpdtd": "fpd", "lsctd": "fpd",
-                            "nn": "fpd", "nntd": "fpd"}
+#: Which simpler laws each controller can start from.
+NESTS_IN: dict[str, tuple[str, ...]] = {"fpd": ("pd",), "table": ("pd",), "fpdtd": ("fpd",),
+                                        "lsctd": ("fpd",), "nn": ("fpd",),
+                                        "nntd": ("fpd", "nn")}
 
 
-def embed(controller: Controller, inner: str, parameters: Mapping[str, float]) -> np.ndarray:
+def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
+          inner_config: Mapping[str, Any] | None = None) -> np.ndarray:
     """Parameters of ``controller`` whose law equals the ``inner`` law's (SI units).
+
+    ``inner_config`` holds the inner law's options (a result's ``controller_config``, i.e.
+    :meth:`Controller.to_dict`), e.g. an NN's hidden units and delays for the NNTD.
 
     Raises
     ------
@@ -36,15 +42,20 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float]) -
         the inner law is missing.
     """
     name = controller.name
-    if NESTS_IN.get(name) != inner:
-        can = NESTS_IN.get(name)
+    can = NESTS_IN.get(name, ())
+    if inner not in can:
         raise MotionIdError(
             f"controller {name!r} cannot start from a {inner!r} result"
-            + (f"; it contains {can!r}" if can else "; it contains no simpler law"))
-    missing = [k for k in _inner_names(inner) if k not in parameters]
+            + (f"; it contains {' or '.join(map(repr, can))}" if can
+               else "; it contains no simpler law"))
+    inner_law = make_controller(inner, **{k: v for k, v in (inner_config or {}).items()
+                                          if k != "controller"})
+    missing = [k for k in inner_law.parameter_names if k not in parameters]
     if missing:
         raise MotionIdError(f"the {inner!r} result lacks parameter(s) {', '.join(missing)}")
     p = {k: float(v) for k, v in parameters.items()}
+    if inner == "nn":
+        return controller.check_parameters(controller.embed_network(inner_law, p))
     if name == "fpd":
         return controller.check_parameters(FPD.embed_pd(p))
     if name == "table":
@@ -63,12 +74,6 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float]) -
     out[:8] = [gains[k] for k in FPD.parameter_names[:8]]
     out[-2:] = p["ref_ankle"], p["ref_hip"]
     return controller.check_parameters(out)
-
-
-def _inner_names(inner: str) -> tuple[str, ...]:
-    from motionid.controllers import make_controller
-
-    return make_controller(inner).parameter_names
 
 
 def load_result(source: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any], str]:
@@ -133,5 +138,5 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
     inner = result.get("controller")
     if result.get("parameters") is None:
         raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
-    return (embed(controller, str(inner), result["parameters"]),
+    return (embed(controller, str(inner), result["parameters"], result.get("controller_config")),
             states_on(result, label, np.asarray(time, dtype=float), state_names))

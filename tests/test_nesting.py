@@ -7,7 +7,7 @@ import pytest
 
 from motionid import identify
 from motionid.cli import main
-from motionid.controllers import LookupTable, make_controller
+from motionid.controllers import NN, LookupTable, make_controller
 from motionid.demo import TRUE_PARAMETERS, bundled_recording
 from motionid.errors import MotionIdError
 from motionid.nesting import NESTS_IN, embed, start_from
@@ -17,9 +17,9 @@ STATES = np.random.default_rng(3).uniform(-1, 1, (200, 4)) * [0.03, 0.05, 0.1, 0
 TOLERANCE_NM = {"nn": 2e-2, "nntd": 2e-2}  # the activation's smoothing (NN.embed_fpd)
 
 
-@pytest.mark.parametrize("outer", sorted(NESTS_IN))
-def test_embedded_law_gives_the_inner_laws_torques(outer):
-    inner = NESTS_IN[outer]
+@pytest.mark.parametrize("outer, inner", [(o, i) for o, ins in sorted(NESTS_IN.items())
+                                          for i in ins if i != "nn"])
+def test_embedded_law_gives_the_inner_laws_torques(outer, inner):
     ctrl = make_controller(outer)
     p_in = TRUE_PARAMETERS[inner]
     p_out = embed(ctrl, inner, p_in)
@@ -29,8 +29,26 @@ def test_embedded_law_gives_the_inner_laws_torques(outer):
     np.testing.assert_allclose(got, want, atol=TOLERANCE_NM.get(outer, 1e-6))
 
 
+def test_nntd_contains_the_nn_exactly_whatever_the_delayed_states():
+    nn = NN()
+    q = np.random.default_rng(5).uniform(-2, 2, nn.n_p)
+    nntd = make_controller("nntd")
+    p = embed(nntd, "nn", nn.as_dict(q), nn.to_dict())
+    step, lags = 0.02, 9  # 180 ms of history
+    hist = np.random.default_rng(6).uniform(-1, 1, (4, lags + 1)) * [[0.05], [0.1], [0.2], [0.4]]
+    want = nn.evaluate(hist[:, 0], q)
+    got = np.asarray(nntd.history_function(step, lags, p)(hist)).ravel()
+    assert np.abs(want).max() > 10.0
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+    with pytest.raises(MotionIdError, match="nn has 8 hidden units, more than 4"):
+        NN().embed_network(NN(hidden=8), np.zeros(NN(hidden=8).n_p))
+    with pytest.raises(MotionIdError, match="delays \\[0.05\\] of nn are not among"):
+        nntd.embed_network(NN(delays=(0.0, 0.05)), np.zeros(NN(delays=(0.0, 0.05)).n_p))
+
+
 @pytest.mark.parametrize("outer, inner, message", [
     ("nn", "pd", "controller 'nn' cannot start from a 'pd' result; it contains 'fpd'"),
+    ("nntd", "pd", "controller 'nntd' cannot start from a 'pd' result; it contains 'fpd' or 'nn'"),
     ("pd", "fpd", "controller 'pd' cannot start from a 'fpd' result; it contains no simpler"),
 ])
 def test_a_law_that_does_not_contain_the_result_is_rejected(outer, inner, message):

@@ -186,6 +186,48 @@ class NeuralNetwork(Controller):
                                 f"weight_bound {self.weight_bound:g}")
         return out
 
+    def embed_network(self, other: NeuralNetwork, parameters: Any, jitter: float = 0.01,
+                      seed: int = 0) -> np.ndarray:
+        """Weights whose network equals a smaller one exactly (e.g. an NN inside the NNTD).
+
+        ``other`` must have at most this network's hidden units, a subset of its delays and
+        the same activation. Its units are copied into the first hidden units (weights on
+        delays it lacks are zero); the other units get small random input weights (``+-jitter``,
+        seeded) and zero output weights, as in :meth:`embed_fpd`.
+
+        Raises
+        ------
+        MotionIdError
+            If ``other`` has more hidden units, a delay this network lacks, or another slope.
+        """
+        if other.hidden > self.hidden:
+            raise MotionIdError(f"{self.name}.embed_network: {other.name} has {other.hidden} hidden "
+                                f"units, more than {self.hidden}")
+        missing = [d for d in other.delays if d not in self.delays]
+        if missing:
+            raise MotionIdError(f"{self.name}.embed_network: delays {missing} of {other.name} are "
+                                f"not among {list(self.delays)}")
+        if other.negative_slope != self.negative_slope:
+            raise MotionIdError(f"{self.name}.embed_network: negative_slope {other.negative_slope:g}"
+                                f" of {other.name} differs from {self.negative_slope:g}")
+        q = other.check_parameters(parameters)
+        h_o, i_o, n_s = other.hidden, other.n_inputs, len(STATE_LABELS)
+        w1_o = q[:h_o * i_o].reshape(h_o, i_o)
+        b1_o = q[h_o * i_o:h_o * i_o + h_o]
+        w2_o = q[h_o * i_o + h_o:h_o * i_o + 3 * h_o].reshape(2, h_o)
+        rng = np.random.default_rng(seed)
+        H = self.hidden
+        w1 = rng.uniform(-jitter, jitter, (H, self.n_inputs))
+        b1 = rng.uniform(-jitter, jitter, H)
+        w2 = np.zeros((2, H))
+        w1[:h_o] = 0.0
+        for k, d in enumerate(other.delays):
+            j = self.delays.index(d)
+            w1[:h_o, j * n_s:(j + 1) * n_s] = w1_o[:, k * n_s:(k + 1) * n_s]
+        b1[:h_o] = b1_o
+        w2[:, :h_o] = w2_o
+        return np.concatenate([w1.ravel(), b1, w2.ravel(), q[-2:]])
+
     def to_dict(self) -> dict:
         """Configuration: hidden units, delays, activation slope, weight bound."""
         return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
