@@ -18,8 +18,9 @@ functions.
 * Data: ``motionid.demo.bundled_recording()`` (``wang2020_p5_t3``), window [160, 160 + L] s,
   6 Hz low-pass, 50 nodes/s (the workers read the same folder through :mod:`standing_pd`'s
   ``load_window``; the check step asserts that the data are identical).
-* Start: states = measured angles and rates (``pb.initial_states``), NN parameters
-  ``numpy.random.default_rng(7).uniform(-0.3, 0.3, 30)`` for both tools.
+* Start: states = measured angles and rates (``pb.initial_states``; with ``--start
+  fpd-states`` the FPD optimum's states), NN parameters
+  ``numpy.random.default_rng(7).uniform(-0.3, 0.3, 30)`` (or ``embed_fpd``) for both tools.
 * IPOPT: motionid's ``SolverOptions().ipopt()`` for both; motionid with its exact Hessian,
   opty with ``hessian_approximation = limited-memory`` (opty supplies no Hessian).
 * Measurements: motionid and opty runs are interleaved (motionid, opty, motionid, opty ...)
@@ -122,7 +123,31 @@ def nn_torque(x, p):
 
 
 def nn_problem(rec, w):
-    return motionid_problem(rec, w, nn_controller())
+    """The NN problem of window ``w``; with ``--start fpd-states`` every start (both tools)
+    begins at the FPD optimum's states (cached, computed before any timed run)."""
+    from dataclasses import replace
+
+    pb = motionid_problem(rec, w, nn_controller())
+    if os.environ.get(START_ENV) != "fpd-states":
+        return pb
+    return replace(pb, start_states=fpd_states(rec, w))
+
+
+def fpd_states(rec, w):
+    """States of the FPD optimum on window ``w`` (from the cached FPD parameters)."""
+    import numpy as np
+
+    from motionid.controllers import FPD
+    from motionid.transcription.nlp import transcribe
+
+    t0, t1 = float(w.time[0]), float(w.time[-1])
+    cache = FPD_CACHE / f"fpd_states_{t0:.3f}_{t1:.3f}.npy"
+    if not cache.exists():
+        params = json.loads((FPD_CACHE / f"fpd_{t1 - t0:g}.json").read_text())
+        sol = transcribe(motionid_problem(rec, w, FPD())).solve(FPD().check_parameters(params))
+        assert sol.success, sol.status
+        np.save(cache, sol.states[0])
+    return np.load(cache)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -312,9 +337,10 @@ def main(argv=None) -> int:
                     help="lengths [s] at which each tool is restarted from the other's end "
                          "point (after the measurements)")
     ap.add_argument("--output", type=Path, help="write all runs and medians as JSON")
-    ap.add_argument("--start", choices=("small", "fpd"), default="small",
+    ap.add_argument("--start", choices=("small", "fpd", "fpd-states"), default="small",
                     help="NN start: small random weights (default) or the network equal to "
-                         "motionid's FPD optimum on the window (embed_fpd)")
+                         "motionid's FPD optimum on the window (embed_fpd), with the measured "
+                         "states (fpd) or the FPD optimum's states (fpd-states)")
     ap.add_argument("--warm-start", action="store_true",
                     help="both tools with motionid's warm-start IPOPT settings "
                          "(SolverOptions.warm_start: mu_init 1e-5, bound_push/frac 1e-8)")
@@ -331,9 +357,10 @@ def main(argv=None) -> int:
 
     started = time.time()
     code_before = git_state()
-    if args.start == "fpd":  # the FPD fits, once per length, before any timed run
+    if args.start != "small":  # the FPD fits, once per length, before any timed run
         for L in args.lengths:
             nn_p0(L)
+            nn_problem(*load_window(L))
     runs, summaries, checks, ratios, comparisons, loads = [], [], [], {}, {}, []
     check_lengths = [min(args.lengths)] if args.check_lengths is None else args.check_lengths
     if check_lengths:

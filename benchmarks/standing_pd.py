@@ -369,7 +369,8 @@ def worker_opty(length: float, scaling: str = "none", make_problem=motionid_prob
     pb = make_problem(rec, w)
     prob, hp = build_opty(pb, scaling=scaling, torque_law=torque_law, warm_start=warm_start)
     build = time.perf_counter() - t0
-    x0 = np.clip(pb.initial_states, pb.state_lower, pb.state_upper)
+    start = pb.initial_states if pb.start_states is None else pb.start_states
+    x0 = np.clip(start, pb.state_lower, pb.state_upper)
     free0 = hp["pack"](x0, dict(zip(pb.controller.parameter_names, p0, strict=True)))
     t1 = time.perf_counter()
     free, info = prob.solve(free0)

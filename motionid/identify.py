@@ -211,9 +211,8 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         FPD for FPDTD, LSCTD and the networks; :mod:`motionid.nesting`): its parameters,
         embedded in this law, are the first guess, and its state trajectory (interpolated onto
         this window's nodes) the states every start begins from, unless ``initial_states`` is
-        given. IPOPT then runs with ``SolverOptions.warm_start`` unless ``solver_options``
-        says otherwise. Measured on the bundled recording, 100 s: NN from the FPD optimum in
-        248 iterations (without the warm-start settings).
+        given. Measured on the bundled recording, 100 s: NN from the FPD optimum converged in
+        248 iterations; from the measured states it ran 30 min without converging.
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
 
@@ -239,10 +238,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     seed = int(options.get("seed", 0))
     solver = options.get("solver_options")
     if not isinstance(solver, SolverOptions):
-        settings = dict(solver or {})
-        if source is not None:
-            settings.setdefault("warm_start", True)
-        solver = SolverOptions.from_mapping(settings)
+        solver = SolverOptions.from_mapping(solver)
     problem = IdentificationProblem.from_recording(
         recording, plant, ctrl,
         nodes_per_second=options.get("nodes_per_second", 50.0),

@@ -6,8 +6,8 @@ stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero
 the networks contain FPD (:meth:`NN.embed_fpd`) and the NNTD contains the NN
 (:meth:`NN.embed_network`). Started at the simpler law's optimum, its
 parameters embedded and its state trajectory as the states, IPOPT begins at a point that is
-(nearly) feasible and already fits as well as the simpler law; together with
-:attr:`SolverOptions.warm_start` this is how the networks are identified on long recordings.
+(nearly) feasible and already fits as well as the simpler law; this is how the networks are
+identified on long recordings.
 """
 
 from __future__ import annotations

@@ -35,10 +35,11 @@ class SolverOptions:
         The start is already near an optimum, e.g. a network set equal to a nested law's
         optimum (``NN().embed_fpd``) with that optimum's states: IPOPT begins with the
         barrier parameter at 1e-5 instead of 0.1 and moves the start only 1e-8 into its
-        bounds instead of 1e-2 (``mu_init``, ``bound_push``, ``bound_frac``), so that the
-        first iterations do not push a good start away from where it fits. Measured on the
-        bundled recording from the FPD optimum (``benchmarks/standing_networks.py``): NN on
-        30 s 114 iterations in 9.5 s against 463 in 117 s. Leave it off for random starts.
+        bounds instead of 1e-2 (``mu_init``, ``bound_push``, ``bound_frac``). Off by default:
+        measured on the bundled recording from the FPD optimum's weights and states, NN on
+        10 / 20 / 30 s took 93 / 81 / 114 iterations against 132 / 116 / 128 without it, but on
+        20 s it ended in a worse local optimum (0.590 vs 0.546 deg), NNTD on 20 s took 396
+        against 369, and from the *measured* states it made NN on 30 s far slower.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
         By default ``mumps_scaling = 0``: the NLP's unknowns and rows are already scaled to
