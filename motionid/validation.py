@@ -75,7 +75,10 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
     -------
     dict
         ``true``, ``lengths``, ``bias_percent`` and ``spread_percent`` ``{param: [per length]}``,
-        ``identified`` ``{length: [per realization {param: value}]}`` and settings.
+        ``identified`` ``{length: [per realization {param: value}]}``,
+        ``agreeing_random_starts`` ``{length: [per realization]}``, ``seconds`` (this call),
+        ``problem_seconds`` (the problems' wall times, also those finished in earlier calls)
+        and settings.
     """
     from motionid.identify import identify
 
@@ -90,14 +93,18 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                                                        TRUE_FPDTD["delay_hip"]))
     bounds = true_bounds(TRUE_FPDTD)
     identified: dict[str, list[dict[str, float] | None]] = {f"{v:g}": [] for v in lengths}
+    agreeing: dict[str, list[int]] = {f"{v:g}": [] for v in lengths}
+    problem_seconds = 0.0
     t_all = time.perf_counter()
     for r in range(realizations):
         rec = None
         for length in lengths:
             path = out / "problems" / f"r{r}_L{length:g}.json"
             if path.exists():
-                best = json.loads(path.read_text())["parameters"]
-                identified[f"{length:g}"].append(best)
+                d = json.loads(path.read_text())
+                identified[f"{length:g}"].append(d["parameters"])
+                agreeing[f"{length:g}"].append(int(d.get("agreeing_random_starts", 0)))
+                problem_seconds += float(d.get("wall_seconds", 0.0))
                 continue
             if rec is None:
                 rec = validation_recording(plant, r, sensor_noise=sensor_noise, seed=seed)
@@ -112,12 +119,15 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
             tmp.write_text(json.dumps(d, indent=1))
             tmp.replace(path)
             identified[f"{length:g}"].append(d["parameters"])
+            agreeing[f"{length:g}"].append(int(d["agreeing_random_starts"]))
+            problem_seconds += d["wall_seconds"]
             log(f"realization {r}, {length:g} s: {d['status']}, {d['agreeing_random_starts']}/"
                 f"{starts} starts agree, {d['wall_seconds']:.0f} s")
     summary = summarize(identified, lengths)
     summary.update({"realizations": realizations, "starts": starts,
                     "nodes_per_second": nodes_per_second, "sensor_noise_rad": sensor_noise,
-                    "window_start": WINDOW_START, "seconds": time.perf_counter() - t_all})
+                    "window_start": WINDOW_START, "seconds": time.perf_counter() - t_all,
+                    "problem_seconds": problem_seconds, "agreeing_random_starts": agreeing})
     (out / "validation.json").write_text(json.dumps(summary, indent=1))
     (out / "validation.md").write_text(markdown_table(summary))
     return summary
@@ -151,4 +161,10 @@ def markdown_table(summary: dict[str, Any]) -> str:
     note = (f"\n{summary['realizations']} noise realizations, {summary['starts']} random starts "
             f"each, bounds 0...2x true, {summary['nodes_per_second']:g} nodes/s, pink sensor "
             f"noise {summary['sensor_noise_rad']:g} rad RMS.\n")
+    agree = [n for v in summary.get("agreeing_random_starts", {}).values() for n in v]
+    if agree:
+        note += (f"Random starts within 5 % of the best objective: at least {min(agree)} of "
+                 f"{summary['starts']} in every problem ({sum(agree)} of "
+                 f"{summary['starts'] * len(agree)} in all); {summary['problem_seconds']:.0f} s "
+                 f"of wall time over the {len(agree)} problems.\n")
     return "\n".join(rows) + "\n" + note

@@ -43,6 +43,10 @@ def test_finished_problems_are_kept_and_reused(study, plant):
     assert [(out / "problems" / f).stat().st_mtime_ns for f in files] == stamp
     table = markdown_table(again)
     assert table.count("\n| ") == len(TRUE_FPDTD) and "6 s bias / spread %" in table
+    # the reused problems still count: their agreement and wall time are in the summary
+    assert again["agreeing_random_starts"] == {"6": [1, 1]}
+    assert again["problem_seconds"] == pytest.approx(summary["problem_seconds"])
+    assert summary["problem_seconds"] > 0 and "at least 1 of 1 in every problem" in table
     stored = json.loads((out / "validation.json").read_text())
     assert np.isclose(stored["bias_percent"]["delay_ankle"][0], summary["bias_percent"]["delay_ankle"][0])
 
