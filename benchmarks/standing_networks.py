@@ -30,6 +30,7 @@ from standing_controllers import held_out_rms  # noqa: E402
 from motionid.controllers import FPD, NN, NNTD  # noqa: E402
 from motionid.demo import bundled_recording  # noqa: E402
 from motionid.identify import identify  # noqa: E402
+from motionid.nesting import embed  # noqa: E402
 from motionid.plants import SegmentParameters, StandingPlant  # noqa: E402
 from motionid.problem import IdentificationProblem  # noqa: E402
 from motionid.solver import SolverOptions  # noqa: E402
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
     tn = transcribe(pn, SolverOptions(max_iter=1000, max_wall_time=a.max_wall_time,
                                       warm_start=a.warm_start))
     build = time.perf_counter() - t0
-    sn = tn.solve(net.embed_fpd(sf.parameters), states=sf.states)
+    sn = tn.solve(embed(net, "fpd", sf.parameters), states=sf.states)
     out = {"network": a.network, "length_s": a.length, "weight_decay": a.weight_decay,
            "warm_start": a.warm_start,
            "status": sn.status, "iterations": sn.iterations, "solve_s": sn.seconds,

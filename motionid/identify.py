@@ -211,8 +211,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         FPD for FPDTD, LSCTD and the networks; :mod:`motionid.nesting`): its parameters,
         embedded in this law, are the first guess, and its state trajectory (interpolated onto
         this window's nodes) the states every start begins from, unless ``initial_states`` is
-        given. Measured on the bundled recording, 100 s: NN from the FPD optimum converged in
-        248 iterations; from the measured states it ran 30 min without converging.
+        given (why the states matter: see ``initial_states``).
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
 

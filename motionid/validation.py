@@ -102,27 +102,26 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
             path = out / "problems" / f"r{r}_L{length:g}.json"
             if path.exists():
                 d = json.loads(path.read_text())
-                identified[f"{length:g}"].append(d["parameters"])
-                agreeing[f"{length:g}"].append(int(d.get("agreeing_random_starts", 0)))
-                problem_seconds += float(d.get("wall_seconds", 0.0))
-                continue
-            if rec is None:
-                rec = validation_recording(plant, r, sensor_noise=sensor_noise, seed=seed)
-            t0 = time.perf_counter()
-            res = identify(rec.window(WINDOW_START, WINDOW_START + length), ctrl, plant=plant,
-                           starts=starts, seed=seed + r, workers=workers, bounds=bounds,
-                           nodes_per_second=nodes_per_second, solver_options=solver_options)
-            d = res.to_dict(trajectories=False)
-            d["true_parameters"] = TRUE_FPDTD
-            d["wall_seconds"] = time.perf_counter() - t0
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(d, indent=1))
-            tmp.replace(path)
+            else:
+                if rec is None:
+                    rec = validation_recording(plant, r, sensor_noise=sensor_noise, seed=seed)
+                t0 = time.perf_counter()
+                res = identify(rec.window(WINDOW_START, WINDOW_START + length), ctrl,
+                               plant=plant, starts=starts, seed=seed + r, workers=workers,
+                               bounds=bounds, nodes_per_second=nodes_per_second,
+                               solver_options=solver_options)
+                d = res.to_dict(trajectories=False)
+                d["true_parameters"] = TRUE_FPDTD
+                d["wall_seconds"] = time.perf_counter() - t0
+                tmp = path.with_suffix(".tmp")
+                tmp.write_text(json.dumps(d, indent=1))
+                tmp.replace(path)
+                log(f"realization {r}, {length:g} s: {d['status']}, "
+                    f"{d['agreeing_random_starts']}/{starts} starts agree, "
+                    f"{d['wall_seconds']:.0f} s")
             identified[f"{length:g}"].append(d["parameters"])
-            agreeing[f"{length:g}"].append(int(d["agreeing_random_starts"]))
-            problem_seconds += d["wall_seconds"]
-            log(f"realization {r}, {length:g} s: {d['status']}, {d['agreeing_random_starts']}/"
-                f"{starts} starts agree, {d['wall_seconds']:.0f} s")
+            agreeing[f"{length:g}"].append(int(d.get("agreeing_random_starts", 0)))
+            problem_seconds += float(d.get("wall_seconds", 0.0))
     summary = summarize(identified, lengths)
     summary.update({"realizations": realizations, "starts": starts,
                     "nodes_per_second": nodes_per_second, "sensor_noise_rad": sensor_noise,
