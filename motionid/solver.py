@@ -10,6 +10,9 @@ from motionid.errors import MotionIdError
 #: IPOPT settings of a start near an optimum (``SolverOptions.warm_start``).
 WARM_START = {"mu_init": 1e-5, "bound_push": 1e-8, "bound_frac": 1e-8}
 
+#: The values IPOPT accepts for ``mumps_scaling`` (MUMPS ICNTL(8)).
+MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
+
 
 @dataclass(frozen=True)
 class SolverOptions:
@@ -40,11 +43,18 @@ class SolverOptions:
         10 / 20 / 30 s took 93 / 81 / 114 iterations against 132 / 116 / 128 without it, but on
         20 s it ended in a worse local optimum (0.590 vs 0.546 deg), NNTD on 20 s took 396
         against 369, and from the *measured* states it made NN on 30 s far slower.
+    mumps_scaling : int, optional
+        MUMPS's scaling of the KKT matrix (IPOPT's ``mumps_scaling``). ``None`` (default)
+        chooses by the problem: 0 (off) with one episode, whose unknowns and rows are already
+        scaled to order one, and MUMPS's own scaling made FPD solves on the bundled recording
+        about 7 times slower (119 s vs 17 s for one start, same optimum; PD unchanged); 77
+        (IPOPT's default, automatic) with several episodes, whose shared initial state makes
+        the KKT matrix badly scaled while the controller is unstable: PD with 2 episodes on 30 s
+        of the bundled recording, from the deterministic optimum, took 15 iterations in 1.2 s
+        with scaling and hit a 120 s wall-time limit after 3 iterations without it (MUMPS
+        reallocating memory for delayed pivots in every factorization).
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
-        By default ``mumps_scaling = 0``: the NLP's unknowns and rows are already scaled to
-        order one, and MUMPS's own scaling made FPD solves on the bundled recording about 7
-        times slower (119 s vs 17 s for one start, same optimum; PD unchanged).
     """
 
     tol: float = 1e-8
@@ -55,6 +65,7 @@ class SolverOptions:
     linear_solver: str = "mumps"
     print_level: int = 0
     warm_start: bool = False
+    mumps_scaling: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -68,11 +79,25 @@ class SolverOptions:
                 raise MotionIdError(f"solver option {name} must be positive, got {v!r}")
         if not isinstance(self.warm_start, bool):
             raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
+        if self.mumps_scaling is not None and self.mumps_scaling not in MUMPS_SCALINGS:
+            raise MotionIdError(
+                f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "
+                f"got {self.mumps_scaling!r}"
+            )
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
-    def ipopt(self) -> dict[str, Any]:
-        """The ``ipopt.*`` dictionary for ``casadi.nlpsol``."""
+    def ipopt(self, episodes: int = 1) -> dict[str, Any]:
+        """The ``ipopt.*`` dictionary for ``casadi.nlpsol``.
+
+        Parameters
+        ----------
+        episodes : int
+            Episodes of the problem; sets the automatic ``mumps_scaling``.
+        """
+        scaling = self.mumps_scaling
+        if scaling is None:
+            scaling = 0 if episodes == 1 else 77
         opts = {
             "tol": self.tol,
             "acceptable_tol": self.acceptable_tol,
@@ -82,7 +107,7 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
-            "mumps_scaling": 0,
+            "mumps_scaling": scaling,
         }
         if self.warm_start:
             opts.update(WARM_START)

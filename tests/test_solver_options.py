@@ -21,7 +21,16 @@ def test_warm_start_sets_barrier_and_bound_push_and_extra_still_wins():
     assert SolverOptions.from_mapping({"warm_start": True}).warm_start is True
 
 
+def test_mumps_scaling_is_off_for_one_episode_and_automatic_for_several():
+    assert SolverOptions().ipopt()["mumps_scaling"] == 0
+    assert SolverOptions().ipopt(episodes=3)["mumps_scaling"] == 77
+    assert SolverOptions(mumps_scaling=0).ipopt(episodes=3)["mumps_scaling"] == 0
+    assert SolverOptions(mumps_scaling=77).ipopt()["mumps_scaling"] == 77
+    assert SolverOptions.from_mapping({"mumps_scaling": 8}).mumps_scaling == 8
+
+
 @pytest.mark.parametrize("kwargs, message", [
+    ({"mumps_scaling": 9}, "mumps_scaling must be one of .* or None, got 9"),
     ({"warm_start": "yes"}, "warm_start must be True or False, got 'yes'"),
     ({"hessian": "newton"}, "hessian must be 'exact' or 'limited-memory', got 'newton'"),
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
@@ -47,3 +56,29 @@ def test_nn_started_from_the_fpd_optimum_fits_at_least_as_well_with_either_setti
     for warm in (False, True):
         s = transcribe(pn, SolverOptions(warm_start=warm)).solve(start, states=sf.states)
         assert s.success and s.objective <= sf.objective, (warm, s.status, s.objective)
+
+
+def test_stochastic_pd_from_the_unstable_deterministic_optimum_converges():
+    """Two episodes sharing their initial state, started at the deterministic PD optimum
+    (an unstable closed loop on this window): with MUMPS unscaled this made 2 iterations in
+    73 s before a 40 s wall-time limit; with the automatic scaling 15 iterations in 1.8 s. The
+    wall-time limit here only keeps a regression from hanging the suite."""
+    from motionid import identify
+
+    full = bundled_recording().filtered(6.0)
+    rec = full.window(160.0, 190.0)
+    plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
+    # near the 100 s PD optimum; the 30 s optimum from here has an eigenvalue at +0.87 1/s.
+    # (From another start the same optimum, equal to 1e-9, solved fine unscaled: the
+    # unscaled factorization is on a knife's edge.)
+    start = {"kp_ankle": 884.2, "kd_ankle": 18.74, "kp_hip": 222.2, "kd_hip": 9.06,
+             "ref_ankle": 0.0014, "ref_hip": -0.0005}
+    det = identify(rec, "pd", plant=plant, starts=0, initial=[start], workers=1)
+    assert det.best.success
+    res = identify(rec, "pd", plant=plant, starts=0, initial=[det.best.parameters], episodes=2,
+                   workers=1, initial_states=np.concatenate([det.best.states] * 2),
+                   solver_options={"max_wall_time": 120.0})
+    s = res.starts[0]
+    assert s.success, s.status
+    assert s.iterations < 100
+    assert np.asarray(s.states).shape[0] == 2

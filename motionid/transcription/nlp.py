@@ -272,7 +272,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
-    solver_opts = {"ipopt": options.ipopt(), "print_time": False, "error_on_fail": False,
+    solver_opts = {"ipopt": options.ipopt(pb.episodes), "print_time": False, "error_on_fail": False,
                    "jac_g": ca.Function("nlp_jac_g", [z, p_sym], [g, J])}
     if options.hessian == "exact":
         solver_opts["hess_lag"] = ca.Function("nlp_hess_l", [z, p_sym, lam_f, lam_g], [H])
