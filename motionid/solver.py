@@ -10,6 +10,19 @@ from motionid.errors import MotionIdError
 #: IPOPT settings of a start near an optimum (``SolverOptions.warm_start``).
 WARM_START = {"mu_init": 1e-5, "bound_push": 1e-8, "bound_frac": 1e-8}
 
+#: MUMPS settings of a problem with several episodes (unless overridden). The episodes share
+#: their initial state, so while the controller is unstable (the deterministic PD optimum on
+#: the bundled recording is) the KKT matrix spans many orders of magnitude, the dual
+#: infeasibility jumps to 1e10-1e11 in the first iteration, and MUMPS delays so many pivots
+#: that it reallocates memory and takes minutes per factorization. Scaling the matrix and
+#: accepting small pivots (IPOPT raises the pivot tolerance again when a solve is inaccurate)
+#: avoids that. PD from the deterministic optimum, bundled recording: 2 episodes on 100 s from
+#: the measured states, 27 iterations in 27 s (unscaled: 3 iterations, then the 120 s limit;
+#: scaled with the default pivot tolerance: the same); 3 episodes on 30 s, 123 iterations in
+#: 19 s (unscaled: 2 iterations in 182 s; scaled only: 4 iterations in 124 s). FPD with 2-4
+#: episodes on 30 s took 12-38 iterations in 1.2-7.7 s with every setting.
+MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
+
 #: The values IPOPT accepts for ``mumps_scaling`` (MUMPS ICNTL(8)).
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
 
@@ -47,12 +60,8 @@ class SolverOptions:
         MUMPS's scaling of the KKT matrix (IPOPT's ``mumps_scaling``). ``None`` (default)
         chooses by the problem: 0 (off) with one episode, whose unknowns and rows are already
         scaled to order one, and MUMPS's own scaling made FPD solves on the bundled recording
-        about 7 times slower (119 s vs 17 s for one start, same optimum; PD unchanged); 77
-        (IPOPT's default, automatic) with several episodes, whose shared initial state makes
-        the KKT matrix badly scaled while the controller is unstable: PD with 2 episodes on 30 s
-        of the bundled recording, from the deterministic optimum, took 15 iterations in 1.2 s
-        with scaling and hit a 120 s wall-time limit after 3 iterations without it (MUMPS
-        reallocating memory for delayed pivots in every factorization).
+        about 7 times slower (119 s vs 17 s for one start, same optimum; PD unchanged). With
+        several episodes see ``MULTI_EPISODE``.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -93,11 +102,8 @@ class SolverOptions:
         Parameters
         ----------
         episodes : int
-            Episodes of the problem; sets the automatic ``mumps_scaling``.
+            Episodes of the problem; above 1 the ``MULTI_EPISODE`` MUMPS settings apply.
         """
-        scaling = self.mumps_scaling
-        if scaling is None:
-            scaling = 0 if episodes == 1 else 77
         opts = {
             "tol": self.tol,
             "acceptable_tol": self.acceptable_tol,
@@ -107,8 +113,12 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
-            "mumps_scaling": scaling,
+            "mumps_scaling": 0,
         }
+        if episodes > 1:
+            opts.update(MULTI_EPISODE)
+        if self.mumps_scaling is not None:
+            opts["mumps_scaling"] = self.mumps_scaling
         if self.warm_start:
             opts.update(WARM_START)
         opts.update(self.extra)

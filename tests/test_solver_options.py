@@ -8,7 +8,7 @@ from motionid.demo import bundled_recording
 from motionid.errors import MotionIdError
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.problem import IdentificationProblem
-from motionid.solver import WARM_START, SolverOptions
+from motionid.solver import MULTI_EPISODE, WARM_START, SolverOptions
 from motionid.transcription.nlp import transcribe
 
 
@@ -21,9 +21,11 @@ def test_warm_start_sets_barrier_and_bound_push_and_extra_still_wins():
     assert SolverOptions.from_mapping({"warm_start": True}).warm_start is True
 
 
-def test_mumps_scaling_is_off_for_one_episode_and_automatic_for_several():
+def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_several():
     assert SolverOptions().ipopt()["mumps_scaling"] == 0
-    assert SolverOptions().ipopt(episodes=3)["mumps_scaling"] == 77
+    several = SolverOptions().ipopt(episodes=3)
+    assert {k: several[k] for k in MULTI_EPISODE} == MULTI_EPISODE
+    assert "mumps_pivtol" not in SolverOptions().ipopt()
     assert SolverOptions(mumps_scaling=0).ipopt(episodes=3)["mumps_scaling"] == 0
     assert SolverOptions(mumps_scaling=77).ipopt()["mumps_scaling"] == 77
     assert SolverOptions.from_mapping({"mumps_scaling": 8}).mumps_scaling == 8
@@ -61,8 +63,8 @@ def test_nn_started_from_the_fpd_optimum_fits_at_least_as_well_with_either_setti
 def test_stochastic_pd_from_the_unstable_deterministic_optimum_converges():
     """Two episodes sharing their initial state, started at the deterministic PD optimum
     (an unstable closed loop on this window): with MUMPS unscaled this made 2 iterations in
-    73 s before a 40 s wall-time limit; with the automatic scaling 15 iterations in 1.8 s. The
-    wall-time limit here only keeps a regression from hanging the suite."""
+    73 s before a 40 s wall-time limit; with the ``MULTI_EPISODE`` settings 15 iterations in
+    2.6 s. The wall-time limit here only keeps a regression from hanging the suite."""
     from motionid import identify
 
     full = bundled_recording().filtered(6.0)
