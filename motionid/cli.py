@@ -244,8 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="random starts [10; 0 with --start-from]")
     i.add_argument("--start-from", metavar="RESULT.json",
                    help="start at a simpler law's identified optimum (PD for fpd/table, FPD for "
-                        "fpdtd/lsctd/nn/nntd, FPD or NN for nntd): its parameters embedded "
-                        "and its states")
+                        "fpdtd/lsctd/nn/nntd, FPD or NN for nntd), or the same law's result "
+                        "with fewer --episodes: its parameters embedded and its states")
     i.add_argument("--seed", type=int, default=0, help="seed of the starts [0]")
     i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")

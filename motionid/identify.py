@@ -106,6 +106,11 @@ class Identification:
             for i, j in enumerate(pb.tracked):
                 traj[f"measured_{j}"] = pb.measured[:, i].tolist()
             traj["platform_acceleration_interval_mean"] = pb.inputs[:, 0].tolist()
+            if pb.episodes > 1:  # the states of episodes 2 ... M (episode 1 is above)
+                traj["other_episodes"] = [
+                    {name: best.states[e, :, i].tolist()
+                     for i, name in enumerate(pb.plant.state_names)}
+                    for e in range(1, pb.episodes)]
             out["trajectory"] = traj
         return out
 
@@ -211,7 +216,11 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         FPD for FPDTD, LSCTD and the networks; :mod:`motionid.nesting`): its parameters,
         embedded in this law, are the first guess, and its state trajectory (interpolated onto
         this window's nodes) the states every start begins from, unless ``initial_states`` is
-        given (why the states matter: see ``initial_states``).
+        given (why the states matter: see ``initial_states``). It may also be this law's own
+        result with fewer episodes (same noise seed): a stochastic PD whose deterministic
+        optimum is unstable converges this way one episode at a time (4 episodes on 100 s of the
+        bundled recording from the 3-episode optimum: 43 iterations; from the deterministic
+        optimum it did not converge in 600 s).
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
 
@@ -260,7 +269,8 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     if source is not None:
         from motionid.nesting import start_from
 
-        nested, nested_states = start_from(source, ctrl, problem.time, plant.state_names)
+        nested, nested_states = start_from(source, ctrl, problem.time, plant.state_names,
+                                           episodes=problem.episodes)
         initial.insert(0, nested)
         if start_states is None:
             problem = replace(problem, start_states=nested_states)

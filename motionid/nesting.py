@@ -4,7 +4,10 @@ Each richer standing law contains a simpler one: FPD contains PD (zero cross-joi
 lookup table contains PD (:meth:`LookupTable.embed_pd`), FPDTD contains FPD (no passive
 stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero delayed gains),
 the networks contain FPD (:meth:`NN.embed_fpd`) and the NNTD contains the NN
-(:meth:`NN.embed_network`). Started at the simpler law's optimum, its
+(:meth:`NN.embed_network`). A law can also start from its own result, e.g. identified with
+fewer episodes: the first episodes' noise is the same for the same seed, so the fewer-episode
+optimum is feasible for them (the last episode's states are repeated for the new ones). Started
+at the simpler law's optimum, its
 parameters embedded and its state trajectory as the states, IPOPT begins at a point that is
 (nearly) feasible and already fits as well as the simpler law; this is how the networks are
 identified on long recordings.
@@ -43,6 +46,14 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
     """
     name = controller.name
     can = NESTS_IN.get(name, ())
+    if inner == name:
+        if inner_config is not None:
+            want = {k: v for k, v in controller.to_dict().items() if k != "controller"}
+            got = {k: v for k, v in inner_config.items() if k != "controller"}
+            if json.loads(json.dumps(want)) != json.loads(json.dumps(got)):
+                raise MotionIdError(f"the {name!r} result has configuration {got}, this "
+                                    f"controller {want}")
+        return controller.check_parameters(dict(parameters))
     if inner not in can:
         raise MotionIdError(
             f"controller {name!r} cannot start from a {inner!r} result"
@@ -92,8 +103,11 @@ def load_result(source: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any],
 
 
 def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,
-              state_names: tuple[str, ...]) -> np.ndarray:
-    """The result's state trajectory interpolated onto ``time``, shape ``(N, n_states)``.
+              state_names: tuple[str, ...], episodes: int = 1) -> np.ndarray:
+    """The result's state trajectory interpolated onto ``time``.
+
+    Returns shape ``(N, n_states)`` for ``episodes == 1``, else ``(episodes, N, n_states)``:
+    the result's episodes in order, its last one repeated where it has fewer.
 
     Raises
     ------
@@ -114,12 +128,17 @@ def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,
         raise MotionIdError(
             f"{label} covers {t[0]:g}...{t[-1]:g} s, the window to identify is "
             f"{time[0]:g}...{time[-1]:g} s; identify the simpler law on (at least) this window")
-    return np.column_stack([np.interp(time, t, np.asarray(traj[s], dtype=float))
-                            for s in state_names])
+    runs = [traj, *traj.get("other_episodes", [])]
+    on = [np.column_stack([np.interp(time, t, np.asarray(run[s], dtype=float))
+                           for s in state_names]) for run in runs[:episodes]]
+    if episodes == 1:
+        return on[0]
+    return np.stack(on + [on[-1]] * (episodes - len(on)))
 
 
 def start_from(source: str | Path | Mapping[str, Any], controller: Controller, time: np.ndarray,
-               state_names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+               state_names: tuple[str, ...], episodes: int = 1
+               ) -> tuple[np.ndarray, np.ndarray]:
     """Parameters and states [SI] of a start at a nested law's identified optimum.
 
     Parameters
@@ -133,10 +152,12 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
         Node times of the window to identify [s].
     state_names : tuple of str
         The plant's state names.
+    episodes : int
+        Episodes of the problem to identify (see :func:`states_on`).
     """
     result, label = load_result(source)
     inner = result.get("controller")
     if result.get("parameters") is None:
         raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
     return (embed(controller, str(inner), result["parameters"], result.get("controller_config")),
-            states_on(result, label, np.asarray(time, dtype=float), state_names))
+            states_on(result, label, np.asarray(time, dtype=float), state_names, episodes))

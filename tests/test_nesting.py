@@ -123,3 +123,43 @@ def test_table_grid_spans_the_states_used_above():
     for i, name in enumerate(("ankle", "hip", "ankle_rate", "hip_rate")):
         lo, hi = LookupTable().ranges[name]
         assert lo <= STATES[:, i].min() and STATES[:, i].max() <= hi
+
+
+def test_a_law_starts_from_its_own_result_and_a_different_configuration_is_named():
+    pd = make_controller("pd")
+    np.testing.assert_allclose(embed(pd, "pd", TRUE_PARAMETERS["pd"]),
+                               pd.check_parameters(TRUE_PARAMETERS["pd"]))
+    small = NN(hidden=2)
+    with pytest.raises(MotionIdError, match="the 'nn' result has configuration .*'hidden': 2"):
+        embed(NN(), "nn", small.as_dict(np.zeros(small.n_p)), small.to_dict())
+
+
+def test_more_episodes_take_the_results_episodes_and_repeat_its_last():
+    names = ("ankle", "hip", "ankle_rate", "hip_rate")
+    d = _result()
+    d["trajectory"]["other_episodes"] = [{k: (np.asarray(d["trajectory"][k]) + 1.0).tolist()
+                                          for k in names}]
+    t = np.asarray(d["trajectory"]["time"])
+    x = start_from(d, make_controller("fpd"), t, names, episodes=3)[1]
+    assert x.shape == (3, t.size, 4)
+    np.testing.assert_allclose(x[1], x[0] + 1.0)
+    np.testing.assert_allclose(x[2], x[1])
+    assert start_from(d, make_controller("fpd"), t, names)[1].shape == (t.size, 4)
+
+
+def test_fpd_episodes_grow_one_at_a_time_from_the_fewer_episode_optimum():
+    """Each result keeps all its episodes' states, and the next problem starts from them: the
+    same seed gives the first episodes the same noise, so the start is feasible but for the
+    new episode (this is how the 4-episode PD on 100 s of the bundled recording converged)."""
+    full = bundled_recording().filtered(6.0)
+    rec = full.window(160.0, 180.0)
+    det = identify(rec, "fpd", starts=0, initial=[TRUE_PARAMETERS["fpd"]], workers=1)
+    two = identify(rec, "fpd", episodes=2, start_from=det, workers=1)
+    assert two.best.success
+    traj = two.to_dict()["trajectory"]
+    assert len(traj["other_episodes"]) == 1
+    np.testing.assert_allclose(traj["other_episodes"][0]["ankle"], two.best.states[1, :, 0])
+    three = identify(rec, "fpd", episodes=3, start_from=two, workers=1)
+    assert three.best.success and len(three.starts) == 1
+    # the start's first two episodes are the 2-episode optimum's
+    np.testing.assert_allclose(np.asarray(three.problem.start_states)[:2], two.best.states)
