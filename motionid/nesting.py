@@ -4,13 +4,14 @@ Each richer standing law contains a simpler one: FPD contains PD (zero cross-joi
 lookup table contains PD (:meth:`LookupTable.embed_pd`), FPDTD contains FPD (no passive
 stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero delayed gains),
 the networks contain FPD (:meth:`NN.embed_fpd`) and the NNTD contains the NN
-(:meth:`NN.embed_network`). A law can also start from its own result, e.g. identified with
-fewer episodes: the first episodes' noise is the same for the same seed, so the fewer-episode
-optimum is feasible for them (the last episode's states are repeated for the new ones). Started
-at the simpler law's optimum, its
-parameters embedded and its state trajectory as the states, IPOPT begins at a point that is
-(nearly) feasible and already fits as well as the simpler law; this is how the networks are
-identified on long recordings.
+(:meth:`NN.embed_network`). Started at the simpler law's optimum, its parameters embedded
+and its state trajectory as the states, IPOPT begins at a point that is (nearly) feasible and
+already fits as well as the simpler law; this is how the networks are identified on long
+recordings.
+
+A law can also start from its own result, e.g. identified with fewer episodes: the same seed
+gives the first episodes the same noise, so the fewer-episode optimum is feasible for them (the
+last episode's states are repeated for the new ones).
 """
 
 from __future__ import annotations
