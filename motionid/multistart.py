@@ -27,9 +27,11 @@ _WORKER: dict = {}
 
 
 def start_parameters(problem: IdentificationProblem, seed: int, start: int) -> np.ndarray:
-    """Parameter guess of start ``start``: uniform within the bounds, seeded by (seed, start)."""
+    """Parameter guess of start ``start``, seeded by (seed, start): the controller's
+    :meth:`~motionid.controllers.base.Controller.random_parameters` within the bounds (uniform
+    for most laws)."""
     rng = np.random.default_rng([int(seed), int(start)])
-    return rng.uniform(problem.lower, problem.upper)
+    return problem.controller.random_parameters(rng, problem.lower, problem.upper)
 
 
 def failed_solution(problem: IdentificationProblem, p0: np.ndarray, seed: int,

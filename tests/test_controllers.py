@@ -164,3 +164,32 @@ def test_network_weight_decay_is_the_penalty():
     got = float(ca.DM(NN(weight_decay=1e-4).penalty(ca.DM(p))))
     assert got == pytest.approx(1e-4 * np.sum(p**2), rel=1e-12)
     assert NN(weight_decay=1e-4).to_dict()["weight_decay"] == 1e-4
+
+
+def test_table_random_starts_are_smooth_stabilizing_maps_within_bounds():
+    t = LookupTable(points=6, inputs=(("ankle", "hip_rate"), ("hip", "hip_rate")))
+    lo, hi = t.default_bounds()
+    draws = [t.random_parameters(np.random.default_rng(s), lo, hi) for s in range(20)]
+    for p in draws:
+        assert np.all((p >= lo) & (p <= hi))
+        assert float(t.penalty(ca.DM(p))) == pytest.approx(0.0, abs=1e-9)  # affine: no curvature
+        s = t.summary(p)
+        assert s["stiffness_ankle_from_ankle"] >= 0 and s["stiffness_hip_from_hip"] >= 0
+        assert s["damping_hip_from_hip_rate"] >= 0
+    cross = [t.summary(p)["damping_ankle_from_hip_rate"] for p in draws]
+    assert min(cross) < 0 < max(cross)  # another joint's state: either sign
+    assert not np.allclose(draws[0], draws[1])
+    # bounds that exclude zero: uniform within them
+    p = t.random_parameters(np.random.default_rng(0), lo + 600, hi + 600)
+    assert np.all((p >= lo + 600) & (p <= hi + 600))
+
+
+def test_random_starts_other_laws_stay_uniform():
+    from motionid.multistart import start_parameters
+
+    class _Pb:
+        controller = PD()
+        lower, upper = PD().default_bounds()
+
+    want = np.random.default_rng([3, 1]).uniform(_Pb.lower, _Pb.upper)
+    np.testing.assert_array_equal(start_parameters(_Pb, 3, 1), want)

@@ -7,7 +7,8 @@ Rules for implementers
 1. ``parameter_names`` lists the unknowns P in a fixed order; ``parameter_units`` gives their
    units (``"N m/rad"``, ``"N m s/rad"``, ``"rad"`` ...). Results and files use these names.
 2. :meth:`default_bounds` returns ``(lower, upper)`` arrays in SI units. They must be finite:
-   random starts are drawn uniformly between them.
+   random starts are drawn between them (:meth:`random_parameters`, uniform unless a law
+   overrides it).
 3. :meth:`scale` returns a typical magnitude per parameter (positive). The NLP optimizes
    ``P / scale`` so that all unknowns are of order one.
 4. :meth:`torque` maps the plant state ``x`` (CasADi symbol, ``[q, q']``), parameters ``p``
@@ -29,6 +30,9 @@ Rules for implementers
    setting and its value.
 10. :meth:`penalty` (optional) is a smooth regularization of ``p`` added to the objective
    (deg^2 units, like the tracking error), e.g. the smoothness of a lookup table.
+11. :meth:`random_parameters` (optional) draws a random start within the bounds. The default
+   is uniform; a law whose uniform draws are not a sensible law overrides it (the lookup
+   table draws smooth maps, not independent grid values).
 """
 
 from __future__ import annotations
@@ -88,6 +92,19 @@ class Controller(ABC):
     def penalty(self, p: Any) -> Any:
         """Regularization of the parameters added to the objective [deg^2] (rule 10)."""
         return 0.0
+
+    def random_parameters(self, rng: np.random.Generator, lower: np.ndarray,
+                          upper: np.ndarray) -> np.ndarray:
+        """A random start within ``[lower, upper]`` (SI units, rule 11): uniform by default.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            Source of the draw (the caller seeds it per start).
+        lower, upper : ndarray
+            The problem's bounds, shape ``(n_p,)``.
+        """
+        return rng.uniform(lower, upper)
 
     @cached_property
     def _compiled(self) -> ca.Function:

@@ -218,6 +218,36 @@ class LookupTable(Controller):
             out.append((kp * (ref - g[0][:, None]) - kd * g[1][None, :]).ravel())
         return np.concatenate(out)
 
+    def random_parameters(self, rng: np.random.Generator, lower: np.ndarray,
+                          upper: np.ndarray) -> np.ndarray:
+        """A random *smooth* start: each table an affine map ``b - g1 u1 - g2 u2`` of its two
+        inputs, sampled at the Greville abscissae like :meth:`embed_pd`.
+
+        Independent uniform grid values make a rough surface with torques that jump by
+        hundreds of N m between neighbouring cells; from such starts IPOPT's dual
+        infeasibility reaches 1e9-1e13 and the solve takes minutes (bundled recording, 100 s).
+        Here the slope on a joint's own angle or rate is positive (a stabilizing gain), on
+        another joint's state of random sign; ``|b| <= 0.1 B`` and each slope term reaches at
+        most ``0.45 B`` on the grid, ``B`` the smallest bound magnitude, so the start lies
+        within the bounds. With bounds that exclude zero the draw is uniform.
+        """
+        lower = np.asarray(lower, dtype=float)
+        upper = np.asarray(upper, dtype=float)
+        bound = float(np.min(np.minimum(-lower, upper)))
+        if not bound > 0:
+            return rng.uniform(lower, upper)
+        out = []
+        for o, joint in enumerate(JOINTS):
+            g = [self._greville(s) for s in self.inputs[o]]
+            slopes = []
+            for s, grid in zip(self.inputs[o], g, strict=True):
+                own = s in (joint, f"{joint}_rate")
+                sign = 1.0 if own else rng.choice((-1.0, 1.0))
+                slopes.append(sign * rng.uniform(0.0, 0.45 * bound / np.max(np.abs(grid))))
+            b = rng.uniform(-0.1 * bound, 0.1 * bound)
+            out.append((b - slopes[0] * g[0][:, None] - slopes[1] * g[1][None, :]).ravel())
+        return np.clip(np.concatenate(out), lower, upper)
+
     def _greville(self, state: str) -> np.ndarray:
         lo, hi = self.ranges[state]
         h = (hi - lo) / (self.points - 3)
