@@ -29,6 +29,8 @@ def test_window_without_complete_swing_is_rejected():
     rec = WalkingRecording(t, ang, -1.2 * np.ones(t.size), reference.stance_timeline(t, 1.2))
     with pytest.raises(MotionIdError, match="no complete swing"):
         identify_walking(rec, starts=1)
+    with pytest.raises(MotionIdError, match="max_iter must be a positive integer, got -5"):
+        identify_walking(rec, starts=1, solver_options={"max_iter": -5})
 
 
 def test_cli_registration_parses():
@@ -68,6 +70,7 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free():
     generator's states, torques, references and gains, IPOPT stays at the truth (measured: 57
     iterations, every gain within 5 %, P1/P2 within 0.1 %, R^2 1.0000)."""
     from motionid.plants.gait import NQ, GaitPlant
+    from motionid.solver import SolverOptions
     from motionid.walking.identify import DEFAULT_SOLVER, walking_problem
     from motionid.walking.synthetic import TRUE_PARAMETERS, generate_walking
     from motionid.walking.transcription import TranscribedWalking
@@ -79,7 +82,7 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free():
     names = pb.controller.parameter_names
     p = np.array([TRUE_PARAMETERS[k] for k in names])
     sol = tw.solve(tw.pack(info["states"], info["torques"], info["references"], p),
-                   {**DEFAULT_SOLVER, "max_iter": 500})
+                   SolverOptions.from_mapping({**DEFAULT_SOLVER, "max_iter": 500}).ipopt())
     assert sol.success
     for k in names:
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.05)

@@ -21,6 +21,7 @@ import numpy as np
 from motionid.errors import MotionIdError, check_unknown_keywords
 from motionid.identify import agreement, write_json
 from motionid.plants.gait import NQ, GaitPlant
+from motionid.solver import SolverOptions
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.reference import ANGLE_NAMES
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
@@ -35,8 +36,9 @@ START_RANGES = {"p1_position": (0.5, 1.5), "p2_velocity": (0.5, 1.5), "kp_hip": 
                 "kd_hip": (10.0, 150.0), "kp_knee": (200.0, 2000.0), "kd_knee": (10.0, 150.0)}
 BOUNDS = {"p1_position": (0.0, 3.0), "p2_velocity": (0.0, 3.0), "kp_hip": (0.0, 5000.0),
           "kd_hip": (0.0, 500.0), "kp_knee": (0.0, 5000.0), "kd_knee": (0.0, 500.0)}
-DEFAULT_SOLVER = {"tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 1500, "print_level": 0,
-                  "linear_solver": "mumps", "mumps_scaling": 0, "sb": "yes", "max_wall_time": 1800.0}
+#: :class:`~motionid.solver.SolverOptions` fields of the walking solves (looser than standing's:
+#: the gait NLP is larger and its optimum flatter).
+DEFAULT_SOLVER = {"tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 1500, "max_wall_time": 1800.0}
 
 
 def r_squared(model: np.ndarray, measured: np.ndarray) -> tuple[float, dict[str, float]]:
@@ -189,7 +191,8 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     bounds : dict, optional
         ``{name: (lower, upper)}`` overriding :data:`BOUNDS`.
     solver_options : dict, optional
-        IPOPT options over :data:`DEFAULT_SOLVER`.
+        :class:`~motionid.solver.SolverOptions` fields (``tol``, ``max_iter``, ...) or raw
+        IPOPT options by name, over :data:`DEFAULT_SOLVER`; invalid values are rejected by name.
     initial : list of dict, optional
         Extra parameter guesses tried first (seeds -1, -2, ...).
     progress : callable, optional
@@ -222,6 +225,8 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     seed = int(options.get("seed", 0))
+    opts = SolverOptions.from_mapping({**DEFAULT_SOLVER,
+                                       **(options.get("solver_options") or {})}).ipopt()
     pb = walking_problem(recording, options.get("plant"), options.get("window"),
                          options.get("bounds"), options.get("effort", 1e-6),
                          options.get("smoothness", 0.0))
@@ -234,7 +239,6 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     if not guesses:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")
     x0 = initial_states(pb.plant, pb.time, pb.measured)
-    opts = {**DEFAULT_SOLVER, **(options.get("solver_options") or {})}
     progress: Callable | None = options.get("progress")
     init = options.get("init", "open_loop")
     if init not in ("open_loop", "data"):

@@ -23,6 +23,7 @@ import numpy as np
 from motionid.controllers.footplacement import FootPlacementController
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
+from motionid.solver import SolverOptions
 from motionid.walking import reference
 from motionid.walking.recording import WalkingRecording
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
@@ -114,7 +115,8 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     amplitude : float
         Relative amplitude of the belt-speed changes.
     solver_options : dict, optional
-        IPOPT options.
+        :class:`~motionid.solver.SolverOptions` fields or raw IPOPT options (over ``tol``
+        1e-7, ``acceptable_tol`` 1e-5, ``max_iter`` 3000).
     plant : GaitPlant, optional
 
     Returns
@@ -143,9 +145,8 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
                         pelvis_weight=pelvis_weight)
     tw = TranscribedWalking(pb)
     z0 = tw.pack(x0, None, None, p)
-    opts = {"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000, "print_level": 0,
-            "linear_solver": "mumps", "mumps_scaling": 0, "sb": "yes"}
-    opts.update(solver_options or {})
+    opts = SolverOptions.from_mapping({"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000,
+                                       **(solver_options or {})}).ipopt()
     t0 = _time.perf_counter()
     sol = tw.solve(z0, opts)
     seconds = _time.perf_counter() - t0
