@@ -4,7 +4,11 @@ For PD, FPD, FPDTD, LSCTD, NN, NNTD and the lookup table: identify on ``wang2020
 160-260 s (100 s, 6 Hz low-pass, 50 nodes/s, midpoint), then simulate the identified closed loop
 forward on the held-out 260-300 s from the measured state at 260 s (no noise) and compare with
 the data. Also PD and FPD with 2, 3 and 4 episodes (stochastic identification, 0.25 N m noise)
-with their upright eigenvalues, against the source's Tables XV-XVI.
+with their upright eigenvalues, against the source's Tables XV-XVI: each from the
+deterministic optimum's parameters and the measured states (``--episodes-study``), or chained,
+M episodes from the M - 1 episode result's parameters and states (``--episodes-chain``, labels
+``<law>_ep<M>_chain``; ``identify(start_from=...)``, whose first M - 1 episodes get the same
+noise, so only the new episode's states start infeasible).
 
 Starts: the random starts of :func:`motionid.identify` (seeded, uniform within the bounds) plus
 nested starts where a simpler law is a special case (FPD from PD, FPDTD and LSCTD from FPD, the
@@ -16,7 +20,7 @@ every network start begins at the FPD optimum's states. Each finished problem is
 Usage::
 
     python benchmarks/standing_controllers.py --output benchmarks/standing_controllers \\
-        --starts 2 [--only pd fpd] [--episodes-study]
+        --starts 2 [--only pd fpd] [--episodes-study] [--episodes-chain]
 
 Prints per controller: fit RMS [deg], % of the data's RMS explained, held-out RMS [deg],
 seconds and iterations per start (median), parameters.
@@ -73,8 +77,20 @@ def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:
             "fell_at": float(sim.fell_at[0])}
 
 
+def chain_source(name: str, episodes: int, out: Path, done: dict, rec, plant):
+    """What the chained ``episodes``-episode job starts from: the ``episodes - 1`` chain result
+    (its JSON keeps the trajectories) or, for 2 episodes, the deterministic optimum re-solved
+    from its parameters (a few iterations) for its states."""
+    if episodes > 2:
+        return out / f"{name}_ep{episodes - 1}_chain.json"
+    if name not in done:
+        raise SystemExit(f"--episodes-chain needs the deterministic {name} (add it to --only)")
+    return identify(rec, make_controller(name), plant=plant, starts=0,
+                    initial=[done[name]["parameters"]], workers=1)
+
+
 def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers, rng, options=None,
-            small_weights=True):
+            small_weights=True, chain=False):
     path = out / f"{label}.json"
     if path.exists():
         return json.loads(path.read_text())
@@ -83,6 +99,9 @@ def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers,
     init = nested_starts(name, done, ctrl, rng, small_weights) if episodes == 1 else (
         [done[name]["parameters"]] if name in done else [])
     extra = {}
+    if chain:
+        init, starts = [], 0
+        extra["start_from"] = chain_source(name, episodes, out, done, rec, plant)
     if name in ("nn", "nntd") and episodes == 1 and "fpd" in done:
         # the nested start begins at the FPD optimum's states, so it is feasible from the start
         fpd = identify(rec, FPD(), plant=plant, starts=0, initial=[done["fpd"]["parameters"]],
@@ -95,7 +114,7 @@ def run_one(label, name, episodes, rec, full, plant, starts, done, out, workers,
                    progress=lambda d, t, s: print(f"  {label} {d}/{t}: {s.status} "
                                                   f"{s.iterations} it {s.seconds:.0f} s",
                                                   flush=True))
-    d = res.to_dict(trajectories=False)
+    d = res.to_dict(trajectories=chain)  # a chain's next job starts from its states
     d["wall_seconds"] = time.perf_counter() - t0
     d["label"], d["episodes"] = label, episodes
     ok = [s for s in d["starts"] if s["success"]]
@@ -118,7 +137,8 @@ def markdown(out: Path) -> str:
             "s per start (median) | iterations | starts ok / run | rightmost upright eigenvalue |",
             "|---|---|---|---|---|---|---|---|---|"]
     labels = [*ORDER, "nn_wb2", "nntd_wb2", "nn_nested", "nntd_nested",
-              *(f"{n}_ep{m}" for n in ("pd", "fpd") for m in (2, 3, 4))]
+              *(f"{n}_ep{m}{c}" for n in ("pd", "fpd") for c in ("", "_chain")
+                for m in (2, 3, 4))]
     for label in labels:
         path = out / f"{label}.json"
         if not path.exists():
@@ -149,7 +169,11 @@ def main(argv=None) -> int:
     ap.add_argument("--starts", type=int, default=2, help="random starts per controller [2]")
     ap.add_argument("--only", nargs="+", choices=ORDER, default=list(ORDER))
     ap.add_argument("--episodes-study", action="store_true",
-                    help="also PD and FPD with 2, 3, 4 episodes")
+                    help="also PD and FPD with 2, 3, 4 episodes, each from the deterministic "
+                         "optimum")
+    ap.add_argument("--episodes-chain", action="store_true",
+                    help="also PD and FPD with 2, 3, 4 episodes, each from the result with one "
+                         "episode fewer (its parameters and states)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--table", action="store_true", help="only print the table of finished problems")
     ap.add_argument("--nn-weight-bound", type=float, default=None,
@@ -175,11 +199,15 @@ def main(argv=None) -> int:
     jobs = [(n + (suffix if n in ("nn", "nntd") else ""), n, 1) for n in ORDER if n in args.only]
     if args.episodes_study:
         jobs += [(f"{n}_ep{m}", n, m) for n in ("pd", "fpd") for m in (2, 3, 4)]
+    if args.episodes_chain:
+        jobs += [(f"{n}_ep{m}_chain", n, m) for n in ("pd", "fpd") if n in args.only
+                 for m in (2, 3, 4)]
     print(f"machine: {platform.processor() or platform.machine()}, python {sys.version.split()[0]}")
     for label, name, m in jobs:
         print(f"{label}: identifying on {FIT[0]:.0f}-{FIT[1]:.0f} s ...", flush=True)
         d = run_one(label, name, m, rec, full, plant, args.starts, done, out, args.workers, rng,
-                    nn_opts if name in ("nn", "nntd") else None, not args.nested_only)
+                    nn_opts if name in ("nn", "nntd") else None, not args.nested_only,
+                    chain=label.endswith("_chain"))
         if m == 1:
             done[name] = d
         ho = d.get("held_out") or {}
