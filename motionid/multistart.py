@@ -123,15 +123,17 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
     Parameters
     ----------
     workers : int, optional
-        Number of worker processes; 1 solves in this process; ``None`` uses one per CPU core
-        (at most one per start).
+        Number of starts solved at a time, each in a forked child process where this process
+        may fork (else 1 solves in this process); ``None`` uses one per CPU core (at most one
+        per start).
     progress : callable, optional
         Called as ``progress(done, total, solution)`` when a start finishes.
     transcribed : TranscribedProblem, optional
         A ready NLP (skips construction).
     timeout : float, optional
         Seconds after which a start's worker process is killed and the start recorded as
-        ``"Timeout"`` (default :func:`hard_timeout` of ``options``; POSIX worker processes only).
+        ``"Timeout"`` (default :func:`hard_timeout` of ``options``; where this process may
+        fork, with any number of workers).
     """
     options = options or SolverOptions()
     guesses = list(guesses)
@@ -148,7 +150,7 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         if progress is not None:
             progress(done, total, sol)
 
-    if workers <= 1 or total <= 1:
+    if (workers <= 1 or total <= 1) and not can_fork():
         tp = transcribed or transcribe(problem, options)
         for i, (seed, p0) in enumerate(guesses):
             try:
@@ -158,11 +160,14 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
             finish(i, sol)
         return results  # type: ignore[return-value]
 
-    if "fork" in mp.get_all_start_methods():
+    if can_fork():
         # fork: the children inherit the NLP built here (no import guard needed in the user's
-        # script, no rebuild), and each start can be killed on its own.
+        # script, no rebuild), and each start can be killed on its own. Also with one worker:
+        # IPOPT checks its wall-time limit only between iterations, and a start stuck in one
+        # factorization (PD with 4 episodes from an unstable 3-episode optimum on the bundled
+        # recording: over 30 min, 2.3 GB, with max_wall_time 1500 s) would hold the batch.
         tp = transcribed or transcribe(problem, options)
-        _run_forked(tp, guesses, workers, timeout or hard_timeout(options), finish)
+        _run_forked(tp, guesses, min(workers, total), timeout or hard_timeout(options), finish)
         return results  # type: ignore[return-value]
 
     ctx = mp.get_context("spawn")

@@ -38,15 +38,16 @@ def sabotage(tp, behaviour):
     return real
 
 
+@pytest.mark.parametrize("workers", [1, 2])  # one worker too: a hung start must not hold the batch
 @pytest.mark.parametrize("behaviour, status", [("raise", "Exception"), ("hang", "Timeout"),
                                                ("die", "WorkerDied")])
-def test_a_failing_start_is_recorded_and_the_others_finish(small, behaviour, status):
+def test_a_failing_start_is_recorded_and_the_others_finish(small, behaviour, status, workers):
     pb, tp = small
     real = sabotage(tp, behaviour)
     try:
         guesses = [(i, start_parameters(pb, 0, i)) for i in range(3)]
         done = []
-        sols = run_starts(pb, guesses, workers=2, transcribed=tp, timeout=5.0,
+        sols = run_starts(pb, guesses, workers=workers, transcribed=tp, timeout=5.0,
                           progress=lambda d, n, s: done.append(s.seed))
     finally:
         tp.solve = real
