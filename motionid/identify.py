@@ -183,12 +183,15 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     plant : Plant, optional
         Body model; default a :class:`StandingPlant` from ``recording.meta["segments"]``.
     starts : int
-        Number of random starts (default 10, or 0 with ``start_from``), uniform within the
-        bounds.
+        Number of random starts (default 10, or 0 with ``start_from``) within the bounds:
+        uniform, except for laws that draw their own (the lookup table draws smooth maps; see
+        ``Controller.random_parameters``).
     seed : int
         Seed of the starts (default 0); start ``i`` uses ``numpy.random.default_rng([seed, i])``.
     workers : int, optional
-        Worker processes (default: one per core); 1 runs in this process.
+        Starts solved at a time (default: one per core), each in its own forked process where
+        this process may fork (killed if it overruns the wall-time limit, see
+        :func:`~motionid.multistart.hard_timeout`), else in this process.
     nodes_per_second : float
         Collocation node rate (default 50 /s).
     scheme : str
