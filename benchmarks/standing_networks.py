@@ -44,6 +44,9 @@ def main(argv=None) -> int:
     ap.add_argument("--fpd-json", type=Path, help="FPD result JSON whose parameters start FPD")
     ap.add_argument("--weight-decay", type=float, default=1e-4)
     ap.add_argument("--max-wall-time", type=float, default=1800.0)
+    ap.add_argument("--max-iter", type=int, default=1000)
+    ap.add_argument("--ipopt-log", type=Path,
+                    help="IPOPT's iteration log (print level 5) of the network solve, to follow it")
     ap.add_argument("--warm-start", action="store_true",
                     help="IPOPT's warm-start settings for the network (SolverOptions.warm_start)")
     ap.add_argument("--output", type=Path)
@@ -65,8 +68,9 @@ def main(argv=None) -> int:
     pn = IdentificationProblem.from_recording(rec, plant, net, nodes_per_second=50,
                                               scheme="midpoint")
     t0 = time.perf_counter()
-    tn = transcribe(pn, SolverOptions(max_iter=1000, max_wall_time=a.max_wall_time,
-                                      warm_start=a.warm_start))
+    log = {"output_file": str(a.ipopt_log), "file_print_level": 5} if a.ipopt_log else {}
+    tn = transcribe(pn, SolverOptions(max_iter=a.max_iter, max_wall_time=a.max_wall_time,
+                                      warm_start=a.warm_start, extra=log))
     build = time.perf_counter() - t0
     sn = tn.solve(embed(net, "fpd", sf.parameters), states=sf.states)
     out = {"network": a.network, "length_s": a.length, "weight_decay": a.weight_decay,
@@ -75,9 +79,9 @@ def main(argv=None) -> int:
            "build_s": build, "fpd_rms_deg": float(np.degrees(sf.rms_total)),
            "rms_deg": float(np.degrees(sn.rms_total)) if sn.success else None,
            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+    out["parameters"] = sn.parameters  # the last iterate's if the solve did not converge
     if sn.success:
         out["held_out"] = held_out_rms(plant, net, sn.parameters, full)
-        out["parameters"] = sn.parameters
     print(json.dumps({k: v for k, v in out.items() if k != "parameters"}, indent=1))
     if a.output:
         a.output.write_text(json.dumps(out, indent=1))
