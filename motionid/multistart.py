@@ -200,8 +200,4 @@ def solve_start(tp: TranscribedProblem, p0: np.ndarray, seed: int, timeout: floa
 
     Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here.
     """
-    if can_fork():
-        out: list[Solution] = []
-        _run_forked(tp, [(seed, p0)], 1, timeout, lambda _i, sol: out.append(sol))
-        return out[0]
-    return run_starts(tp.problem, [(seed, p0)], workers=1, transcribed=tp)[0]
+    return run_starts(tp.problem, [(seed, p0)], workers=1, transcribed=tp, timeout=timeout)[0]
