@@ -32,6 +32,13 @@ from motionid.transcription.layout import Layout
 
 DEG = 180.0 / np.pi
 
+#: CasADi's common-subexpression elimination for the per-interval functions. The exact second
+#: derivatives repeat many terms (the midpoint state enters through both nodes, a delay line
+#: through several): on 20 s of the bundled recording it cut one Hessian evaluation by 10-40 %
+#: (PD 2.1 -> 1.5 ms, LSCTD 6.7 -> 3.9 ms, table 90 -> 57 ms, NNTD 191 -> 170 ms) and one NN
+#: iteration on 10 s from about 20 to 16 ms (2026-12-14).
+_CSE = {"cse": True}
+
 
 @dataclass
 class TranscribedProblem:
@@ -175,16 +182,17 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     n_sv = n_nodes_v * nx  # unknowns of v that are states; the parameters follow
     local = np.flatnonzero(hr < n_sv)  # entries with a state row
     shared = np.flatnonzero(hr >= n_sv)  # parameter-parameter: one sum over all intervals
-    f_res = ca.Function("residual", [v, u, noise], [res]).map(K)
-    f_jac = ca.Function("interval_jac", [v, u, noise], [ca.vertcat(*jac.nonzeros())]).map(K)
+    f_res = ca.Function("residual", [v, u, noise], [res], _CSE).map(K)
+    f_jac = ca.Function("interval_jac", [v, u, noise], [ca.vertcat(*jac.nonzeros())],
+                        _CSE).map(K)
     # entries with a state row are summed over the intervals sharing their node (one
     # output per node slot, see SharedNodeSum); parameter-parameter entries over all
     # intervals by the map itself
     node_sum = SharedNodeSum.build(hr[local], hc[local], nx, L, N, M, n_sv)
     f_hess = ca.Function("interval_hess", [v, u, noise, lam],
-                         node_sum.slot_outputs([h_nz[i] for i in local])).map(K)
+                         node_sum.slot_outputs([h_nz[i] for i in local]), _CSE).map(K)
     f_hess_p = ca.Function("interval_hess_p", [v, u, noise, lam],
-                           [ca.vertcat(*(h_nz[i] for i in shared))]).map(
+                           [ca.vertcat(*(h_nz[i] for i in shared))], _CSE).map(
                                "interval_hess_p_sum", "serial", K, [], [0])
 
     # ---- where each interval's unknowns sit in z -------------------------------------------
