@@ -73,7 +73,7 @@ def cmd_identify(args) -> int:
         rec, _controller_from_args(args, rec), plant=plant, **chosen, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
-        solver_options={"max_iter": args.max_iter},
+        solver_options=solver_options_from_args(args),
         progress=start_printer(args.controller),
     )
     path = res.save(args.output)
@@ -84,6 +84,17 @@ def cmd_identify(args) -> int:
 
         print(f"wrote {plot_fit(res.to_dict(), args.plot)}")
     return 0 if res.best is not None else 1
+
+
+def solver_options_from_args(args) -> dict:
+    """``solver_options`` of ``motionid identify``: the iteration and wall-time limits and the
+    progress lines (``--progress-every 0`` turns them off)."""
+    if args.progress_every < 0:
+        raise MotionIdError(f"--progress-every must be >= 0 seconds, got {args.progress_every}")
+    out = {"max_iter": args.max_iter, "progress_every": args.progress_every or None}
+    if args.max_wall_time is not None:
+        out["max_wall_time"] = args.max_wall_time
+    return out
 
 
 def _print_table(results: dict[str, dict]) -> None:
@@ -253,6 +264,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zero-lag 2nd-order Butterworth low-pass of the angles [6 Hz; 0: off]")
     i.add_argument("--nodes-per-second", type=float, default=50.0, help="collocation nodes/s [50]")
     i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
+    i.add_argument("--max-wall-time", type=float, default=None,
+                   help="wall-time limit of one start [s] [3600 standing, 1800 gait]")
+    i.add_argument("--progress-every", type=float, default=60.0,
+                   help="during a start, a progress line (iteration, objective, constraint "
+                        "violation) at most every this many seconds [60; 0: off]")
     i.add_argument("--episodes", type=int, default=1,
                    help="episodes of stochastic identification, each with its own fixed torque "
                         "noise [1 = deterministic]")

@@ -36,6 +36,7 @@ def _summary(result: dict) -> None:
 
 def cmd_identify_gait(args: argparse.Namespace) -> int:
     """``motionid identify RECORDING --plant gait --controller foot-placement``."""
+    from motionid.cli import solver_options_from_args
     from motionid.walking.identify import identify_walking
     from motionid.walking.recording import read_walking_csv
 
@@ -47,7 +48,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     rec = read_walking_csv(args.recording)
     res = identify_walking(rec, starts=10 if args.starts is None else args.starts, seed=args.seed,
                            window=tuple(args.window) if args.window else None,
-                           solver_options={"max_iter": args.max_iter},
+                           solver_options=solver_options_from_args(args),
                            progress=_printer("foot-placement"))
     path = res.save(args.output)
     _summary(res.to_dict(trajectories=False))

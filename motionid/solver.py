@@ -62,6 +62,10 @@ class SolverOptions:
         scaled to order one, and MUMPS's own scaling made FPD solves on the bundled recording
         about 7 times slower (119 s vs 17 s for one start, same optimum; PD unchanged). With
         several episodes see ``MULTI_EPISODE``.
+    progress_every : float, optional
+        Print a progress line (iteration, objective, constraint violation, elapsed time) to
+        stderr at most every this many seconds during one solve [s]; ``None`` (default):
+        silent. Not an IPOPT option: CasADi's ``iteration_callback`` carries it.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -75,6 +79,7 @@ class SolverOptions:
     print_level: int = 0
     warm_start: bool = False
     mumps_scaling: int | None = None
+    progress_every: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -92,6 +97,12 @@ class SolverOptions:
             raise MotionIdError(
                 f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "
                 f"got {self.mumps_scaling!r}"
+            )
+        if self.progress_every is not None and not (
+                isinstance(self.progress_every, int | float) and self.progress_every > 0):
+            raise MotionIdError(
+                f"solver option progress_every must be a positive number of seconds or None, "
+                f"got {self.progress_every!r}"
             )
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")

@@ -83,6 +83,10 @@ def test_identify_with_episodes_records_them(tmp_path, capsys):
       "--output", "x.json"], "hiden"),
     (["identify", "{folder}", "--controller", "fpdtd", "--window", "160", "160.2",
       "--output", "x.json"], "not shorter than"),
+    (["identify", "{folder}", "--progress-every", "-5", "--output", "x.json"],
+     "--progress-every must be >= 0 seconds, got -5"),
+    (["identify", "{folder}", "--max-wall-time", "0", "--output", "x.json"],
+     "max_wall_time must be positive, got 0"),
     (["simulate", "--param", "kp_knee=3", "--output", "x.csv"], "kp_knee"),
     (["simulate", "--param", "kp_ankle=abc", "--output", "x.csv"], "abc"),
 ])

@@ -36,6 +36,8 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
     ({"warm_start": "yes"}, "warm_start must be True or False, got 'yes'"),
     ({"hessian": "newton"}, "hessian must be 'exact' or 'limited-memory', got 'newton'"),
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
+    ({"progress_every": 0}, "progress_every must be a positive number of seconds or None, got 0"),
+    ({"progress_every": "1"}, "progress_every must be a positive number .* got '1'"),
 ])
 def test_bad_solver_options_name_the_setting(kwargs, message):
     with pytest.raises(MotionIdError, match=message):
@@ -84,3 +86,27 @@ def test_stochastic_pd_from_the_unstable_deterministic_optimum_converges():
     assert s.success, s.status
     assert s.iterations < 100
     assert np.asarray(s.states).shape[0] == 2
+
+
+def test_progress_lines_during_a_solve_and_the_same_result_without_them(capsys):
+    """``progress_every`` prints one line per iteration when every iteration is due (its
+    counter starts at 0 for each solve); the solve itself is unchanged, and without the option
+    nothing is printed."""
+    full = bundled_recording().filtered(6.0)
+    rec = full.window(160.0, 165.0)
+    plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
+    pb = IdentificationProblem.from_recording(rec, plant, FPD(), nodes_per_second=50)
+    p0 = np.array([800, 40, 20, 5, 60, 200, 3, 8, 0, 0], float)
+    quiet = transcribe(pb).solve(p0)
+    assert capsys.readouterr().err == ""
+    tp = transcribe(pb, SolverOptions(progress_every=1e-9))
+    for seed in (4, 5):
+        loud = tp.solve(p0, seed=seed)
+        lines = capsys.readouterr().err.splitlines()
+        assert loud.success and loud.iterations == quiet.iterations
+        assert loud.objective == quiet.objective
+        assert len(lines) == loud.iterations + 1  # iteration 0 is the start
+        assert lines[0].startswith(f"  [fpd] seed {seed}: iteration 0, objective ")
+        assert lines[-1].startswith(f"  [fpd] seed {seed}: iteration {loud.iterations}, ")
+        assert "deg², constraint violation " in lines[-1]
+        assert float(lines[-1].split("violation ")[1].split(",")[0]) < 1e-6

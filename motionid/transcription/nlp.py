@@ -28,6 +28,7 @@ from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
 from motionid.transcription.assembly import Scatter, SharedNodeSum
+from motionid.transcription.iteration_report import IterationReporter
 from motionid.transcription.layout import Layout
 
 DEG = 180.0 / np.pi
@@ -57,6 +58,7 @@ class TranscribedProblem:
     n_constraints: int
     build_seconds: float
     functions: dict[str, ca.Function]
+    reporter: IterationReporter | None = None
 
     def initial_guess(self, parameters: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
         """Scaled ``z``: states from the data (or ``states``), the given parameters."""
@@ -74,6 +76,8 @@ class TranscribedProblem:
         ctrl = pb.controller
         p0 = ctrl.check_parameters(parameters)
         z0 = self.initial_guess(p0, states)
+        if self.reporter is not None:
+            self.reporter.begin(seed)
         start = _time.perf_counter()
         try:
             out = self.solver(x0=z0, lbx=self.z_lower, ubx=self.z_upper, lbg=0.0, ubg=0.0)
@@ -284,9 +288,15 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
                    "jac_g": ca.Function("nlp_jac_g", [z, p_sym], [g, J])}
     if options.hessian == "exact":
         solver_opts["hess_lag"] = ca.Function("nlp_hess_l", [z, p_sym, lam_f, lam_g], [H])
+    reporter = None
+    if options.progress_every is not None:
+        reporter = IterationReporter(ctrl.name, layout.size, m, options.progress_every,
+                                     objective_unit="deg²")
+        solver_opts["iteration_callback"] = reporter
     solver = ca.nlpsol("identify", "ipopt", {"x": z, "f": f, "g": g}, solver_opts)
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,
         n_constraints=m, build_seconds=_time.perf_counter() - t0, functions=functions,
+        reporter=reporter,
     )

@@ -225,8 +225,9 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     seed = int(options.get("seed", 0))
-    opts = SolverOptions.from_mapping({**DEFAULT_SOLVER,
-                                       **(options.get("solver_options") or {})}).ipopt()
+    solver_options = SolverOptions.from_mapping({**DEFAULT_SOLVER,
+                                                 **(options.get("solver_options") or {})})
+    opts, every = solver_options.ipopt(), solver_options.progress_every
     pb = walking_problem(recording, options.get("plant"), options.get("window"),
                          options.get("bounds"), options.get("effort", 1e-6),
                          options.get("smoothness", 0.0))
@@ -249,7 +250,8 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         sch0 = replace(pb.schedule, kind=np.zeros_like(pb.schedule.kind))
         tw0 = TranscribedWalking(replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT)))
         mid = 0.5 * (pb.lower + pb.upper)
-        open_loop = tw0.solve(tw0.pack(x0, None, None, mid), opts, fix_parameters=True)
+        open_loop = tw0.solve(tw0.pack(x0, None, None, mid), opts, fix_parameters=True,
+                              progress_every=every)
         if open_loop.success:
             x0, tau0 = open_loop.states, open_loop.torques
     build = _time.perf_counter() - t0
@@ -261,10 +263,10 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         z0 = tw.pack(x0, tau0, refs0, p0)
         first = None
         if two_stage:  # first the states with the start's gains held, then everything
-            first = tw.solve(z0, opts, seed=s, fix_parameters=True)
+            first = tw.solve(z0, opts, seed=s, fix_parameters=True, progress_every=every)
             if first.success:
                 z0 = tw.pack(first.states, first.torques, first.references, p0)
-        sol = tw.solve(z0, opts, seed=s)
+        sol = tw.solve(z0, opts, seed=s, progress_every=every)
         if first is not None:
             sol = replace(sol, iterations=sol.iterations + first.iterations,
                           seconds=sol.seconds + first.seconds,

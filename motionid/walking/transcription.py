@@ -43,6 +43,7 @@ from motionid.controllers.footplacement import (
 )
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
+from motionid.transcription.iteration_report import IterationReporter
 from motionid.walking.schedule import NodeSchedule
 
 NX = 2 * NQ
@@ -283,13 +284,20 @@ class TranscribedWalking:
         upper = np.r_[uw.T.ravel(), pb.upper / scale]
         return lower, upper
 
-    def solver(self, options: dict) -> ca.Function:
-        """The IPOPT solver (built on first use per option set)."""
-        key = repr(sorted(options.items()))
+    def solver(self, options: dict, progress_every: float | None = None
+               ) -> tuple[ca.Function, IterationReporter | None]:
+        """The IPOPT solver (built on first use per option set) and, with ``progress_every``
+        [s], the :class:`IterationReporter` that prints its progress lines to stderr."""
+        key = repr((sorted(options.items()), progress_every))
         cache = self.__dict__.setdefault("_solvers", {})
         if key not in cache:
-            cache[key] = ca.nlpsol("walking", "ipopt", self._nlp,
-                                   {"ipopt": options, "print_time": False})
+            opts = {"ipopt": options, "print_time": False}
+            reporter = None
+            if progress_every is not None:
+                reporter = IterationReporter("walking", self._nlp["x"].numel(),
+                                             self._nlp["g"].numel(), progress_every)
+                opts["iteration_callback"] = reporter
+            cache[key] = ca.nlpsol("walking", "ipopt", self._nlp, opts), reporter
         return cache[key]
 
     def pack(self, states: np.ndarray, torques: np.ndarray | None, refs: np.ndarray | None,
@@ -351,11 +359,12 @@ class TranscribedWalking:
                 tau[k, j:j + 2] = np.asarray(self._fns[f"pd_{leg}"](w[k], w[k - 1], p_scaled)).ravel()
         return w[:, 0:NX], tau, w[:, NX + NTAU:], p_scaled * pb.controller.scale()
 
-    def solve(self, z0: np.ndarray, options: dict, seed: int = 0, fix_parameters: bool = False
-              ) -> WalkingSolution:
+    def solve(self, z0: np.ndarray, options: dict, seed: int = 0, fix_parameters: bool = False,
+              progress_every: float | None = None) -> WalkingSolution:
         """Run IPOPT from ``z0``; failures are returned with IPOPT's status, never raised.
 
-        With ``fix_parameters`` the controller parameters stay at their values in ``z0``.
+        With ``fix_parameters`` the controller parameters stay at their values in ``z0``;
+        ``progress_every`` [s] prints progress lines during the solve (``None``: silent).
         """
         pb = self.problem
         names = pb.controller.parameter_names
@@ -367,7 +376,9 @@ class TranscribedWalking:
         z0 = np.clip(z0, lower, upper)
         t0 = _time.perf_counter()
         try:
-            solver = self.solver(options)
+            solver, reporter = self.solver(options, progress_every)
+            if reporter is not None:
+                reporter.begin(seed)
             res = solver(x0=z0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0)
             stats = solver.stats()
         except Exception as exc:  # noqa: BLE001 - a failed start is recorded, never raised

@@ -1,0 +1,83 @@
+"""Progress lines from inside one IPOPT solve, for starts that run for minutes or hours.
+
+IPOPT calls the reporter after every iteration (CasADi's ``iteration_callback``); it prints a
+line to stderr at most every ``every`` seconds: the iteration, the objective, the largest
+constraint violation of the scaled NLP and the elapsed time. A network law on 100 s of data
+runs for an hour; without this the user sees nothing until the start ends.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import casadi as ca
+import numpy as np
+
+
+class IterationReporter(ca.Callback):
+    """CasADi iteration callback that prints a throttled progress line to stderr.
+
+    Parameters
+    ----------
+    label : str
+        What the line names, e.g. the controller (``"nntd"``).
+    n_x, n_g : int
+        Unknowns and constraints of the NLP.
+    every : float
+        Least time between two lines [s].
+    objective_unit : str
+        Unit printed after the objective.
+    """
+
+    def __init__(self, label: str, n_x: int, n_g: int, every: float,
+                 objective_unit: str = "") -> None:
+        ca.Callback.__init__(self)
+        self.label, self.n_x, self.n_g, self.every = label, int(n_x), int(n_g), float(every)
+        self.unit = f" {objective_unit}" if objective_unit else ""
+        self.seed = 0
+        self.iteration = 0
+        self.t_start = self.t_last = time.perf_counter()
+        self.construct(f"{label}_iteration_report", {})
+
+    def begin(self, seed: int) -> None:
+        """Reset the counter and clock at the start of a solve from start ``seed``."""
+        self.seed, self.iteration = int(seed), 0
+        self.t_start = self.t_last = time.perf_counter()
+
+    # ---- the CasADi Callback protocol ---------------------------------------------------------
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.n_x)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.n_g)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        now = time.perf_counter()
+        if now - self.t_last >= self.every:
+            self.t_last = now
+            names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
+            f = float(arg[names.index("f")])
+            g = np.asarray(arg[names.index("g")]).ravel()
+            viol = float(np.max(np.abs(g))) if g.size else 0.0
+            print(f"  [{self.label}] seed {self.seed}: iteration {self.iteration}, objective "
+                  f"{f:.6g}{self.unit}, constraint violation {viol:.2e}, {now - self.t_start:.0f} s",
+                  file=sys.stderr, flush=True)
+        self.iteration += 1
+        return [0]
