@@ -207,6 +207,7 @@ def cmd_validate_standing(args) -> int:
         starts=args.starts, workers=args.workers, nodes_per_second=args.nodes_per_second,
         sensor_noise=args.sensor_noise, seed=args.seed,
         solver_options={"max_iter": args.max_iter, "max_wall_time": args.max_wall_time},
+        progress=start_printer,
     )
     print((Path(args.output) / "validation.md").read_text())
     print(f"wrote {plot_validation(summary, Path(args.output) / 'validation.png')}")

@@ -61,7 +61,8 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                             workers: int | None = None, nodes_per_second: float = 100.0,
                             sensor_noise: float = SENSOR_NOISE, seed: int = 0,
                             solver_options: dict | None = None,
-                            log: Callable[[str], None] = print) -> dict[str, Any]:
+                            log: Callable[[str], None] = print,
+                            progress: Callable[[str], Callable] | None = None) -> dict[str, Any]:
     """The synthetic validation study of SPEC §6, resumable.
 
     For every noise realization and data length, the FPDTD is identified from the first
@@ -70,6 +71,10 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
     skipped when the study is run again. Bias (mean error over realizations) and spread
     (standard deviation over realizations), both in % of the true value, are tabulated per
     parameter and length in ``validation.json`` and ``validation.md``.
+
+    ``progress``, given a problem's label (``"r3 50 s"``), returns the per-start callback of
+    :func:`motionid.identify` for that problem (e.g. :func:`motionid.progress.start_printer`),
+    so a problem of ten long starts is not silent until its end.
 
     Returns
     -------
@@ -109,7 +114,8 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                 res = identify(rec.window(WINDOW_START, WINDOW_START + length), ctrl,
                                plant=plant, starts=starts, seed=seed + r, workers=workers,
                                bounds=bounds, nodes_per_second=nodes_per_second,
-                               solver_options=solver_options)
+                               solver_options=solver_options,
+                               progress=progress(f"r{r} {length:g} s") if progress else None)
                 d = res.to_dict(trajectories=False)
                 d["true_parameters"] = TRUE_FPDTD
                 d["wall_seconds"] = time.perf_counter() - t0

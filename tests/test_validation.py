@@ -17,14 +17,23 @@ def test_bounds_are_zero_to_twice_the_truth_either_sign():
 @pytest.fixture(scope="module")
 def study(tmp_path_factory, plant):
     out = tmp_path_factory.mktemp("validation")
+    calls = []
+
+    def progress(label):
+        return lambda done, total, sol: calls.append((label, done, total, sol.success))
+
     summary = run_standing_validation(out, plant, realizations=2, lengths=(6.0,), starts=1,
-                                      workers=1, sensor_noise=0.0, log=lambda s: None)
+                                      workers=1, sensor_noise=0.0, log=lambda s: None,
+                                      progress=progress)
+    summary["progress_calls"] = calls
     return out, summary
 
 
 def test_noise_free_data_give_the_true_controller(study):
     _, summary = study
     assert summary["failed_problems"] == [0]
+    # one progress call per start, labelled by its problem
+    assert summary["progress_calls"] == [("r0 6 s", 1, 1, True), ("r1 6 s", 1, 1, True)]
     for name, bias in summary["bias_percent"].items():
         # 6 s of data: the passive stiffness and the small cross gain (-30 N m/rad) are the
         # least determined, as in the source
