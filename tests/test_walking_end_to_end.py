@@ -65,10 +65,11 @@ def test_synthetic_walking_truth_start_recovers_gains(tmp_path):
 
 
 @pytest.mark.slow
-def test_truth_states_and_gains_are_a_local_optimum_noise_free():
+def test_truth_states_and_gains_are_a_local_optimum_noise_free(capsys):
     """Generation and identification are the same model: noise-free 3 s at 1.2 m/s, started at the
     generator's states, torques, references and gains, IPOPT stays at the truth (measured: 57
-    iterations, every gain within 5 %, P1/P2 within 0.1 %, R^2 1.0000)."""
+    iterations, every gain within 5 %, P1/P2 within 0.1 %, R^2 1.0000). With ``progress_every``
+    it prints a line per iteration."""
     from motionid.plants.gait import NQ, GaitPlant
     from motionid.solver import SolverOptions
     from motionid.walking.identify import DEFAULT_SOLVER, walking_problem
@@ -81,9 +82,14 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free():
     tw = TranscribedWalking(pb)
     names = pb.controller.parameter_names
     p = np.array([TRUE_PARAMETERS[k] for k in names])
+    capsys.readouterr()
     sol = tw.solve(tw.pack(info["states"], info["torques"], info["references"], p),
-                   SolverOptions.from_mapping({**DEFAULT_SOLVER, "max_iter": 500}).ipopt())
+                   SolverOptions.from_mapping({**DEFAULT_SOLVER, "max_iter": 500}).ipopt(),
+                   seed=7, progress_every=1e-9)
     assert sol.success
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == sol.iterations + 1
+    assert lines[-1].startswith(f"  [walking] seed 7: iteration {sol.iterations}, objective ")
     for k in names:
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.05)
     for k in ("p1_position", "p2_velocity"):
