@@ -35,6 +35,8 @@ class IterationReporter(ca.Callback):
         ca.Callback.__init__(self)
         self.label, self.n_x, self.n_g, self.every = label, int(n_x), int(n_g), float(every)
         self.unit = f" {objective_unit}" if objective_unit else ""
+        names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
+        self._f, self._g = names.index("f"), names.index("g")
         self.seed = 0
         self.iteration = 0
         self.t_start = self.t_last = time.perf_counter()
@@ -72,9 +74,8 @@ class IterationReporter(ca.Callback):
         now = time.perf_counter()
         if now - self.t_last >= self.every:
             self.t_last = now
-            names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
-            f = float(arg[names.index("f")])
-            g = np.asarray(arg[names.index("g")]).ravel()
+            f = float(arg[self._f])
+            g = np.asarray(arg[self._g]).ravel()
             viol = float(np.max(np.abs(g))) if g.size else 0.0
             print(f"  [{self.label}] seed {self.seed}: iteration {self.iteration}, objective "
                   f"{f:.6g}{self.unit}, constraint violation {viol:.2e}, {now - self.t_start:.0f} s",
