@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -156,3 +157,18 @@ def test_gap_filling_never_bridges_more_than_the_limit(mask, limit):
         else:
             assert np.isfinite(block).all() and length <= limit
     assert gap_report(table, limit)[0].gaps == rep.gaps
+
+
+def test_a_data_row_starting_with_the_comment_mark_is_refused_not_dropped(tmp_path):
+    """Found by the cell test above: a time cell replaced by ``#`` made its row a comment,
+    silently dropped. A comment-marked line with a data row's shape is now refused by line;
+    a real comment between the rows is still kept."""
+    header, *lines = VALID.splitlines()
+    rows = rows_of(VALID)
+    rows[1][0] = "#"
+    p = tmp_path / "mocap.txt"
+    p.write_text(header + "\n" + "\n".join("\t".join(r) for r in rows) + "\n")
+    with pytest.raises(MotionIdError, match=r"line 3: starts with '#' like a comment but has"):
+        read_dflow_mocap(p)
+    p.write_text(header + "\n" + lines[0] + "\n# EVENT A - COUNT 1\n" + "\n".join(lines[1:]) + "\n")
+    assert read_dflow_mocap(p).time.size == len(lines)

@@ -108,6 +108,22 @@ def _detect_delimiter(path: Path, header: str, lineno: int) -> str | None:
     return None
 
 
+def _looks_like_data(line: str, sep: str | None, width: int) -> bool:
+    """Whether a comment-marked line between data rows has a data row's shape: the header's
+    number of fields, all after the first numeric or empty."""
+    fields = _split(line, sep)
+    if len(fields) != width or width < 2:
+        return False
+    for f in fields[1:]:
+        if f.strip() == "":
+            continue
+        try:
+            float(f)
+        except ValueError:
+            return False
+    return True
+
+
 def parse_delimited(path: str | Path, *, delimiter: str | None = "auto", comment: str = "#",
                     header_prefix: str = "%", skip_lines: int = 0,
                     allow_missing: bool = False) -> ParsedTable:
@@ -160,6 +176,12 @@ def parse_delimited(path: str | Path, *, delimiter: str | None = "auto", comment
             header_line = lineno
             continue
         if comment and stripped.startswith(comment):
+            if _looks_like_data(stripped, sep, len(header)):
+                raise MotionIdError(
+                    f"{path}, line {lineno}: starts with {comment!r} like a comment but has the "
+                    f"{len(header)} fields of a data row ({stripped[:40]!r}); a data row with "
+                    f"{comment!r} in its first cell would be dropped, so fix or remove the line"
+                )
             comments.append((len(rows), stripped[len(comment):].strip()))
             continue
         rows.append(_split(line.rstrip("\r\n") if sep is not None else stripped, sep))
