@@ -27,6 +27,11 @@ MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
 
 
+def _is_positive_number(v: Any) -> bool:
+    """A positive int or float; ``True`` is not a number of seconds or iterations."""
+    return isinstance(v, int | float) and not isinstance(v, bool) and v > 0
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """Options passed to IPOPT (bundled with CasADi).
@@ -88,9 +93,8 @@ class SolverOptions:
                 f"solver option hessian must be 'exact' or 'limited-memory', got {self.hessian!r}"
             )
         for name in ("tol", "acceptable_tol", "max_wall_time"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and v > 0):
-                raise MotionIdError(f"solver option {name} must be positive, got {v!r}")
+            if not _is_positive_number(getattr(self, name)):
+                raise MotionIdError(f"solver option {name} must be positive, got {getattr(self, name)!r}")
         if not isinstance(self.warm_start, bool):
             raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
         if self.mumps_scaling is not None and self.mumps_scaling not in MUMPS_SCALINGS:
@@ -98,13 +102,12 @@ class SolverOptions:
                 f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "
                 f"got {self.mumps_scaling!r}"
             )
-        if self.progress_every is not None and not (
-                isinstance(self.progress_every, int | float) and self.progress_every > 0):
+        if self.progress_every is not None and not _is_positive_number(self.progress_every):
             raise MotionIdError(
                 f"solver option progress_every must be a positive number of seconds or None, "
                 f"got {self.progress_every!r}"
             )
-        if not (isinstance(self.max_iter, int) and self.max_iter > 0):
+        if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
     def ipopt(self, episodes: int = 1) -> dict[str, Any]:

@@ -38,6 +38,9 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
     ({"progress_every": 0}, "progress_every must be a positive number of seconds or None, got 0"),
     ({"progress_every": "1"}, "progress_every must be a positive number .* got '1'"),
+    ({"progress_every": True}, "progress_every must be a positive number .* got True"),
+    ({"max_iter": True}, "max_iter must be a positive integer, got True"),
+    ({"max_wall_time": True}, "max_wall_time must be positive, got True"),
 ])
 def test_bad_solver_options_name_the_setting(kwargs, message):
     with pytest.raises(MotionIdError, match=message):
