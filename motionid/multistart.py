@@ -16,6 +16,7 @@ from multiprocessing import connection as mp_connection
 
 import numpy as np
 
+from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
@@ -140,6 +141,8 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
     total = len(guesses)
     if workers is None:
         workers = min(total, os.cpu_count() or 1)
+    elif isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise MotionIdError(f"workers must be a positive integer or None, got {workers!r}")
     results: list[Solution | None] = [None] * total
     done = 0
 

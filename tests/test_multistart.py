@@ -69,3 +69,13 @@ def test_same_seed_same_starts_whatever_the_worker_count(small):
         assert a.initial_parameters == b.initial_parameters
         np.testing.assert_allclose(list(a.parameters.values()), list(b.parameters.values()),
                                    rtol=1e-10)
+
+
+@pytest.mark.parametrize("workers", [0, -2, 1.5, True])
+def test_a_worker_count_that_cannot_work_is_refused_by_name(small, workers):
+    """``workers=0`` used to wait forever for a free worker slot."""
+    from motionid.errors import MotionIdError
+
+    pb, tp = small
+    with pytest.raises(MotionIdError, match=f"workers must be a positive integer or None, got {workers!r}"):
+        run_starts(pb, [(0, start_parameters(pb, 0, 0))], workers=workers, transcribed=tp)
