@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from motionid import cli_types
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
 
@@ -258,10 +259,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="start at a simpler law's identified optimum (PD for fpd/table, FPD for "
                         "fpdtd/lsctd/nn/nntd, FPD or NN for nntd), or the same law's result "
                         "with fewer --episodes: its parameters embedded and its states")
-    i.add_argument("--seed", type=int, default=0, help="seed of the starts [0]")
+    i.add_argument("--seed", type=cli_types.seed, default=0, help="seed of the starts [0]")
     i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")
-    i.add_argument("--filter-hz", type=float, default=6.0,
+    i.add_argument("--filter-hz", type=cli_types.cutoff_hz, default=6.0,
                    help="zero-lag 2nd-order Butterworth low-pass of the angles [6 Hz; 0: off]")
     i.add_argument("--nodes-per-second", type=float, default=50.0, help="collocation nodes/s [50]")
     i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
@@ -289,7 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="controller parameter (SI units); defaults: the demo's true values")
     body(s)
     s.add_argument("--duration", type=float, default=30.0, help="length [s] [30]")
-    s.add_argument("--seed", type=int, default=0, help="seed of perturbation and noise [0]")
+    s.add_argument("--seed", type=cli_types.seed, default=0, help="seed of perturbation and noise [0]")
     s.add_argument("--process-noise", type=float, default=0.25, help="torque noise std [N m]")
     s.add_argument("--sensor-noise", type=float, default=0.0005,
                    help="pink feedback noise RMS [rad]")
@@ -309,7 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--points", type=int, default=11, help="grid values per state [11]")
     st.add_argument("--duration", type=float, default=40.0, help="simulated time [s] [40]")
     st.add_argument("--dt", type=float, default=0.01, help="RK4 step [s] [0.01]")
-    st.add_argument("--filter-hz", type=float, default=6.0, help="low-pass of the data [6 Hz]")
+    st.add_argument("--filter-hz", type=cli_types.cutoff_hz, default=6.0, help="low-pass of the data [6 Hz]")
     st.add_argument("--output", help="JSON to write")
     st.add_argument("--plot", help="PNG to write")
     st.set_defaults(func=cmd_stability)
@@ -328,7 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     vs.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     vs.add_argument("--nodes-per-second", type=float, default=100.0, help="nodes/s [100]")
     vs.add_argument("--sensor-noise", type=float, default=0.0001, help="pink noise RMS [rad]")
-    vs.add_argument("--seed", type=int, default=0, help="seed [0]")
+    vs.add_argument("--seed", type=cli_types.seed, default=0, help="seed [0]")
     vs.add_argument("--max-iter", type=int, default=500, help="IPOPT iteration limit [500]")
     vs.add_argument("--max-wall-time", type=float, default=900.0, help="per start [s] [900]")
     body(vs)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from motionid import cli_types
 from motionid.errors import MotionIdError
 
 
@@ -126,7 +127,7 @@ def register_walking(validate_subparsers) -> None:
     w.add_argument("--speed", type=float, default=1.2, help="belt speed [m/s] [1.2]")
     w.add_argument("--duration", type=float, default=10.0, help="length [s] [10]")
     w.add_argument("--starts", type=int, default=10, help="random starts [10]")
-    w.add_argument("--seed", type=int, default=0, help="seed of perturbation, noise, starts [0]")
+    w.add_argument("--seed", type=cli_types.seed, default=0, help="seed of perturbation, noise, starts [0]")
     w.add_argument("--noise-deg", type=float, default=0.5, help="angle noise std [deg] [0.5]")
     w.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
     w.add_argument("--output", required=True, help="validation JSON")

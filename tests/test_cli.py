@@ -108,3 +108,24 @@ def test_unknown_controller_is_rejected_by_the_parser(capsys):
         main(["identify", "x.csv", "--controller", "lqr", "--output", "o.json"])
     assert exc.value.code == 2
     assert "lqr" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["identify", "x.csv", "--seed", "-1", "--output", "o.json"],
+     "argument --seed: must be an integer >= 0, got -1"),
+    (["identify", "x.csv", "--filter-hz", "-3", "--output", "o.json"],
+     "argument --filter-hz: must be >= 0 Hz (0: off), got -3"),
+    (["identify", "x.csv", "--filter-hz", "nan", "--output", "o.json"], "got nan"),
+    (["simulate", "--seed", "1.5", "--output", "x.csv"], "must be an integer >= 0, got '1.5'"),
+    (["validate", "standing", "--seed", "-2"], "must be an integer >= 0, got -2"),
+    (["validate", "walking", "--seed", "-2", "--output", "w.json"], "got -2"),
+    (["stability", "r.json", "--filter-hz", "-1"], "must be >= 0 Hz"),
+])
+def test_seeds_and_filter_cutoffs_are_checked_at_the_command_line(capsys, args, needle):
+    """A negative --filter-hz used to skip the filter silently, and a negative --seed ended in
+    NumPy's 'expected non-negative integer' traceback."""
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
