@@ -107,7 +107,9 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     duration : float
         Simulated time [s].
     dt : float
-        Integration step [s] (RK4).
+        Integration step [s] (RK4), at most ``duration / 100`` (on the bundled recording the FPD
+        optimum's percentages were the same from 0.005 to 0.1 s; at a step near the duration
+        every simulation diverges and would be counted unstable).
     eigen_step : float
         Discretization step of delayed loops for eigenvalues [s].
     examples : int
@@ -117,6 +119,9 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     p = controller.check_parameters(parameters)
     if not duration > 0:
         raise MotionIdError(f"duration must be positive, got {duration!r} s")
+    if not (isinstance(dt, int | float) and 0 < dt <= duration / 100):
+        raise MotionIdError(f"integration step dt must be positive and at most 1/100 of the "
+                            f"{duration:g} s simulation ({duration / 100:g} s), got {dt!r} s")
     if held_out.duration + 1e-9 < duration:
         raise MotionIdError(f"held-out recording lasts {held_out.duration:.1f} s, shorter than the "
                             f"{duration:.1f} s simulation")

@@ -78,6 +78,17 @@ def _rk4_step(plant: Plant, controller: Controller, dt: float, p: np.ndarray) ->
 CHUNK = 2000
 
 
+#: Longest synthetic recording [s]: one hour at the 1 kHz integration step (3.6 M steps).
+MAX_DURATION = 3600.0
+
+
+def _check_noise(**stds: float) -> None:
+    """Refuse a noise level that is not a number >= 0, by its name."""
+    for name, v in stds.items():
+        if isinstance(v, bool) or not isinstance(v, int | float) or not v >= 0:
+            raise MotionIdError(f"{name.replace('_', ' ')} must be a number >= 0, got {v!r}")
+
+
 def simulate(plant: Plant, controller: Controller, parameters, perturbation: Perturbation,
              x0: np.ndarray | None = None, *, process_noise: float = 0.0,
              sensor_noise: float = 0.0, noise_rate_hz: float = 100.0, seed: int = 0
@@ -112,6 +123,7 @@ def simulate(plant: Plant, controller: Controller, parameters, perturbation: Per
         States at the perturbation's sample times.
     """
     p = controller.check_parameters(parameters)
+    _check_noise(process_noise=process_noise, sensor_noise=sensor_noise)
     t = perturbation.time
     dt = float(t[1] - t[0])
     n = t.size
@@ -183,6 +195,10 @@ def synthetic_recording(plant: Plant, controller: Controller, parameters, *,
         realizations can vary under one perturbation.
     """
     fine = 1000.0
+    _check_noise(measurement_noise=measurement_noise)
+    if isinstance(duration, int | float) and duration > MAX_DURATION:
+        raise MotionIdError(f"duration must be at most {MAX_DURATION:g} s (integrated at 1 kHz), "
+                            f"got {duration:g} s")
     if not float(fine / rate_hz).is_integer():
         raise MotionIdError(f"rate_hz must divide 1000 Hz, got {rate_hz}")
     pert = Perturbation.random_pulses(duration, seed, rate_hz=fine)

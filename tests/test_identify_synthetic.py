@@ -61,3 +61,20 @@ def test_initial_states_start_every_start_and_bad_shapes_are_named(recording, pl
     assert again.best.objective == pytest.approx(first.best.objective, rel=1e-6)
     with pytest.raises(MotionIdError, match="initial_states must be finite with shape"):
         identify(w, "pd", plant=plant, starts=1, initial_states=np.zeros((3, 4)), workers=1)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"process_noise": -1.0}, "process noise must be a number >= 0, got -1.0"),
+    ({"sensor_noise": -0.001}, "sensor noise must be a number >= 0, got -0.001"),
+    ({"measurement_noise": -1.0}, "measurement noise must be a number >= 0, got -1.0"),
+    ({"sensor_noise": float("nan")}, "sensor noise must be a number >= 0, got nan"),
+    ({"duration": 1e9}, "duration must be at most 3600 s .* got 1e\\+09 s"),
+])
+def test_bad_simulation_settings_are_refused_by_name(plant, kwargs, message):
+    """A negative process or sensor noise used to run (its sign flipped the draws), a negative
+    measurement noise ended in NumPy's 'scale < 0', and 1e9 s in a 7 TiB allocation."""
+    from motionid.errors import MotionIdError
+
+    with pytest.raises(MotionIdError, match=message):
+        synthetic_recording(plant, make_controller("pd"), TRUE_PARAMETERS["pd"],
+                            **{"duration": 2.0, **kwargs})

@@ -86,6 +86,11 @@ def test_true_stable_controller_is_practically_stable_and_a_weak_one_is_not(plan
         evaluate_stability(plant, ctrl, TRUE_FPDTD, ranges=ranges, held_out=held, duration=30.0)
     with pytest.raises(MotionIdError, match="outside the fit window"):
         held_out_window(rec, (0.0, 30.0), 20.0)
+    for dt in (0.0, -0.01, 0.5):  # 0 divided by zero; 0.5 s left 40 steps, all "fallen"
+        with pytest.raises(MotionIdError, match=f"dt must be positive and at most 1/100 of the "
+                           f"20 s simulation \\(0.2 s\\), got {dt}"):
+            evaluate_stability(plant, ctrl, TRUE_FPDTD, ranges=ranges, held_out=held,
+                               duration=20.0, dt=dt)
 
 
 def test_cli_stability_writes_the_documented_fields(plant, synthetic, tmp_path, capsys):
