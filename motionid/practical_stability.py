@@ -156,6 +156,8 @@ def held_out_window(recording: Recording, fit_window: tuple[float, float], durat
                     ) -> Recording:
     """The ``duration`` seconds of ``recording`` right after the fit window, or else right
     before it; raises when neither fits."""
+    if not (isinstance(duration, int | float) and duration > 0):
+        raise MotionIdError(f"simulated duration must be positive, got {duration!r} s")
     t0, t1 = recording.time[0], recording.time[-1]
     a, b = fit_window
     if b + duration <= t1 + 1e-9:

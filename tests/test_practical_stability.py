@@ -86,6 +86,9 @@ def test_true_stable_controller_is_practically_stable_and_a_weak_one_is_not(plan
         evaluate_stability(plant, ctrl, TRUE_FPDTD, ranges=ranges, held_out=held, duration=30.0)
     with pytest.raises(MotionIdError, match="outside the fit window"):
         held_out_window(rec, (0.0, 30.0), 20.0)
+    for duration in (0.0, -5.0):  # used to end in "window start 20 s must be before its end 20 s"
+        with pytest.raises(MotionIdError, match=f"simulated duration must be positive, got {duration}"):
+            held_out_window(rec, (0.0, 20.0), duration)
     for dt in (0.0, -0.01, 0.5):  # 0 divided by zero; 0.5 s left 40 steps, all "fallen"
         with pytest.raises(MotionIdError, match=f"dt must be positive and at most 1/100 of the "
                            f"20 s simulation \\(0.2 s\\), got {dt}"):
