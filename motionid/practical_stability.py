@@ -87,6 +87,12 @@ def data_ranges(recording: Recording, joints: tuple[str, ...]) -> np.ndarray:
     return np.column_stack([x.min(axis=0), x.max(axis=0)])
 
 
+def _check_duration(duration: float) -> None:
+    """Refuse a simulated duration that is not a positive number of seconds."""
+    if not (isinstance(duration, int | float) and duration > 0):
+        raise MotionIdError(f"simulated duration must be positive, got {duration!r} s")
+
+
 def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
                        ranges: np.ndarray, held_out: Recording, points: int = 11,
                        duration: float = 40.0, dt: float = 0.01, eigen_step: float = EIGEN_STEP,
@@ -117,8 +123,7 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     """
     t_start = time.perf_counter()
     p = controller.check_parameters(parameters)
-    if not duration > 0:
-        raise MotionIdError(f"duration must be positive, got {duration!r} s")
+    _check_duration(duration)
     if not (isinstance(dt, int | float) and 0 < dt <= duration / 100):
         raise MotionIdError(f"integration step dt must be positive and at most 1/100 of the "
                             f"{duration:g} s simulation ({duration / 100:g} s), got {dt!r} s")
@@ -156,8 +161,7 @@ def held_out_window(recording: Recording, fit_window: tuple[float, float], durat
                     ) -> Recording:
     """The ``duration`` seconds of ``recording`` right after the fit window, or else right
     before it; raises when neither fits."""
-    if not (isinstance(duration, int | float) and duration > 0):
-        raise MotionIdError(f"simulated duration must be positive, got {duration!r} s")
+    _check_duration(duration)
     t0, t1 = recording.time[0], recording.time[-1]
     a, b = fit_window
     if b + duration <= t1 + 1e-9:
