@@ -88,13 +88,16 @@ def cmd_identify(args) -> int:
 
 
 def solver_options_from_args(args) -> dict:
-    """``solver_options`` of ``motionid identify``: the iteration and wall-time limits and the
-    progress lines (``--progress-every 0`` turns them off)."""
+    """``solver_options`` of ``motionid identify``: the iteration and wall-time limits, the
+    progress lines (``--progress-every 0`` turns them off) and the checkpoint file."""
     if args.progress_every < 0:
         raise MotionIdError(f"--progress-every must be >= 0 seconds, got {args.progress_every}")
     out = {"max_iter": args.max_iter, "progress_every": args.progress_every or None}
     if args.max_wall_time is not None:
         out["max_wall_time"] = args.max_wall_time
+    if getattr(args, "checkpoint", None):
+        out["checkpoint"] = args.checkpoint
+        out["checkpoint_every"] = args.checkpoint_every
     return out
 
 
@@ -271,6 +274,13 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--progress-every", type=float, default=60.0,
                    help="during a start, a progress line (iteration, objective, constraint "
                         "violation) at most every this many seconds [60; 0: off]")
+    i.add_argument("--checkpoint", metavar="FILE.json",
+                   help="write the current iterate to FILE.json every --checkpoint-every "
+                        "seconds (and the last one if a start ends unconverged), to resume a "
+                        "long solve with --start-from FILE.json; {seed} in the name is replaced "
+                        "by the start's seed (needed with several starts)")
+    i.add_argument("--checkpoint-every", type=cli_types.seconds, default=60.0,
+                   help="least time between two checkpoint writes [s] [60]")
     i.add_argument("--episodes", type=int, default=1,
                    help="episodes of stochastic identification, each with its own fixed torque "
                         "noise [1 = deterministic]")

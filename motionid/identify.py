@@ -17,6 +17,7 @@ from motionid.problem import IdentificationProblem
 from motionid.recording import Recording
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
+from motionid.transcription.checkpoint import check_checkpoint_target
 
 #: Starts whose objective is within this fraction of the best count as reaching it [D.3].
 AGREEMENT = 0.05
@@ -100,18 +101,7 @@ class Identification:
         if best is not None:
             out["upright_eigenvalues"] = _eigenvalues(pb, best)
         if trajectories and best is not None:
-            traj = {"time": pb.time.tolist()}
-            for i, name in enumerate(pb.plant.state_names):
-                traj[name] = best.states[0, :, i].tolist()
-            for i, j in enumerate(pb.tracked):
-                traj[f"measured_{j}"] = pb.measured[:, i].tolist()
-            traj["platform_acceleration_interval_mean"] = pb.inputs[:, 0].tolist()
-            if pb.episodes > 1:  # the states of episodes 2 ... M (episode 1 is above)
-                traj["other_episodes"] = [
-                    {name: best.states[e, :, i].tolist()
-                     for i, name in enumerate(pb.plant.state_names)}
-                    for e in range(1, pb.episodes)]
-            out["trajectory"] = traj
+            out["trajectory"] = pb.trajectory_record(best.states)
         return out
 
     def save(self, path: str | Path) -> Path:
@@ -281,6 +271,8 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     guesses += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
     if not guesses:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")
+    if solver.checkpoint is not None:
+        check_checkpoint_target(solver.checkpoint, len(guesses))
     solutions = run_starts(problem, guesses, solver, workers=options.get("workers"),
                            progress=options.get("progress"))
     best, n_agree, spread = agreement(solutions, ctrl.parameter_names)

@@ -83,6 +83,29 @@ class IdentificationProblem:
         """Node spacing h [s]."""
         return float(self.time[1] - self.time[0])
 
+    def trajectory_record(self, states: np.ndarray) -> dict[str, Any]:
+        """The ``trajectory`` entry of a result file: node times [s], the states of the first
+        episode by name [rad, rad/s], the measured angles, the interval-mean platform
+        acceleration [m/s^2] and, with several episodes, ``other_episodes``.
+
+        Parameters
+        ----------
+        states : ndarray, shape (episodes, N, n_x)
+            State trajectory of every episode (SI units).
+        """
+        names = self.plant.state_names
+        traj: dict[str, Any] = {"time": self.time.tolist()}
+        for i, name in enumerate(names):
+            traj[name] = states[0, :, i].tolist()
+        for i, j in enumerate(self.tracked):
+            traj[f"measured_{j}"] = self.measured[:, i].tolist()
+        traj["platform_acceleration_interval_mean"] = self.inputs[:, 0].tolist()
+        if self.episodes > 1:  # the states of episodes 2 ... M (episode 1 is above)
+            traj["other_episodes"] = [{name: states[e, :, i].tolist()
+                                       for i, name in enumerate(names)}
+                                      for e in range(1, self.episodes)]
+        return traj
+
     @classmethod
     def from_recording(
         cls,

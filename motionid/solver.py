@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -71,6 +72,14 @@ class SolverOptions:
         Print a progress line (iteration, objective, constraint violation, elapsed time) to
         stderr at most every this many seconds during one solve [s]; ``None`` (default):
         silent. Not an IPOPT option: CasADi's ``iteration_callback`` carries it.
+    checkpoint : str or path, optional
+        Write the current iterate (parameters and states) to this result file at most every
+        ``checkpoint_every`` seconds during a solve, and the last iterate when the solve ends
+        without converging; ``{seed}`` in the name is replaced by the start's seed (needed
+        with several starts). Resume with ``identify(..., start_from=path)``
+        (:mod:`motionid.transcription.checkpoint`). Standing problems only.
+    checkpoint_every : float
+        Least time between two checkpoint writes [s] (default 60).
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -85,6 +94,8 @@ class SolverOptions:
     warm_start: bool = False
     mumps_scaling: int | None = None
     progress_every: float | None = None
+    checkpoint: str | os.PathLike | None = None
+    checkpoint_every: float = 60.0
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -107,6 +118,13 @@ class SolverOptions:
                 f"solver option progress_every must be a positive number of seconds or None, "
                 f"got {self.progress_every!r}"
             )
+        if self.checkpoint is not None and not (isinstance(self.checkpoint, str | os.PathLike)
+                                                and os.fspath(self.checkpoint)):
+            raise MotionIdError(f"solver option checkpoint must be a file name or None, "
+                                f"got {self.checkpoint!r}")
+        if not _is_positive_number(self.checkpoint_every):
+            raise MotionIdError(f"solver option checkpoint_every must be a positive number of "
+                                f"seconds, got {self.checkpoint_every!r}")
         if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 

@@ -3,16 +3,22 @@
 IPOPT calls the reporter after every iteration (CasADi's ``iteration_callback``); it prints a
 line to stderr at most every ``every`` seconds: the iteration, the objective, the largest
 constraint violation of the scaled NLP and the elapsed time. A network law on 100 s of data
-runs for an hour; without this the user sees nothing until the start ends.
+runs for an hour; without this the user sees nothing until the start ends. With a
+:class:`~motionid.transcription.checkpoint.Checkpoint` it also writes the iterate to a file at
+most every ``checkpoint.every`` seconds, so a killed solve can be resumed.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:
+    from motionid.transcription.checkpoint import Checkpoint
 
 
 class IterationReporter(ca.Callback):
@@ -24,28 +30,30 @@ class IterationReporter(ca.Callback):
         What the line names, e.g. the controller (``"nntd"``).
     n_x, n_g : int
         Unknowns and constraints of the NLP.
-    every : float
-        Least time between two lines [s].
+    every : float or None
+        Least time between two lines [s]; ``None``: no lines (only checkpoints).
     objective_unit : str
         Unit printed after the objective.
+    checkpoint : Checkpoint, optional
+        Writes the iterate at most every ``checkpoint.every`` seconds.
     """
 
-    def __init__(self, label: str, n_x: int, n_g: int, every: float,
-                 objective_unit: str = "") -> None:
+    def __init__(self, label: str, n_x: int, n_g: int, every: float | None,
+                 objective_unit: str = "", checkpoint: Checkpoint | None = None) -> None:
         ca.Callback.__init__(self)
-        self.label, self.n_x, self.n_g, self.every = label, int(n_x), int(n_g), float(every)
+        self.label, self.n_x, self.n_g = label, int(n_x), int(n_g)
+        self.every = None if every is None else float(every)
+        self.checkpoint = checkpoint
         self.unit = f" {objective_unit}" if objective_unit else ""
         names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
-        self._f, self._g = names.index("f"), names.index("g")
-        self.seed = 0
-        self.iteration = 0
-        self.t_start = self.t_last = time.perf_counter()
+        self._x, self._f, self._g = names.index("x"), names.index("f"), names.index("g")
+        self.begin(0)
         self.construct(f"{label}_iteration_report", {})
 
     def begin(self, seed: int) -> None:
-        """Reset the counter and clock at the start of a solve from start ``seed``."""
+        """Reset the counter and clocks at the start of a solve from start ``seed``."""
         self.seed, self.iteration = int(seed), 0
-        self.t_start = self.t_last = time.perf_counter()
+        self.t_start = self.t_last = self.t_saved = time.perf_counter()
 
     # ---- the CasADi Callback protocol ---------------------------------------------------------
     def get_n_in(self) -> int:
@@ -72,7 +80,7 @@ class IterationReporter(ca.Callback):
 
     def eval(self, arg):
         now = time.perf_counter()
-        if now - self.t_last >= self.every:
+        if self.every is not None and now - self.t_last >= self.every:
             self.t_last = now
             f = float(arg[self._f])
             g = np.asarray(arg[self._g]).ravel()
@@ -80,5 +88,9 @@ class IterationReporter(ca.Callback):
             print(f"  [{self.label}] seed {self.seed}: iteration {self.iteration}, objective "
                   f"{f:.6g}{self.unit}, constraint violation {viol:.2e}, {now - self.t_start:.0f} s",
                   file=sys.stderr, flush=True)
+        if self.checkpoint is not None and now - self.t_saved >= self.checkpoint.every:
+            self.t_saved = now
+            self.checkpoint.write(np.asarray(arg[self._x]).ravel(), np.asarray(arg[self._g]),
+                                  self.iteration, self.seed, now - self.t_start)
         self.iteration += 1
         return [0]

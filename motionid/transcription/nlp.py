@@ -28,6 +28,7 @@ from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
 from motionid.solver import SolverOptions
 from motionid.transcription.assembly import Scatter, SharedNodeSum
+from motionid.transcription.checkpoint import Checkpoint
 from motionid.transcription.iteration_report import IterationReporter
 from motionid.transcription.layout import Layout
 
@@ -87,11 +88,15 @@ class TranscribedProblem:
             iterations = int(stats.get("iter_count", -1))
             message = _message(status)
             z = np.asarray(out["x"]).ravel()
+            g = np.asarray(out["g"]).ravel()
         except Exception as exc:  # noqa: BLE001 - a start that fails is recorded, not raised
             status, success, iterations = "Exception", False, 0
             message = f"{type(exc).__name__}: {exc}"
             z = z0
         seconds = _time.perf_counter() - start
+        checkpoint = self.reporter.checkpoint if self.reporter is not None else None
+        if checkpoint is not None and not success and status != "Exception":
+            checkpoint.write(z, g, iterations, seed, seconds, status=status)  # to resume from
         states_opt, p_opt = self.layout.unpack(z)
         err = self.tracking_errors(states_opt)
         objective = float(np.mean(err**2)) if success else float("inf")
@@ -289,9 +294,11 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     if options.hessian == "exact":
         solver_opts["hess_lag"] = ca.Function("nlp_hess_l", [z, p_sym, lam_f, lam_g], [H])
     reporter = None
-    if options.progress_every is not None:
+    checkpoint = (None if options.checkpoint is None else
+                  Checkpoint(options.checkpoint, options.checkpoint_every, pb, layout))
+    if options.progress_every is not None or checkpoint is not None:
         reporter = IterationReporter(ctrl.name, layout.size, m, options.progress_every,
-                                     objective_unit="deg²")
+                                     objective_unit="deg²", checkpoint=checkpoint)
         solver_opts["iteration_callback"] = reporter
     solver = ca.nlpsol("identify", "ipopt", {"x": z, "f": f, "g": g}, solver_opts)
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)

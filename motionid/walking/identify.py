@@ -227,6 +227,9 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     seed = int(options.get("seed", 0))
     solver_options = SolverOptions.from_mapping({**DEFAULT_SOLVER,
                                                  **(options.get("solver_options") or {})})
+    if solver_options.checkpoint is not None:
+        raise MotionIdError(f"solver option checkpoint ({solver_options.checkpoint!r}) works with "
+                            "the standing plant only")
     opts, every = solver_options.ipopt(), solver_options.progress_every
     pb = walking_problem(recording, options.get("plant"), options.get("window"),
                          options.get("bounds"), options.get("effort", 1e-6),
