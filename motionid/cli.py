@@ -181,11 +181,21 @@ def cmd_stability(args) -> int:
           f"{fit[0]:.0f}-{fit[1]:.0f} s, {args.duration:.0f} s simulations on "
           f"{held.time[0]:.0f}-{held.time[-1]:.0f} s ...", flush=True)
     report = evaluate_stability(plant, ctrl, result["parameters"], ranges=ranges, held_out=held,
-                                points=args.points, duration=args.duration, dt=args.dt)
+                                points=args.points, duration=args.duration, dt=args.dt,
+                                eigen_step=args.eigen_step)
     out = report.to_dict()
     out.update({"controller": ctrl.name, "result": str(path), "fit_window": list(fit)})
     ev = ", ".join(f"{re:.3f}{im:+.3f}i" for re, im in out["upright_eigenvalues"] or [])
-    print(f"upright eigenvalues [1/s]: {ev}")
+    step = out["upright_eigen_step"]
+    print(f"upright eigenvalues [1/s]: {ev}"
+          + ("" if step is None else f" (delays discretized with {1e3 * step:g} ms steps"
+             + ("" if out["upright_eigen_converged"] else ", still moving at the finest step")
+             + ")"))
+    if not out["grid_eigen_step_agrees"]:
+        print(f"warning: the grid's {1e3 * args.eigen_step:g} ms discretization of the delays "
+              f"gives another rightmost upright eigenvalue than {1e3 * step:g} ms, so the "
+              f"eigenvalue-stable percentage is approximate; --eigen-step {step:g} gives it at "
+              "more cost", file=sys.stderr)
     print(f"eigenvalue-stable: {out['eigen_stable_percent']:.1f} % of {out['grid_points']} points;"
           f" practically stable in simulation: {out['forward_stable_percent']:.1f} % "
           f"({out['seconds']:.1f} s)")
@@ -320,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--points", type=int, default=11, help="grid values per state [11]")
     st.add_argument("--duration", type=float, default=40.0, help="simulated time [s] [40]")
     st.add_argument("--dt", type=float, default=0.01, help="RK4 step [s] [0.01]")
+    st.add_argument("--eigen-step", type=cli_types.seconds, default=0.01,
+                    help="discretization of the delays for the grid's eigenvalues [s] [0.01] "
+                         "(the upright eigenvalues are refined until they settle)")
     st.add_argument("--filter-hz", type=cli_types.cutoff_hz, default=6.0, help="low-pass of the data [6 Hz]")
     st.add_argument("--output", help="JSON to write")
     st.add_argument("--plot", help="PNG to write")

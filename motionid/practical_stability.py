@@ -27,7 +27,14 @@ from motionid.controllers.base import Controller
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
-from motionid.stability import EIGEN_STEP, eigenvalues_at, operating_grid, upright_eigenvalues
+from motionid.stability import (
+    EIGEN_STEP,
+    eigenvalues_at,
+    operating_grid,
+    spectra_agree,
+    upright_eigenvalues,
+    upright_spectrum,
+)
 
 #: A start is practically stable when its RMS error is within this many data standard deviations.
 STD_FACTOR = 3.0
@@ -47,6 +54,10 @@ class StabilityReport:
     duration: float
     held_out_window: tuple[float, float]
     examples: dict[str, Any]
+    eigen_step: float | None = None
+    upright_step: float | None = None
+    upright_converged: bool = True
+    grid_step_agrees: bool = True
 
     @property
     def eigen_stable(self) -> np.ndarray:
@@ -75,6 +86,10 @@ class StabilityReport:
             "threshold_rad": self.threshold.tolist(),
             "fallen_percent": float(100 * np.mean(~np.all(np.isfinite(self.rms), axis=1))),
             "seconds": self.seconds,
+            "eigen_step": self.eigen_step,
+            "upright_eigen_step": self.upright_step,
+            "upright_eigen_converged": self.upright_converged,
+            "grid_eigen_step_agrees": self.grid_step_agrees,
         }
 
 
@@ -117,7 +132,11 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
         optimum's percentages were the same from 0.005 to 0.1 s; at a step near the duration
         every simulation diverges and would be counted unstable).
     eigen_step : float
-        Discretization step of delayed loops for eigenvalues [s].
+        Discretization step of delayed loops for the grid's eigenvalues [s]. The upright
+        eigenvalues are refined until they settle (:func:`~motionid.stability.upright_spectrum`);
+        ``grid_step_agrees`` in the report says whether this step gives the same rightmost
+        upright eigenvalue. If not (laws whose delayed gains cancel), the eigen-stable
+        percentage is approximate: rerun with ``eigen_step`` set to ``upright_step``.
     examples : int
         Number of trajectories kept for the figure.
     """
@@ -127,6 +146,10 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     if not (isinstance(dt, int | float) and 0 < dt <= duration / 100):
         raise MotionIdError(f"integration step dt must be positive and at most 1/100 of the "
                             f"{duration:g} s simulation ({duration / 100:g} s), got {dt!r} s")
+    if not (isinstance(eigen_step, int | float) and not isinstance(eigen_step, bool)
+            and 0 < eigen_step <= 0.1):
+        raise MotionIdError(f"eigen_step (the delays' discretization for eigenvalues) must be "
+                            f"positive and at most 0.1 s, got {eigen_step!r}")
     if held_out.duration + 1e-9 < duration:
         raise MotionIdError(f"held-out recording lasts {held_out.duration:.1f} s, shorter than the "
                             f"{duration:.1f} s simulation")
@@ -140,10 +163,13 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     sim = simulate_batch(plant, controller, p, grid, acc, dt, reference=reference)
     ev = eigenvalues_at(plant, controller, p, grid, eigen_step)
     max_real = np.where(np.isfinite(ev.real), ev.real, -np.inf).max(axis=1)
+    delayed = controller.max_delay(p) > 0
     try:
-        upright = upright_eigenvalues(plant, controller, p, eigen_step)
+        settled = upright_spectrum(plant, controller, p)
+        at_grid = upright_eigenvalues(plant, controller, p, eigen_step) if delayed else None
     except (MotionIdError, np.linalg.LinAlgError):
-        upright = None
+        settled = at_grid = None
+    upright = None if settled is None else settled.eigenvalues
     pick = np.random.default_rng(0).choice(grid.shape[0], size=min(examples, grid.shape[0]),
                                            replace=False)
     ex = simulate_batch(plant, controller, p, grid[pick], acc, dt, store_every=5)
@@ -154,6 +180,12 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
         held_out_window=(float(times[0]), float(times[-1])),
         examples={"time": ex.time + times[0], "states": ex.states, "start": grid[pick],
                   "reference_time": times, "reference": reference, "joints": joints},
+        eigen_step=float(eigen_step) if delayed else None,
+        upright_step=None if settled is None else settled.step,
+        upright_converged=True if settled is None else settled.converged,
+        grid_step_agrees=(at_grid is None or settled is None
+                          or spectra_agree(complex(at_grid[np.argmax(at_grid.real)]),
+                                           settled.rightmost)),
     )
 
 

@@ -7,10 +7,16 @@ With delays the linearization is a delay-differential equation
 the step, exact matrix exponential for the present-state part) into a companion matrix whose
 eigenvalues ``mu`` give ``s = log(mu) / h``. This is the standard finite-dimensional
 approximation of the rightmost spectrum of a delay system (Breda, Maset & Vermiglio 2005);
-its error shrinks with ``h``.
+its error shrinks with ``h``. How fast depends on the law: for the validation FPDTD 10 ms is
+within 0.01 1/s of 2.5 ms, but for an LSCTD whose gain matrices cancel between delays (the 20 s
+optimum on the bundled recording, gains at +-5000 N m/rad) the rightmost eigenvalue is +9.17
+at 10 ms and 3.34 +- 4.24i at 0.5 ms, where a simulation grows at 3.41 /s. So the upright
+spectrum halves the step until it settles (:func:`upright_spectrum`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -23,6 +29,11 @@ from motionid.plants.base import Plant
 
 #: Step [s] of the discretization of delayed loops for eigenvalues.
 EIGEN_STEP = 0.01
+#: Finest step [s] that :func:`upright_spectrum` tries (halving from ``EIGEN_STEP``).
+EIGEN_STEP_FLOOR = 0.000625
+#: Two steps agree when the rightmost eigenvalues' real parts differ by at most
+#: ``max(atol, 5 % of it)`` and their imaginary parts by ``atol + 5 %`` [1/s].
+EIGEN_ATOL = 0.02
 
 
 def _closed_loop(plant: Plant, controller: Controller) -> tuple[ca.Function, ca.Function]:
@@ -105,12 +116,15 @@ def eigenvalues_at(plant: Plant, controller: Controller, parameters, states: np.
 
 
 def upright_eigenvalues(plant: Plant, controller: Controller, parameters,
-                        step: float = EIGEN_STEP, keep: int = 8) -> np.ndarray:
+                        step: float | None = None, keep: int = 8) -> np.ndarray:
     """Eigenvalues [1/s] of the closed loop linearized at its equilibrium near upright,
     sorted by decreasing imaginary part, then by real part (as in the source's Tables XV-XVI).
 
-    With delays only the ``keep`` rightmost of the discretized spectrum are returned.
+    With delays only the ``keep`` rightmost of the discretized spectrum are returned, with the
+    discretization ``step`` [s], or by default the settled one of :func:`upright_spectrum`.
     """
+    if step is None:
+        return upright_spectrum(plant, controller, parameters, keep).eigenvalues
     p = controller.check_parameters(parameters)
     x_eq = equilibrium(plant, controller, p)
     ev = eigenvalues_at(plant, controller, p, x_eq[None, :], step)[0]
@@ -118,6 +132,57 @@ def upright_eigenvalues(plant: Plant, controller: Controller, parameters,
         ev = ev[np.isfinite(ev)]
         ev = ev[np.argsort(-ev.real)][:keep]
     return np.array(sorted(ev, key=lambda z: (-z.imag, z.real)))
+
+
+@dataclass(frozen=True)
+class UprightSpectrum:
+    """The upright eigenvalues [1/s] and the discretization they settled at.
+
+    ``step`` is the step [s] of ``eigenvalues`` (``None`` without delays: exact);
+    ``converged`` is False when even the finest step still moved the rightmost eigenvalue.
+    """
+
+    eigenvalues: np.ndarray
+    step: float | None
+    converged: bool
+
+    @property
+    def rightmost(self) -> complex:
+        """The eigenvalue with the largest real part."""
+        return _rightmost(self.eigenvalues)
+
+
+def _rightmost(ev: np.ndarray) -> complex:
+    return complex(ev[np.argmax(ev.real)])
+
+
+def spectra_agree(a: complex, b: complex) -> bool:
+    """Whether two rightmost eigenvalues [1/s] agree within the tolerance of
+    :func:`upright_spectrum` (real parts within ``max(EIGEN_ATOL, 5 %)``, imaginary parts
+    within ``EIGEN_ATOL + 5 %`` of the second)."""
+    return (abs(a.real - b.real) <= max(EIGEN_ATOL, 0.05 * abs(b.real))
+            and abs(abs(a.imag) - abs(b.imag)) <= EIGEN_ATOL + 0.05 * abs(b.imag))
+
+
+def upright_spectrum(plant: Plant, controller: Controller, parameters, keep: int = 8,
+                     start: float = EIGEN_STEP, floor: float = EIGEN_STEP_FLOOR
+                     ) -> UprightSpectrum:
+    """Upright eigenvalues of a delayed loop with the step halved from ``start`` [s] until the
+    rightmost eigenvalue of two successive steps agrees (:func:`spectra_agree`), at most down
+    to ``floor`` [s]; without delays the exact eigenvalues."""
+    p = controller.check_parameters(parameters)
+    if controller.max_delay(p) <= 0:
+        return UprightSpectrum(upright_eigenvalues(plant, controller, p, start, keep), None, True)
+    step = start
+    prev = upright_eigenvalues(plant, controller, p, step, keep)
+    while step / 2 >= floor * (1 - 1e-9):
+        step /= 2
+        ev = upright_eigenvalues(plant, controller, p, step, keep)
+        settled = spectra_agree(_rightmost(prev), _rightmost(ev))
+        prev = ev
+        if settled:
+            return UprightSpectrum(ev, step, True)
+    return UprightSpectrum(prev, step, False)
 
 
 def operating_grid(ranges: np.ndarray, points: int = 11) -> np.ndarray:

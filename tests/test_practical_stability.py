@@ -1,6 +1,7 @@
 """Grid eigenvalues, delayed-loop eigenvalues, and the forward-simulation stability test."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,10 +14,19 @@ from motionid.errors import MotionIdError
 from motionid.io import write_csv
 from motionid.practical_stability import data_ranges, evaluate_stability, held_out_window
 from motionid.simulate import synthetic_recording
-from motionid.stability import _closed_loop, eigenvalues_at, equilibrium, operating_grid, upright_eigenvalues
+from motionid.stability import (
+    _closed_loop,
+    eigenvalues_at,
+    equilibrium,
+    operating_grid,
+    spectra_agree,
+    upright_eigenvalues,
+    upright_spectrum,
+)
 from motionid.validation import TRUE_FPDTD
 
 RANGES = np.radians([[-3.87, 2.41], [-9.49, 11.50], [-16.53, 18.38], [-50.74, 65.00]])
+DATA = Path(__file__).parent / "data"
 
 
 def test_grid_has_the_sources_size_and_spans_the_ranges():
@@ -57,6 +67,55 @@ def test_delayed_eigenvalues_converge_and_predict_the_simulated_decay(plant):
     omega = 2 * np.pi / np.mean(np.diff(t[peaks]))
     assert rate == pytest.approx(rightmost.real, rel=0.05)
     assert omega == pytest.approx(abs(rightmost.imag), rel=0.02)
+
+
+def _prony_rightmost(plant, ctrl, p, seconds: float, fit_from: float, dt: float = 0.001) -> complex:
+    """Growth rate and frequency [1/s] of the free response after the other modes faded:
+    a second-order linear recurrence fitted to the ankle angle sampled every 20 ms."""
+    x_eq = equilibrium(plant, ctrl, p)
+    sim = simulate_batch(plant, ctrl, p, (x_eq + [1e-12, -1e-12, 0, 0])[None, :],
+                         np.zeros(int(seconds / dt)), dt, store_every=1)
+    k = int(round(0.02 / dt))
+    y = (sim.states[:, 0, 0] - x_eq[0])[np.searchsorted(sim.time, fit_from)::k]
+    a = np.linalg.lstsq(np.column_stack([y[1:-1], y[:-2]]), y[2:], rcond=None)[0]
+    z = np.roots([1.0, -a[0], -a[1]]).astype(complex)
+    s = np.log(z) / (k * dt)
+    return complex(s[np.argmax(s.imag)])
+
+
+def test_cancelling_delayed_gains_need_a_finer_discretization_and_get_it(plant):
+    """An identified LSCTD whose gain matrices (+-5000 N m/rad) cancel between its delays: at
+    the grid's 10 ms step its rightmost upright eigenvalue is +7.4 /s, real; the spectrum
+    refined until it settles agrees with the growth of a simulated free response."""
+    ctrl = make_controller("lsctd")
+    p = ctrl.check_parameters(json.loads((DATA / "lsctd_cancelling_gains.json").read_text())
+                              ["parameters"])
+    coarse = upright_eigenvalues(plant, ctrl, p, step=0.01)
+    coarse = complex(coarse[np.argmax(coarse.real)])
+    settled = upright_spectrum(plant, ctrl, p)
+    assert settled.converged and settled.step < 0.002
+    truth = _prony_rightmost(plant, ctrl, p, seconds=10.0, fit_from=7.0)
+    assert truth.real == pytest.approx(1.249, abs=0.01)  # as measured at 1 and 0.5 ms steps
+    assert settled.rightmost.real == pytest.approx(truth.real, rel=0.03)
+    assert abs(settled.rightmost.imag) == pytest.approx(truth.imag, rel=0.05)
+    assert coarse.real > 5 and not spectra_agree(coarse, settled.rightmost)
+    np.testing.assert_allclose(upright_eigenvalues(plant, ctrl, p), settled.eigenvalues)
+    # the report says that its grid's 10 ms eigenvalues are approximate for this law
+    rec = synthetic_recording(plant, make_controller("fpd"), TRUE_PARAMETERS["fpd"],
+                              duration=12.0, seed=1)
+    rep = evaluate_stability(plant, ctrl, p, ranges=RANGES / 10, held_out=rec, points=2,
+                             duration=10.0).to_dict()
+    assert rep["grid_eigen_step_agrees"] is False and rep["upright_eigen_step"] == settled.step
+    with pytest.raises(MotionIdError, match="eigen_step .* must be positive and at most 0.1 s, got 0"):
+        evaluate_stability(plant, ctrl, p, ranges=RANGES, held_out=rec, duration=10.0,
+                           eigen_step=0)
+
+
+def test_a_law_without_delays_has_exact_eigenvalues_and_the_fpdtd_settles_at_once(plant):
+    pd = upright_spectrum(plant, make_controller("pd"), TRUE_PARAMETERS["pd"])
+    assert pd.step is None and pd.converged
+    fpdtd = upright_spectrum(plant, make_controller("fpdtd"), TRUE_FPDTD)
+    assert fpdtd.converged and fpdtd.step == 0.005  # 10 and 5 ms agree
 
 
 @pytest.fixture(scope="module")
@@ -112,7 +171,7 @@ def test_cli_stability_writes_the_documented_fields(plant, synthetic, tmp_path, 
     assert code == 0
     s = json.loads(out.read_text())
     for key in ("upright_eigenvalues", "eigen_stable_percent", "forward_stable_percent",
-                "grid_points", "seconds"):
+                "grid_points", "seconds", "upright_eigen_step", "grid_eigen_step_agrees"):
         assert key in s
     assert len(s["upright_eigenvalues"]) == 8 and all(re < 0 for re, _ in s["upright_eigenvalues"])
     assert (tmp_path / "s.png").stat().st_size > 10_000
