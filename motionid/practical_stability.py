@@ -31,6 +31,7 @@ from motionid.stability import (
     EIGEN_STEP,
     eigenvalues_at,
     operating_grid,
+    rightmost_eigenvalue,
     spectra_agree,
     upright_eigenvalues,
     upright_spectrum,
@@ -184,8 +185,7 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
         upright_step=None if settled is None else settled.step,
         upright_converged=True if settled is None else settled.converged,
         grid_step_agrees=(at_grid is None or settled is None
-                          or spectra_agree(complex(at_grid[np.argmax(at_grid.real)]),
-                                           settled.rightmost)),
+                          or spectra_agree(rightmost_eigenvalue(at_grid), settled.rightmost)),
     )
 
 

@@ -9,9 +9,10 @@ eigenvalues ``mu`` give ``s = log(mu) / h``. This is the standard finite-dimensi
 approximation of the rightmost spectrum of a delay system (Breda, Maset & Vermiglio 2005);
 its error shrinks with ``h``. How fast depends on the law: for the validation FPDTD 10 ms is
 within 0.01 1/s of 2.5 ms, but for an LSCTD whose gain matrices cancel between delays (the 20 s
-optimum on the bundled recording, gains at +-5000 N m/rad) the rightmost eigenvalue is +9.17
-at 10 ms and 3.34 +- 4.24i at 0.5 ms, where a simulation grows at 3.41 /s. So the upright
-spectrum halves the step until it settles (:func:`upright_spectrum`).
+optimum on the bundled recording at 50 nodes/s, gains at +-5000 N m/rad) the rightmost
+eigenvalue is +9.17 (real) at 10 ms and 3.33 +- 4.22i at 0.625 ms, and a simulated free response
+grows as 3.35 +- 4.27i. So the upright spectrum halves the step until it settles
+(:func:`upright_spectrum`).
 """
 
 from __future__ import annotations
@@ -149,10 +150,11 @@ class UprightSpectrum:
     @property
     def rightmost(self) -> complex:
         """The eigenvalue with the largest real part."""
-        return _rightmost(self.eigenvalues)
+        return rightmost_eigenvalue(self.eigenvalues)
 
 
-def _rightmost(ev: np.ndarray) -> complex:
+def rightmost_eigenvalue(ev: np.ndarray) -> complex:
+    """The eigenvalue [1/s] with the largest real part."""
     return complex(ev[np.argmax(ev.real)])
 
 
@@ -178,7 +180,7 @@ def upright_spectrum(plant: Plant, controller: Controller, parameters, keep: int
     while step / 2 >= floor * (1 - 1e-9):
         step /= 2
         ev = upright_eigenvalues(plant, controller, p, step, keep)
-        settled = spectra_agree(_rightmost(prev), _rightmost(ev))
+        settled = spectra_agree(rightmost_eigenvalue(prev), rightmost_eigenvalue(ev))
         prev = ev
         if settled:
             return UprightSpectrum(ev, step, True)

@@ -19,6 +19,7 @@ from motionid.stability import (
     eigenvalues_at,
     equilibrium,
     operating_grid,
+    rightmost_eigenvalue,
     spectra_agree,
     upright_eigenvalues,
     upright_spectrum,
@@ -90,8 +91,7 @@ def test_cancelling_delayed_gains_need_a_finer_discretization_and_get_it(plant):
     ctrl = make_controller("lsctd")
     p = ctrl.check_parameters(json.loads((DATA / "lsctd_cancelling_gains.json").read_text())
                               ["parameters"])
-    coarse = upright_eigenvalues(plant, ctrl, p, step=0.01)
-    coarse = complex(coarse[np.argmax(coarse.real)])
+    coarse = rightmost_eigenvalue(upright_eigenvalues(plant, ctrl, p, step=0.01))
     settled = upright_spectrum(plant, ctrl, p)
     assert settled.converged and settled.step < 0.002
     truth = _prony_rightmost(plant, ctrl, p, seconds=10.0, fit_from=7.0)
