@@ -16,12 +16,16 @@ def seed(text: str) -> int:
     return value
 
 
+def _number(text: str, unit: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of {unit}, got {text!r}") from None
+
+
 def cutoff_hz(text: str) -> float:
     """A low-pass cut-off [Hz]: a number >= 0, where 0 turns the filter off."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number of Hz, got {text!r}") from None
+    value = _number(text, "Hz")
     if not value >= 0:  # also refuses nan
         raise argparse.ArgumentTypeError(f"must be >= 0 Hz (0: off), got {text}")
     return value
@@ -29,10 +33,7 @@ def cutoff_hz(text: str) -> float:
 
 def seconds(text: str) -> float:
     """A positive, finite number of seconds."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    value = _number(text, "seconds")
     if not 0 < value < float("inf"):  # also refuses nan
         raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
     return value

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,12 @@ class Identification:
     best: Solution | None
     agreeing_starts: int
     spread: dict[str, dict[str, float]]
+
+    @cached_property
+    def upright_eigenvalues(self) -> list[list[float]] | None:
+        """[[real, imag], ...] [1/s] of the best start's closed loop at its equilibrium near
+        upright (computed once: with delays the discretization is refined until it settles)."""
+        return None if self.best is None else _eigenvalues(self.problem, self.best)
 
     @property
     def controller(self) -> Controller:
@@ -99,7 +106,7 @@ class Identification:
             "recording": _jsonable(pb.meta.get("recording", {})),
         }
         if best is not None:
-            out["upright_eigenvalues"] = _eigenvalues(pb, best)
+            out["upright_eigenvalues"] = self.upright_eigenvalues
         if trajectories and best is not None:
             out["trajectory"] = pb.trajectory_record(best.states)
         return out
