@@ -6,8 +6,11 @@ Failure is data: a start whose solve raises, or whose worker process dies, is re
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing as mp
 import os
+import signal
+import sys
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -58,7 +61,25 @@ def _solve_in_worker(p0: np.ndarray, seed: int) -> Solution:
     return tp.solve(p0, seed=seed)
 
 
-def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn) -> None:
+def die_with_parent(parent: int) -> None:
+    """Make this forked child end when ``parent`` does (Linux ``PR_SET_PDEATHSIG``; elsewhere
+    nothing). Without it, killing ``motionid identify`` with SIGKILL (a scheduler's limit, a
+    watchdog) left its start solving on: an NNTD start ran on for 16 minutes, writing its
+    checkpoint, after its parent was killed."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            return
+    if os.getppid() != parent:  # the parent died before the line above took effect
+        os._exit(1)
+
+
+def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
+                    parent: int | None = None) -> None:
+    if parent is not None:
+        die_with_parent(parent)
     try:
         sol = tp.solve(p0, seed=seed)
     except Exception as exc:  # noqa: BLE001 - reported to the parent
@@ -85,7 +106,8 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
         while pending and len(running) < workers:
             i, (seed, p0) = pending.pop(0)
             recv, send = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_solve_in_child, args=(tp, p0, seed, send), daemon=True)
+            proc = ctx.Process(target=_solve_in_child, args=(tp, p0, seed, send, os.getpid()),
+                               daemon=True)
             proc.start()
             send.close()
             running[i] = (proc, recv, time.monotonic(), seed, p0)

@@ -79,3 +79,39 @@ def test_a_worker_count_that_cannot_work_is_refused_by_name(small, workers):
     pb, tp = small
     with pytest.raises(MotionIdError, match=f"workers must be a positive integer or None, got {workers!r}"):
         run_starts(pb, [(0, start_parameters(pb, 0, 0))], workers=workers, transcribed=tp)
+
+
+def test_a_forked_start_ends_when_its_parent_is_killed(tmp_path):
+    """SIGKILL of `motionid identify` used to leave its start solving on (an orphan)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import multiprocessing as mp, os, time\n"
+        "from motionid.multistart import die_with_parent\n"
+        "def child(parent):\n"
+        "    die_with_parent(parent)\n"
+        "    time.sleep(120)\n"
+        "p = mp.get_context('fork').Process(target=child, args=(os.getpid(),))\n"
+        "p.start()\n"
+        "print(p.pid, flush=True)\n"
+        "time.sleep(120)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    time.sleep(0.5)
+    os.kill(child, 0)  # alive
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    for _ in range(50):
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(child, signal.SIGKILL)
+        raise AssertionError("the child outlived its killed parent")
