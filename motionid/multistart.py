@@ -77,9 +77,8 @@ def die_with_parent(parent: int) -> None:
 
 
 def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
-                    parent: int | None = None) -> None:
-    if parent is not None:
-        die_with_parent(parent)
+                    parent: int) -> None:
+    die_with_parent(parent)
     try:
         sol = tp.solve(p0, seed=seed)
     except Exception as exc:  # noqa: BLE001 - reported to the parent

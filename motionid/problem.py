@@ -83,6 +83,12 @@ class IdentificationProblem:
         """Node spacing h [s]."""
         return float(self.time[1] - self.time[0])
 
+    def tracking_errors(self, states: np.ndarray) -> np.ndarray:
+        """Model minus measured angles, shape ``(episodes, N, n_tracked)`` [rad], of a state
+        trajectory ``states`` of shape ``(episodes, N, n_x)``."""
+        idx = [self.plant.coordinate_names.index(j) for j in self.tracked]
+        return states[:, :, idx] - self.measured[None, :, :]
+
     def trajectory_record(self, states: np.ndarray) -> dict[str, Any]:
         """The ``trajectory`` entry of a result file: node times [s], the states of the first
         episode by name [rad, rad/s], the measured angles, the interval-mean platform

@@ -99,8 +99,7 @@ class Checkpoint:
         values ``g`` (scaled NLP)."""
         pb = self.problem
         states, p = self.layout.unpack(z)
-        idx = [pb.plant.coordinate_names.index(j) for j in pb.tracked]
-        err = states[:, :, idx] - pb.measured[None, :, :]
+        err = pb.tracking_errors(states)
         rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
         g = np.asarray(g, dtype=float).ravel()
         return {

@@ -111,9 +111,7 @@ class TranscribedProblem:
 
     def tracking_errors(self, states: np.ndarray) -> np.ndarray:
         """Model minus measured angles, shape ``(episodes, N, n_tracked)`` [rad]."""
-        pb = self.problem
-        idx = [pb.plant.coordinate_names.index(j) for j in pb.tracked]
-        return states[:, :, idx] - pb.measured[None, :, :]
+        return self.problem.tracking_errors(states)
 
 
 def _message(status: str) -> str:
