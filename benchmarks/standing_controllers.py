@@ -53,8 +53,9 @@ ORDER = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
 def nested_starts(name: str, done: dict[str, dict], ctrl, rng, small_weights: bool = True) -> list:
     """The simpler identified law embedded (``motionid.nesting``) and, for the networks with
     ``small_weights``, small random weights."""
-    inner = NESTS_IN.get(name)
-    nested = [embed(ctrl, inner, done[inner]["parameters"])] if inner in done else []
+    inner = next((i for i in NESTS_IN.get(name, ()) if i in done), None)
+    nested = [] if inner is None else [embed(ctrl, inner, done[inner]["parameters"],
+                                             done[inner].get("controller_config"))]
     if name in ("nn", "nntd") and small_weights:
         nested += [rng.uniform(-0.3, 0.3, ctrl.n_p) for _ in range(2 if name == "nn" else 1)]
     return nested
