@@ -19,6 +19,7 @@ from multiprocessing import connection as mp_connection
 
 import numpy as np
 
+from motionid.blas_threads import limit_blas_threads
 from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
@@ -77,8 +78,10 @@ def die_with_parent(parent: int) -> None:
 
 
 def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
-                    parent: int) -> None:
+                    parent: int, alongside: bool) -> None:
     die_with_parent(parent)
+    if alongside:  # other starts run beside this one: one BLAS thread each (blas_threads)
+        limit_blas_threads(1)
     try:
         sol = tp.solve(p0, seed=seed)
     except Exception as exc:  # noqa: BLE001 - reported to the parent
@@ -96,7 +99,8 @@ def hard_timeout(options: SolverOptions) -> float:
 
 def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], workers: int,
                 timeout: float, finish: Callable[[int, Solution], None]) -> None:
-    """One forked child per start (inherits the built NLP), at most ``workers`` at a time;
+    """One forked child per start (inherits the built NLP), at most ``workers`` at a time
+    (with more than one, each child's BLAS gets one thread, see :mod:`motionid.blas_threads`);
     a child that overruns ``timeout`` is killed and a child that dies is recorded."""
     ctx = mp.get_context("fork")
     pending = list(enumerate(guesses))
@@ -105,8 +109,8 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
         while pending and len(running) < workers:
             i, (seed, p0) = pending.pop(0)
             recv, send = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_solve_in_child, args=(tp, p0, seed, send, os.getpid()),
-                               daemon=True)
+            proc = ctx.Process(target=_solve_in_child,
+                               args=(tp, p0, seed, send, os.getpid(), workers > 1), daemon=True)
             proc.start()
             send.close()
             running[i] = (proc, recv, time.monotonic(), seed, p0)

@@ -1,9 +1,12 @@
-"""Shared fixtures: the bundled recording and the participant's plant."""
+"""Shared fixtures: the bundled recording, the participant's plant, a small PD problem."""
 
 import pytest
 
+from motionid.controllers import PD
 from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
+from motionid.problem import IdentificationProblem
+from motionid.transcription.nlp import transcribe
 
 
 @pytest.fixture(scope="session")
@@ -16,3 +19,11 @@ def recording():
 def plant(recording):
     """Two-link plant with the participant's measured segment parameters."""
     return StandingPlant(SegmentParameters(**recording.meta["segments"]))
+
+
+@pytest.fixture(scope="module")
+def small(recording, plant):
+    """PD on 5 s (170-175 s), and its transcription: a start solves in well under a second."""
+    pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
+                                              plant, PD())
+    return pb, transcribe(pb)

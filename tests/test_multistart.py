@@ -6,18 +6,8 @@ import time
 import numpy as np
 import pytest
 
-from motionid.controllers import PD
 from motionid.identify import agreement
 from motionid.multistart import run_starts, start_parameters
-from motionid.problem import IdentificationProblem
-from motionid.transcription.nlp import transcribe
-
-
-@pytest.fixture(scope="module")
-def small(recording, plant):
-    pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
-                                              plant, PD())
-    return pb, transcribe(pb)
 
 
 def sabotage(tp, behaviour):
