@@ -16,6 +16,7 @@ works in a forked child, whose library was loaded (and its thread count read fro
 from __future__ import annotations
 
 import ctypes
+import os
 from pathlib import Path
 
 from motionid.errors import MotionIdError
@@ -40,7 +41,8 @@ def loaded_openblas() -> list[Path]:
 
 
 def limit_blas_threads(threads: int) -> list[int]:
-    """Set every loaded OpenBLAS to ``threads`` threads.
+    """Set every loaded OpenBLAS, and any loaded later (``OPENBLAS_NUM_THREADS``), to
+    ``threads`` threads.
 
     Parameters
     ----------
@@ -60,6 +62,7 @@ def limit_blas_threads(threads: int) -> list[int]:
     """
     if not isinstance(threads, int) or isinstance(threads, bool) or threads < 1:
         raise MotionIdError(f"BLAS threads must be a positive integer, got {threads!r}")
+    os.environ["OPENBLAS_NUM_THREADS"] = str(threads)
     counts = []
     for path in loaded_openblas():
         try:

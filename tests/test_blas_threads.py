@@ -66,3 +66,27 @@ def test_starts_side_by_side_get_one_thread_and_a_lone_start_keeps_the_default(
     assert [s.message for s in sols] == [str(expected or default)] * 2
     assert all(s.success for s in sols)
     assert lib.openblas_get_num_threads() == default  # the parent's own count is untouched
+
+
+@pytest.mark.parametrize("workers, expected", [(2, "1"), (1, None)])
+def test_local_study_workers_side_by_side_get_one_thread(monkeypatch, workers, expected):
+    import os
+    from types import SimpleNamespace
+
+    from motionid.study import executors
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+
+    def report(task):  # runs in the worker process
+        lib = casadi_openblas()
+        return {"env": os.environ.get("OPENBLAS_NUM_THREADS"),
+                "threads": None if lib is None else int(lib.openblas_get_num_threads())}
+
+    monkeypatch.setattr(executors, "execute", report)
+    records = []
+    tasks = [SimpleNamespace(problem_key=f"p{i}", timeout=60.0) for i in range(2)]
+    executors.LocalExecutor(workers).run(tasks, lambda task, rec: records.append(rec))
+    assert [r["env"] for r in records] == [expected] * 2
+    if expected is not None:
+        assert all(r["threads"] in (None, 1) for r in records)
+    assert "OPENBLAS_NUM_THREADS" not in os.environ  # the study process itself is untouched

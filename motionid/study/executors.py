@@ -1,6 +1,7 @@
 """Executors: who solves the starts of a study.
 
-* :class:`LocalExecutor` - worker processes on this machine (``--workers N``). Each worker keeps
+* :class:`LocalExecutor` - worker processes on this machine (``--workers N``; with N > 1 each
+  worker's BLAS gets one thread, see :mod:`motionid.blas_threads`). Each worker keeps
   the NLPs it built; the executor hands a worker the starts of problems it already holds, so a
   problem is built about once. A worker that dies (or overruns the backstop timeout) is
   replaced and its start recorded as ``WorkerDied`` (``Timeout``); the others go on. Workers
@@ -25,6 +26,7 @@ from collections.abc import Callable
 from multiprocessing import connection as mp_connection
 from typing import Any
 
+from motionid.blas_threads import limit_blas_threads
 from motionid.errors import MotionIdError
 from motionid.study.plan import StartTask
 from motionid.study.spec import ExecutorSpec
@@ -55,8 +57,10 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _worker_main(conn, parent: int) -> None:
+def _worker_main(conn, parent: int, alongside: bool) -> None:
     _die_with_parent(parent)
+    if alongside:  # other workers run beside this one: one BLAS thread each (blas_threads)
+        limit_blas_threads(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the study process handles Ctrl-C
     while True:
         try:
@@ -71,9 +75,10 @@ def _worker_main(conn, parent: int) -> None:
 class _Slot:
     """One worker process and the start it is running."""
 
-    def __init__(self, ctx) -> None:
+    def __init__(self, ctx, alongside: bool) -> None:
         self.conn, child = ctx.Pipe(duplex=True)
-        self.proc = ctx.Process(target=_worker_main, args=(child, os.getpid()), daemon=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, os.getpid(), alongside),
+                                daemon=True)
         self.proc.start()
         child.close()
         self.task: StartTask | None = None
@@ -145,7 +150,8 @@ class LocalExecutor:
         methods = mp.get_all_start_methods()
         ctx = mp.get_context("fork" if "fork" in methods else "spawn")
         pending = deque(tasks)
-        slots = [_Slot(ctx) for _ in range(min(self.workers, len(tasks)))]
+        n_slots = min(self.workers, len(tasks))
+        slots = [_Slot(ctx, n_slots > 1) for _ in range(n_slots)]
         try:
             while pending or any(s.task for s in slots):
                 for s in slots:
@@ -177,7 +183,7 @@ class LocalExecutor:
                     s.task = None
                     if replace:
                         s.close(kill=True)
-                        slots[i] = _Slot(ctx)
+                        slots[i] = _Slot(ctx, n_slots > 1)
                     finish(task, rec)
                 if tick is not None:
                     tick([s.task for s in slots if s.task is not None])
