@@ -3,10 +3,11 @@
 CasADi's wheels bundle their own OpenBLAS (``libcasadi-tp-openblas``), which starts one thread
 per core. With one start at a time that helps a little; with one start per core it hurts: each
 start's second thread spins on a core that another start needs. Measured on the bundled
-recording, NNTD on 100 s, 20 IPOPT iterations, 2-core machine (2026-12-14): alone, 52.3 s with
-the default threads and 53.9 s with one; two starts side by side, 65.4 s each with the default
-threads and 55.5 s with one (15 % less), and the default's second thread spent 24 s of a 45 s
-solve in the kernel.
+recording, NNTD on 100 s, 20 IPOPT iterations, 2-core machine (2026-12-14,
+``benchmarks/blas_threads.py``): alone, 52.3 s with the default threads and 53.9 s with one;
+two starts side by side (``identify(..., workers=2)``), 70.6 s each with the default threads
+and 53.9 s with one (medians of 6), and the default's second thread spent 24 s of a 45 s
+search-direction time in the kernel.
 
 :func:`limit_blas_threads` sets the count at run time in the library that is loaded, so it
 works in a forked child, whose library was loaded (and its thread count read from
