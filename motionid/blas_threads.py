@@ -11,7 +11,11 @@ search-direction time in the kernel.
 
 :func:`limit_blas_threads` sets the count at run time in the library that is loaded, so it
 works in a forked child, whose library was loaded (and its thread count read from
-``OPENBLAS_NUM_THREADS``) by the parent.
+``OPENBLAS_NUM_THREADS``) by the parent; it also sets ``OPENBLAS_NUM_THREADS`` for a library
+loaded later and for this process's children. Starts side by side in one ``identify``
+(``workers > 1``) and the workers of a local study (``--workers N``, N > 1) use it. On a Dask
+or HPC cluster, set ``OPENBLAS_NUM_THREADS=1`` in the workers' environment when a node runs one
+worker per core.
 """
 
 from __future__ import annotations
