@@ -13,9 +13,10 @@ search-direction time in the kernel.
 works in a forked child, whose library was loaded (and its thread count read from
 ``OPENBLAS_NUM_THREADS``) by the parent; it also sets ``OPENBLAS_NUM_THREADS`` for a library
 loaded later and for this process's children. Starts side by side in one ``identify``
-(``workers > 1``) and the workers of a local study (``--workers N``, N > 1) use it. On a Dask
-or HPC cluster, set ``OPENBLAS_NUM_THREADS=1`` in the workers' environment when a node runs one
-worker per core.
+(``workers > 1``) and the workers of a local study (``--workers N``, N > 1) use it; the Dask
+clusters that a study builds (``--scheduler local`` with several workers, SLURM and PBS jobs)
+set ``OPENBLAS_NUM_THREADS=1`` in their workers' environment. On a Dask cluster of your own,
+set it in the workers' environment when a node runs one worker per core.
 """
 
 from __future__ import annotations

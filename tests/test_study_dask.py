@@ -95,6 +95,17 @@ def test_jobqueue_cluster_from_the_study_file():
     assert "--nthreads 2" in script or "--nworkers 1" in script
 
 
+def test_a_local_cluster_of_several_workers_gives_each_one_blas_thread():
+    """Dask's nanny starts workers with OPENBLAS_NUM_THREADS=1 (its pre-spawn-environ), which
+    motionid relies on instead of setting it itself (motionid.blas_threads)."""
+    ex = make_executor(ExecutorSpec(), workers=2, scheduler="local")
+    try:
+        env = ex.client.run(lambda: __import__("os").environ.get("OPENBLAS_NUM_THREADS"))
+    finally:
+        ex.close()
+    assert sorted(env.values()) == ["1", "1"]
+
+
 def test_a_daemonic_dask_worker_that_dies_becomes_a_workerdied_record(tmp_path):
     """Workers that may not fork build and solve in-process; when one dies, Dask gives up on
     the task (here at once: allowed-failures = 0) and the executor records it; the study ends
