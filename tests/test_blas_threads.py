@@ -68,6 +68,7 @@ def test_starts_side_by_side_get_one_thread_and_a_lone_start_keeps_the_default(
     assert lib.openblas_get_num_threads() == default  # the parent's own count is untouched
 
 
+@linux_only  # the patched execute reaches the workers only through fork
 @pytest.mark.parametrize("workers, expected", [(2, "1"), (1, None)])
 def test_local_study_workers_side_by_side_get_one_thread(monkeypatch, workers, expected):
     import os
