@@ -341,7 +341,7 @@ def worker_motionid(length: float, make_problem=motionid_problem, p0=P0,
     tp = transcribe(pb, SolverOptions(warm_start=warm_start))
     build = time.perf_counter() - t0
     sol = tp.solve(np.array(p0))
-    err = tp.tracking_errors(sol.states)[0]
+    err = tp.problem.tracking_errors(sol.states)[0]
     return {
         "tool": "motionid", "length_s": length, "window_start_s": window_start(length),
         "n_nodes": pb.n_nodes, "n_unknowns": int(tp.layout.size),

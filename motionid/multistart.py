@@ -11,6 +11,7 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -62,18 +63,27 @@ def _solve_in_worker(p0: np.ndarray, seed: int) -> Solution:
     return tp.solve(p0, seed=seed)
 
 
-def die_with_parent(parent: int) -> None:
-    """Make this forked child end when ``parent`` does (Linux ``PR_SET_PDEATHSIG``; elsewhere
-    nothing). Without it, killing ``motionid identify`` with SIGKILL (a scheduler's limit, a
-    watchdog) left its start solving on: an NNTD start ran on for 16 minutes, writing its
-    checkpoint, after its parent was killed."""
+def die_with_parent(parent: int, poll: bool = False) -> None:
+    """Make this forked child end when ``parent`` does (Linux ``PR_SET_PDEATHSIG``, at once;
+    with ``poll``, also a thread that checks twice a second, for other systems). Without it,
+    killing ``motionid identify`` with SIGKILL (a scheduler's limit, a watchdog) left its start
+    solving on: an NNTD start ran on for 16 minutes, writing its checkpoint, after its parent
+    was killed. Study workers (:mod:`motionid.study.executors`) poll as well."""
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
         except (OSError, AttributeError):
-            return
-    if os.getppid() != parent:  # the parent died before the line above took effect
+            pass
+    if poll:
+        def watch() -> None:
+            while True:
+                if os.getppid() != parent:
+                    os._exit(1)
+                time.sleep(0.5)
+
+        threading.Thread(target=watch, daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the lines above took effect
         os._exit(1)
 
 

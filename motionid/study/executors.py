@@ -19,7 +19,6 @@ import contextlib
 import multiprocessing as mp
 import os
 import signal
-import threading
 import time
 from collections import deque
 from collections.abc import Callable
@@ -28,6 +27,7 @@ from typing import Any
 
 from motionid.blas_threads import limit_blas_threads
 from motionid.errors import MotionIdError
+from motionid.multistart import die_with_parent
 from motionid.study.plan import StartTask
 from motionid.study.spec import ExecutorSpec
 from motionid.study.worker import execute, failed_record
@@ -36,29 +36,8 @@ Finish = Callable[[StartTask, dict], None]
 Tick = Callable[[list[StartTask]], None]
 
 
-def _die_with_parent(parent: int) -> None:
-    """End this process when the study process ends (Linux: at once; elsewhere: polled)."""
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-    def watch() -> None:
-        while True:
-            if os.getppid() != parent:
-                os._exit(1)
-            time.sleep(0.5)
-
-    threading.Thread(target=watch, daemon=True).start()
-    if os.getppid() != parent:
-        os._exit(1)
-
-
 def _worker_main(conn, parent: int, alongside: bool) -> None:
-    _die_with_parent(parent)
+    die_with_parent(parent, poll=True)
     if alongside:  # other workers run beside this one: one BLAS thread each (blas_threads)
         limit_blas_threads(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the study process handles Ctrl-C

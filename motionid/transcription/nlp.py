@@ -98,7 +98,7 @@ class TranscribedProblem:
         if checkpoint is not None and not success and status != "Exception":
             checkpoint.write(z, g, iterations, seed, seconds, status=status)  # to resume from
         states_opt, p_opt = self.layout.unpack(z)
-        err = self.tracking_errors(states_opt)
+        err = pb.tracking_errors(states_opt)
         objective = float(np.mean(err**2)) if success else float("inf")
         rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
         return Solution(
@@ -108,10 +108,6 @@ class TranscribedProblem:
             time=pb.time.copy(), states=states_opt, state_names=pb.plant.state_names,
             rms=rms, seed=int(seed),
         )
-
-    def tracking_errors(self, states: np.ndarray) -> np.ndarray:
-        """Model minus measured angles, shape ``(episodes, N, n_tracked)`` [rad]."""
-        return self.problem.tracking_errors(states)
 
 
 def _message(status: str) -> str:
