@@ -80,6 +80,22 @@ class SolverOptions:
         (:mod:`motionid.transcription.checkpoint`). Standing problems only.
     checkpoint_every : float
         Least time between two checkpoint writes [s] (default 60).
+    skip_unperturbed : bool, optional
+        Start every iteration's factorization from the last Hessian regularization instead of
+        an unregularized one. ``None`` (default) leaves it to the law: on where its Hessian of
+        the Lagrangian is indefinite in most iterations
+        (:attr:`~motionid.controllers.base.Controller.indefinite_hessian`, the networks).
+        IPOPT factorizes the KKT matrix unregularized first in every iteration and, when the
+        inertia is wrong (a Hessian that is not convex), factorizes it again with a
+        regularization, so with an indefinite Hessian that first factorization is always
+        wasted. No IPOPT option skips it; IPOPT does so by itself only once it has found the
+        Hessian *structurally* singular in three tests. ``transcribe`` therefore adds one
+        unbounded unknown that enters nothing (an empty row of the KKT matrix): the first
+        iterations pay a few extra factorizations, every later one starts from a third of
+        the last regularization, and the unknown never moves. Where the unregularized
+        factorization would have been accepted (PD's Hessian), the regularization added
+        instead decays by 3 per iteration; it changes the last iterations' path. Measured
+        per law in BENCHMARKS.md ("One factorization fewer per iteration").
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -96,6 +112,7 @@ class SolverOptions:
     progress_every: float | None = None
     checkpoint: str | os.PathLike | None = None
     checkpoint_every: float = 60.0
+    skip_unperturbed: bool | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -108,6 +125,9 @@ class SolverOptions:
                 raise MotionIdError(f"solver option {name} must be positive, got {getattr(self, name)!r}")
         if not isinstance(self.warm_start, bool):
             raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
+        if self.skip_unperturbed is not None and not isinstance(self.skip_unperturbed, bool):
+            raise MotionIdError(f"solver option skip_unperturbed must be True, False or None, "
+                                f"got {self.skip_unperturbed!r}")
         if self.mumps_scaling is not None and self.mumps_scaling not in MUMPS_SCALINGS:
             raise MotionIdError(
                 f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "

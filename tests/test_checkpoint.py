@@ -18,11 +18,14 @@ def rec():
     return bundled_recording().window(160.0, 170.0).filtered(6.0)
 
 
-def test_a_stopped_start_leaves_its_last_iterate_and_resumes_to_the_same_optimum(rec, tmp_path):
+@pytest.mark.parametrize("skip", [None, True])  # True: the solver's unknowns end with a probe
+def test_a_stopped_start_leaves_its_last_iterate_and_resumes_to_the_same_optimum(rec, tmp_path,
+                                                                                 skip):
     cp = tmp_path / "fpd.json"
-    whole = identify(rec, "fpd", starts=0, initial=[TRUE_PARAMETERS["fpd"]], workers=1)
+    whole = identify(rec, "fpd", starts=0, initial=[TRUE_PARAMETERS["fpd"]], workers=1,
+                     solver_options={"skip_unperturbed": skip})
     stopped = identify(rec, "fpd", starts=0, initial=[TRUE_PARAMETERS["fpd"]], workers=1,
-                       solver_options={"max_iter": 3, "checkpoint": cp})
+                       solver_options={"max_iter": 3, "checkpoint": cp, "skip_unperturbed": skip})
     assert stopped.best is None and stopped.starts[0].status == "Maximum_Iterations_Exceeded"
     saved = json.loads(cp.read_text())
     assert saved["status"] == "Maximum_Iterations_Exceeded" and saved["iteration"] == 3

@@ -34,6 +34,7 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
 @pytest.mark.parametrize("kwargs, message", [
     ({"mumps_scaling": 9}, "mumps_scaling must be one of .* or None, got 9"),
     ({"warm_start": "yes"}, "warm_start must be True or False, got 'yes'"),
+    ({"skip_unperturbed": 1}, "skip_unperturbed must be True, False or None, got 1"),
     ({"hessian": "newton"}, "hessian must be 'exact' or 'limited-memory', got 'newton'"),
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
     ({"progress_every": 0}, "progress_every must be a positive number of seconds or None, got 0"),
@@ -113,3 +114,34 @@ def test_progress_lines_during_a_solve_and_the_same_result_without_them(capsys):
         assert lines[-1].startswith(f"  [fpd] seed {seed}: iteration {loud.iterations}, ")
         assert "deg², constraint violation " in lines[-1]
         assert float(lines[-1].split("violation ")[1].split(",")[0]) < 1e-6
+
+
+def test_the_probe_makes_ipopt_start_every_factorization_regularized(small):
+    """With ``skip_unperturbed`` the solver has one more unknown, which never moves; IPOPT
+    then regularizes every factorization after the first iteration (the PD's Hessian needs
+    none: without the probe no iteration is regularized) and ends at the same optimum."""
+    pb, _ = small
+    start = np.array([800, 200, 100, 30, 0, 0.0])
+    runs = {}
+    for skip in (False, True):
+        tp = transcribe(pb, SolverOptions(skip_unperturbed=skip))
+        assert tp.n_probe == int(skip)
+        assert tp.solver.size1_in(0) == tp.layout.size + tp.n_probe
+        runs[skip] = tp.solve(start), np.asarray(tp.solver.stats()["iterations"]["regularization_size"])
+    (off, rg_off), (on, rg_on) = runs[False], runs[True]
+    assert off.success and on.success
+    assert np.all(rg_off == 0) and np.all(rg_on[1:] > 0)
+    assert on.objective == pytest.approx(off.objective, rel=1e-9)
+    np.testing.assert_allclose(list(on.parameters.values()), list(off.parameters.values()),
+                               rtol=1e-6)
+    # a limited-memory Hessian is positive definite: no probe
+    assert transcribe(pb, SolverOptions(skip_unperturbed=True, hessian="limited-memory")).n_probe == 0
+
+
+def test_by_default_only_laws_with_an_indefinite_hessian_get_the_probe(small, recording, plant):
+    pb, tp = small
+    assert tp.n_probe == 0 and not pb.controller.indefinite_hessian
+    nn = IdentificationProblem.from_recording(recording.window(170.0, 172.0).filtered(6.0),
+                                              plant, NN())
+    assert transcribe(nn).n_probe == 1
+    assert transcribe(nn, SolverOptions(skip_unperturbed=False)).n_probe == 0

@@ -33,6 +33,10 @@ Rules for implementers
 11. :meth:`random_parameters` (optional) draws a random start within the bounds. The default
    is uniform; a law whose uniform draws are not a sensible law overrides it (the lookup
    table draws smooth maps, not independent grid values).
+12. :attr:`indefinite_hessian` is True for a law whose Hessian of the Lagrangian IPOPT must
+   regularize in most iterations (measured, see BENCHMARKS.md); IPOPT then begins each
+   iteration's factorization from the last regularization instead of an unregularized one
+   (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
 """
 
 from __future__ import annotations
@@ -55,6 +59,8 @@ class Controller(ABC):
     name: str = "controller"
     n_x: int = 4
     n_tau: int = 2
+    #: Rule 12: IPOPT must regularize this law's Hessian in most iterations.
+    indefinite_hessian: bool = False
 
     @property
     @abstractmethod

@@ -68,6 +68,9 @@ class NeuralNetwork(Controller):
     """
 
     name = "nn"
+    #: the output weights times the hidden units are bilinear: the unregularized KKT matrix
+    #: has the wrong inertia from the first iteration on (see BENCHMARKS.md)
+    indefinite_hessian = True
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,

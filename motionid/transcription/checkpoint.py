@@ -98,7 +98,8 @@ class Checkpoint:
         """The result dictionary of iterate ``z`` (scaled decision vector) with constraint
         values ``g`` (scaled NLP)."""
         pb = self.problem
-        states, p = self.layout.unpack(z)
+        # the solver's unknowns may end with a probe that is not part of the layout
+        states, p = self.layout.unpack(np.asarray(z, dtype=float).ravel()[: self.layout.size])
         err = pb.tracking_errors(states)
         rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
         g = np.asarray(g, dtype=float).ravel()

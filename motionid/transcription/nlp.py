@@ -48,7 +48,9 @@ class TranscribedProblem:
 
     ``functions`` holds ``objective``, ``gradient``, ``constraints``, ``jacobian`` and
     ``hessian`` (upper triangle of the Hessian of ``lam_f f + lam_g' g``) of the scaled NLP,
-    as CasADi functions of ``z`` (and multipliers), for checks and benchmarks.
+    as CasADi functions of ``z`` (and multipliers), for checks and benchmarks. The solver's
+    unknowns are ``z`` followed by ``n_probe`` unknowns that enter nothing (see
+    :func:`_with_probe`).
     """
 
     problem: IdentificationProblem
@@ -60,6 +62,7 @@ class TranscribedProblem:
     build_seconds: float
     functions: dict[str, ca.Function]
     reporter: IterationReporter | None = None
+    n_probe: int = 0
 
     def initial_guess(self, parameters: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
         """Scaled ``z``: states from the data (or ``states``), the given parameters."""
@@ -80,14 +83,16 @@ class TranscribedProblem:
         if self.reporter is not None:
             self.reporter.begin(seed)
         start = _time.perf_counter()
+        free = np.full(self.n_probe, np.inf)
         try:
-            out = self.solver(x0=z0, lbx=self.z_lower, ubx=self.z_upper, lbg=0.0, ubg=0.0)
+            out = self.solver(x0=np.r_[z0, np.zeros(self.n_probe)], lbx=np.r_[self.z_lower, -free],
+                              ubx=np.r_[self.z_upper, free], lbg=0.0, ubg=0.0)
             stats = self.solver.stats()
             status = str(stats.get("return_status", "Unknown"))
             success = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
             iterations = int(stats.get("iter_count", -1))
             message = _message(status)
-            z = np.asarray(out["x"]).ravel()
+            z = np.asarray(out["x"]).ravel()[: self.layout.size]
             g = np.asarray(out["g"]).ravel()
         except Exception as exc:  # noqa: BLE001 - a start that fails is recorded, not raised
             status, success, iterations = "Exception", False, 0
@@ -275,7 +280,6 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
                            lam_f * f_pen_h(z[layout.n_states_total:]))
     H = hess_scatter.assemble(hess_vals)
 
-    p_sym = ca.MX.sym("p", 0)
     functions = {
         "objective": ca.Function("f", [z], [f]),
         "gradient": ca.Function("grad_f", [z], [ca.gradient(f, z)]),
@@ -283,21 +287,50 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
+    skip = (ctrl.indefinite_hessian if options.skip_unperturbed is None
+            else options.skip_unperturbed)
+    n_probe = int(skip and options.hessian == "exact")
+    x, nlp, derivatives = _with_probe(functions, n_probe, m)
     solver_opts = {"ipopt": options.ipopt(pb.episodes), "print_time": False, "error_on_fail": False,
-                   "jac_g": ca.Function("nlp_jac_g", [z, p_sym], [g, J])}
+                   "jac_g": derivatives["jac_g"]}
     if options.hessian == "exact":
-        solver_opts["hess_lag"] = ca.Function("nlp_hess_l", [z, p_sym, lam_f, lam_g], [H])
+        solver_opts["hess_lag"] = derivatives["hess_lag"]
     reporter = None
     checkpoint = (None if options.checkpoint is None else
                   Checkpoint(options.checkpoint, options.checkpoint_every, pb, layout))
     if options.progress_every is not None or checkpoint is not None:
-        reporter = IterationReporter(ctrl.name, layout.size, m, options.progress_every,
+        reporter = IterationReporter(ctrl.name, x.numel(), m, options.progress_every,
                                      objective_unit="deg²", checkpoint=checkpoint)
         solver_opts["iteration_callback"] = reporter
-    solver = ca.nlpsol("identify", "ipopt", {"x": z, "f": f, "g": g}, solver_opts)
+    solver = ca.nlpsol("identify", "ipopt", nlp, solver_opts)
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,
         n_constraints=m, build_seconds=_time.perf_counter() - t0, functions=functions,
-        reporter=reporter,
+        reporter=reporter, n_probe=n_probe,
     )
+
+
+def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int):
+    """The NLP and its derivative functions over ``x = [z, probe]``, where the ``n_probe``
+    unknowns (0 or 1) enter neither the objective nor the constraints.
+
+    The probe is an unbounded unknown with an empty row and column in the KKT matrix, so an
+    unregularized factorization is singular. In its first three iterations IPOPT then finds the
+    Hessian "structurally degenerate" (``PDPerturbationHandler``: the system is singular with
+    no regularization and regular with one) and from then on begins every iteration's
+    factorization from a third of the last regularization, instead of an unregularized one
+    that, with a nonconvex Hessian, has the wrong inertia and is thrown away
+    (``SolverOptions.skip_unperturbed``). With a Hessian that needs no regularization the
+    first try still succeeds and the regularization decays by 3 per iteration towards
+    IPOPT's ``min_hessian_perturbation`` (1e-20). The probe's step is always zero.
+    """
+    x = ca.MX.sym("x", functions["objective"].size1_in(0) + n_probe)
+    z = x[: x.numel() - n_probe]
+    lam_f, lam_g, p = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", m), ca.MX.sym("p", 0)
+    g = functions["constraints"](z)
+    jac = ca.horzcat(functions["jacobian"](z), ca.MX(m, n_probe))
+    hess = ca.diagcat(functions["hessian"](z, lam_f, lam_g), ca.MX(n_probe, n_probe))
+    nlp = {"x": x, "f": functions["objective"](z), "g": g}
+    return x, nlp, {"jac_g": ca.Function("nlp_jac_g", [x, p], [g, jac]),
+                    "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess])}
