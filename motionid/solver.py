@@ -84,7 +84,8 @@ class SolverOptions:
         Start every iteration's factorization from the last Hessian regularization instead of
         an unregularized one. ``None`` (default) leaves it to the law: on where its Hessian of
         the Lagrangian is indefinite in most iterations
-        (:attr:`~motionid.controllers.base.Controller.indefinite_hessian`, the networks).
+        (:attr:`~motionid.controllers.base.Controller.indefinite_hessian`: the networks and
+        LSCTD).
         IPOPT factorizes the KKT matrix unregularized first in every iteration and, when the
         inertia is wrong (a Hessian that is not convex), factorizes it again with a
         regularization, so with an indefinite Hessian that first factorization is always

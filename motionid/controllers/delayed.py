@@ -109,6 +109,10 @@ class LSCTD(Controller):
     """
 
     name = "lsctd"
+    #: its delayed gains times the delayed states are bilinear, as PD's are, but over four
+    #: times and 34 parameters: skipping IPOPT's unregularized factorization made a start on
+    #: 100 s 3.7x faster (BENCHMARKS.md, "One factorization fewer per iteration")
+    indefinite_hessian = True
 
     def __init__(self, delays: Sequence[float] = (0.0, 0.06, 0.12, 0.18)) -> None:
         try:

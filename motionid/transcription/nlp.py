@@ -316,9 +316,10 @@ def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int):
     unknowns (0 or 1) enter neither the objective nor the constraints.
 
     The probe is an unbounded unknown with an empty row and column in the KKT matrix, so an
-    unregularized factorization is singular. In its first three iterations IPOPT then finds the
-    Hessian "structurally degenerate" (``PDPerturbationHandler``: the system is singular with
-    no regularization and regular with one) and from then on begins every iteration's
+    unregularized factorization is singular. After three such tests (in the first iteration
+    or three) IPOPT takes the Hessian for "structurally degenerate" (``PDPerturbationHandler``:
+    singular with no regularization, regular with one; the log shows ``Dh``) and from then on
+    begins every iteration's
     factorization from a third of the last regularization, instead of an unregularized one
     that, with a nonconvex Hessian, has the wrong inertia and is thrown away
     (``SolverOptions.skip_unperturbed``). With a Hessian that needs no regularization the
