@@ -1,4 +1,5 @@
-"""Time per start with and without ``SolverOptions.skip_unperturbed``, per standing law.
+"""Time per start with and without ``SolverOptions.skip_unperturbed`` (or with two values of
+another solver option, ``--option``), per standing law.
 
 Each law is started at the optimum of the simpler law it contains (``motionid.nesting``: FPD
 and the table from PD, FPDTD, LSCTD and the networks from FPD), on ``wang2020_p5_t3`` from
@@ -11,6 +12,10 @@ Usage::
 
     python benchmarks/skip_unperturbed.py --laws pd fpd fpdtd lsctd nn table --length 100 \\
         --repeats 3 --output benchmarks/skip_unperturbed.json
+    python benchmarks/skip_unperturbed.py --option mumps_scaling --values 0 8 --laws fpd lsctd
+
+The other settings stay at their defaults (``skip_unperturbed`` by law when ``--option`` is
+another one). "off" in the table is the first value, "on" the second.
 """
 
 from __future__ import annotations
@@ -43,8 +48,13 @@ def main(argv=None) -> int:
                     help="iteration limit; a low one compares the cost of the same iterations "
                          "(they are the same with either setting until the regularization "
                          "would have dropped to zero)")
+    ap.add_argument("--option", default="skip_unperturbed",
+                    help="the SolverOptions field (or IPOPT option) compared [skip_unperturbed]")
+    ap.add_argument("--values", nargs=2, type=json.loads, default=[False, True],
+                    help="its two values, as JSON [false true]")
     ap.add_argument("--output", type=Path)
     a = ap.parse_args(argv)
+    first, second = a.values
 
     full = bundled_recording().filtered(6.0)
     rec = full.window(160.0, 160.0 + a.length)
@@ -61,19 +71,21 @@ def main(argv=None) -> int:
         src = "pd" if law == "pd" else NESTS_IN[law][0]
         for r in range(a.repeats):
             for skip in ((False, True) if r % 2 == 0 else (True, False)):
-                opts = {"skip_unperturbed": skip, "max_wall_time": a.max_wall_time,
+                opts = {a.option: second if skip else first, "max_wall_time": a.max_wall_time,
                         "max_iter": a.max_iter}
                 res = identify(rec, ctrl, starts=0, start_from=inner[src], solver_options=opts,
                                **common)
                 s = res.starts[0]
-                rows.append({"law": law, "skip_unperturbed": skip, "repeat": r,
+                rows.append({"law": law, "skip_unperturbed": skip, a.option: opts[a.option],
+                             "repeat": r,
                              "status": s.status, "iterations": s.iterations,
                              "seconds": s.seconds,
                              "seconds_per_iteration": s.seconds / max(s.iterations, 1),
                              "rms_deg": float(np.degrees(s.rms_total)) if s.success else None})
-                print(f"{law:6s} skip={skip!s:5s} repeat {r}: {s.status}, {s.iterations} it, "
+                print(f"{law:6s} {a.option}={opts[a.option]!s:5s} repeat {r}: {s.status}, {s.iterations} it, "
                       f"{s.seconds:.1f} s, fit {rows[-1]['rms_deg']}", flush=True)
-    print("\n| law | off: s (median), it | on: s (median), it | fit off / on [deg] | "
+    print(f"\n{a.option}: off = {first}, on = {second}\n"
+          "| law | off: s (median), it | on: s (median), it | fit off / on [deg] | "
           "s per iteration off / on | time ratio off / on |\n|---|---|---|---|---|---|")
     summary = []
     for law in a.laws:
@@ -93,7 +105,8 @@ def main(argv=None) -> int:
     if a.output:
         a.output.write_text(json.dumps({
             "machine": platform.processor() or platform.machine(), "python": sys.version,
-            "date": time.strftime("%Y-%m-%d %H:%M"), "length_s": a.length, "runs": rows,
+            "date": time.strftime("%Y-%m-%d %H:%M"), "length_s": a.length,
+            "option": a.option, "values": [first, second], "runs": rows,
             "summary": summary}, indent=1))
     return 0
 

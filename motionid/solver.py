@@ -85,13 +85,13 @@ class SolverOptions:
         an unregularized one. ``None`` (default) leaves it to the law: on where its Hessian of
         the Lagrangian is indefinite in most iterations
         (:attr:`~motionid.controllers.base.Controller.indefinite_hessian`: the networks and
-        LSCTD).
+        LSCTD; the walking identification follows it too, off by default).
         IPOPT factorizes the KKT matrix unregularized first in every iteration and, when the
         inertia is wrong (a Hessian that is not convex), factorizes it again with a
         regularization, so with an indefinite Hessian that first factorization is always
         wasted. No IPOPT option skips it; IPOPT does so by itself only once it has found the
-        Hessian *structurally* singular in three tests. ``transcribe`` therefore adds one
-        unbounded unknown that enters nothing (an empty row of the KKT matrix): the first
+        Hessian *structurally* singular in three tests. ``transcribe`` (and the walking
+        transcription) therefore adds one unbounded unknown that enters nothing (an empty row of the KKT matrix): the first
         iterations pay a few extra factorizations, every later one starts from a third of
         the last regularization, and the unknown never moves. Where the unregularized
         factorization would have been accepted (PD's Hessian), the regularization added
@@ -176,6 +176,13 @@ class SolverOptions:
             opts.update(WARM_START)
         opts.update(self.extra)
         return opts
+
+    def probe(self, indefinite_hessian: bool) -> bool:
+        """Whether the NLP gets the unknown that makes IPOPT skip the unregularized
+        factorizations (``skip_unperturbed``; ``None`` follows ``indefinite_hessian``, the
+        law's). Only with the exact Hessian: L-BFGS's is positive definite."""
+        skip = indefinite_hessian if self.skip_unperturbed is None else self.skip_unperturbed
+        return bool(skip) and self.hessian == "exact"
 
     @classmethod
     def from_mapping(cls, data: dict | None) -> SolverOptions:

@@ -145,3 +145,19 @@ def test_by_default_only_laws_with_an_indefinite_hessian_get_the_probe(small, re
                                               plant, NN())
     assert transcribe(nn).n_probe == 1
     assert transcribe(nn, SolverOptions(skip_unperturbed=False)).n_probe == 0
+
+
+@pytest.mark.parametrize(("skip", "hessian", "law", "want"), [
+    (None, "exact", False, False), (None, "exact", True, True), (True, "exact", False, True),
+    (False, "exact", True, False), (True, "limited-memory", True, False)])
+def test_probe_follows_the_law_unless_set_and_never_with_lbfgs(skip, hessian, law, want):
+    assert SolverOptions(skip_unperturbed=skip, hessian=hessian).probe(law) is want
+
+
+def test_walking_law_gets_the_probe_only_when_asked():
+    """Measured on the gait NLP (BENCHMARKS.md, "One factorization fewer per iteration")."""
+    from motionid.controllers.footplacement import FootPlacementController
+
+    law = FootPlacementController.indefinite_hessian
+    assert not SolverOptions().probe(law)
+    assert SolverOptions(skip_unperturbed=True).probe(law)

@@ -161,3 +161,50 @@ def test_ik_references_satisfy_the_swing_ik_rows(plant):
             np.testing.assert_allclose(ik_residual(refs[k, 0], refs[k, 1], ax, ay, ctrl.thigh, ctrl.shank)
                                        * IK_SCALE, 0.0, atol=1e-10)
     np.testing.assert_allclose(refs[sch.kind == 0], tw.tied_references(x)[sch.kind == 0])
+
+
+
+def _open_loop_walk(plant, seconds: float):
+    """Open-loop tracking NLP of ``seconds`` of Winter's gait at 1.2 m/s and its start."""
+    from dataclasses import replace
+
+    from motionid.walking.synthetic import initial_states
+    from motionid.walking.transcription import TranscribedWalking
+
+    ctrl, y_target = make_controller(plant)
+    t = np.arange(0, seconds + 1e-4, 0.02)
+    st = {"right": ((t < 0.3) | (t >= 0.7)).astype(int), "left": np.ones(t.size, int)}
+    sch = schedule_nodes(t, swings_from_stance(t, st))
+    ang = reference.reference_angles(t, 1.2)
+    p = np.array([0.9, 1.1, 800, 60, 500, 30.0])
+    pb = WalkingProblem(plant, ctrl, y_target, replace(sch, kind=np.zeros_like(sch.kind)),
+                        -1.2 * np.ones(t.size), ang, p, p, effort=1e-3)
+    tw = TranscribedWalking(pb)
+    return tw, tw.pack(initial_states(plant, t, ang), None, None, p)
+
+
+def _ipopt_rows(text: str) -> list[list[str]]:
+    return [line.split() for line in text.splitlines()
+            if line[:4].strip().isdigit() and len(line.split()) >= 10]
+
+
+def test_probe_unknown_regularizes_every_walking_iteration(plant, tmp_path):
+    """With the probe (``skip_unperturbed``) the walking NLP has one more unknown, IPOPT finds
+    the Hessian structurally degenerate and regularizes every later iteration (lg(rg) never
+    "-"), where without it some iterations go unregularized; the returned iterate has the NLP's
+    own size."""
+    tw, z0 = _open_loop_walk(plant, 1.0)
+    runs = {}
+    for probe in (False, True):
+        log = tmp_path / f"ipopt_{probe}.log"
+        opts = {"max_iter": 25, "print_level": 0, "sb": "yes", "output_file": str(log),
+                "file_print_level": 5}
+        solver, _ = tw.solver(opts, None, probe)
+        assert solver.size1_in("x0") == tw.n_unknowns + int(probe)
+        sol = tw.solve(z0, opts, fix_parameters=True, probe=probe)
+        assert sol.iterations == 25 and np.all(np.isfinite(sol.states))
+        assert sol.states.shape == (tw.problem.n_nodes, NX)
+        runs[probe] = [r[6] != "-" for r in _ipopt_rows(log.read_text())[4:]]
+    assert all(runs[True]), runs[True]
+    assert not all(runs[False]), runs[False]
+

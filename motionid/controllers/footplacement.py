@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -115,6 +115,13 @@ class FootPlacementController:
     gravity : float
         [m/s^2].
     """
+
+    #: Whether the gait NLP skips IPOPT's unregularized factorizations by default
+    #: (``SolverOptions.skip_unperturbed``). IPOPT regularizes its Hessian in most iterations,
+    #: but on the 10 s acceptance problem skipping saved 3 % of the time and ended the start at
+    #: a 9 % higher objective (BENCHMARKS.md, "One factorization fewer per iteration"), so it
+    #: is off; ``skip_unperturbed=True`` turns it on.
+    indefinite_hessian: ClassVar[bool] = False
 
     path_x: SwingPath
     path_y: SwingPath

@@ -287,9 +287,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
-    skip = (ctrl.indefinite_hessian if options.skip_unperturbed is None
-            else options.skip_unperturbed)
-    n_probe = int(skip and options.hessian == "exact")
+    n_probe = int(options.probe(ctrl.indefinite_hessian))
     x, nlp, derivatives = _with_probe(functions, n_probe, m)
     solver_opts = {"ipopt": options.ipopt(pb.episodes), "print_time": False, "error_on_fail": False,
                    "jac_g": derivatives["jac_g"]}

@@ -234,6 +234,7 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
     pb = walking_problem(recording, options.get("plant"), options.get("window"),
                          options.get("bounds"), options.get("effort", 1e-6),
                          options.get("smoothness", 0.0))
+    probe = solver_options.probe(pb.controller.indefinite_hessian)
     t0 = _time.perf_counter()
     tw = TranscribedWalking(pb)
     names = pb.controller.parameter_names
@@ -254,7 +255,7 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         tw0 = TranscribedWalking(replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT)))
         mid = 0.5 * (pb.lower + pb.upper)
         open_loop = tw0.solve(tw0.pack(x0, None, None, mid), opts, fix_parameters=True,
-                              progress_every=every)
+                              progress_every=every, probe=probe)
         if open_loop.success:
             x0, tau0 = open_loop.states, open_loop.torques
     build = _time.perf_counter() - t0
@@ -266,10 +267,11 @@ def identify_walking(recording: WalkingRecording, **options: Any) -> WalkingIden
         z0 = tw.pack(x0, tau0, refs0, p0)
         first = None
         if two_stage:  # first the states with the start's gains held, then everything
-            first = tw.solve(z0, opts, seed=s, fix_parameters=True, progress_every=every)
+            first = tw.solve(z0, opts, seed=s, fix_parameters=True, progress_every=every,
+                             probe=probe)
             if first.success:
                 z0 = tw.pack(first.states, first.torques, first.references, p0)
-        sol = tw.solve(z0, opts, seed=s, progress_every=every)
+        sol = tw.solve(z0, opts, seed=s, progress_every=every, probe=probe)
         if first is not None:
             sol = replace(sol, iterations=sol.iterations + first.iterations,
                           seconds=sol.seconds + first.seconds,

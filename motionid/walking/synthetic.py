@@ -148,7 +148,8 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     so = SolverOptions.from_mapping({"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000,
                                      **(solver_options or {})})
     t0 = _time.perf_counter()
-    sol = tw.solve(z0, so.ipopt(), seed=seed, progress_every=so.progress_every)
+    sol = tw.solve(z0, so.ipopt(), seed=seed, progress_every=so.progress_every,
+                   probe=so.probe(ctrl.indefinite_hessian))
     seconds = _time.perf_counter() - t0
     if not sol.success:
         raise MotionIdError(f"synthetic walking at {speed} m/s, {duration} s: the tracking "

@@ -284,20 +284,28 @@ class TranscribedWalking:
         upper = np.r_[uw.T.ravel(), pb.upper / scale]
         return lower, upper
 
-    def solver(self, options: dict, progress_every: float | None = None
+    def solver(self, options: dict, progress_every: float | None = None, probe: bool = False
                ) -> tuple[ca.Function, IterationReporter | None]:
         """The IPOPT solver (built on first use per option set) and, with ``progress_every``
-        [s], the :class:`IterationReporter` that prints its progress lines to stderr."""
-        key = repr((sorted(options.items()), progress_every))
+        [s], the :class:`IterationReporter` that prints its progress lines to stderr.
+
+        With ``probe`` the unknowns end with one that enters nothing, so that IPOPT starts
+        every iteration's factorization from the last regularization
+        (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
+        """
+        key = repr((sorted(options.items()), progress_every, bool(probe)))
         cache = self.__dict__.setdefault("_solvers", {})
         if key not in cache:
+            nlp = dict(self._nlp)
+            if probe:
+                nlp["x"] = ca.vertcat(nlp["x"], ca.MX.sym("probe"))
             opts = {"ipopt": options, "print_time": False}
             reporter = None
             if progress_every is not None:
-                reporter = IterationReporter("walking", self._nlp["x"].numel(),
-                                             self._nlp["g"].numel(), progress_every)
+                reporter = IterationReporter("walking", nlp["x"].numel(), nlp["g"].numel(),
+                                             progress_every)
                 opts["iteration_callback"] = reporter
-            cache[key] = ca.nlpsol("walking", "ipopt", self._nlp, opts), reporter
+            cache[key] = ca.nlpsol("walking", "ipopt", nlp, opts), reporter
         return cache[key]
 
     def pack(self, states: np.ndarray, torques: np.ndarray | None, refs: np.ndarray | None,
@@ -360,11 +368,12 @@ class TranscribedWalking:
         return w[:, 0:NX], tau, w[:, NX + NTAU:], p_scaled * pb.controller.scale()
 
     def solve(self, z0: np.ndarray, options: dict, seed: int = 0, fix_parameters: bool = False,
-              progress_every: float | None = None) -> WalkingSolution:
+              progress_every: float | None = None, probe: bool = False) -> WalkingSolution:
         """Run IPOPT from ``z0``; failures are returned with IPOPT's status, never raised.
 
         With ``fix_parameters`` the controller parameters stay at their values in ``z0``;
-        ``progress_every`` [s] prints progress lines during the solve (``None``: silent).
+        ``progress_every`` [s] prints progress lines during the solve (``None``: silent);
+        ``probe`` skips IPOPT's unregularized factorizations (see :meth:`solver`).
         """
         pb = self.problem
         names = pb.controller.parameter_names
@@ -376,10 +385,12 @@ class TranscribedWalking:
         z0 = np.clip(z0, lower, upper)
         t0 = _time.perf_counter()
         try:
-            solver, reporter = self.solver(options, progress_every)
+            solver, reporter = self.solver(options, progress_every, probe)
             if reporter is not None:
                 reporter.begin(seed)
-            res = solver(x0=z0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0)
+            free = np.full(int(bool(probe)), np.inf)
+            res = solver(x0=np.r_[z0, np.zeros(free.size)], lbx=np.r_[lower, -free],
+                         ubx=np.r_[upper, free], lbg=0.0, ubg=0.0)
             stats = solver.stats()
         except Exception as exc:  # noqa: BLE001 - a failed start is recorded, never raised
             return WalkingSolution("Exception", False, str(exc), 0, _time.perf_counter() - t0,
@@ -387,7 +398,7 @@ class TranscribedWalking:
                                    pb.time, np.full((n, NX), np.nan), np.full((n, NTAU), np.nan),
                                    np.full((n, 2), np.nan), seed)
         seconds = _time.perf_counter() - t0
-        z = np.asarray(res["x"]).ravel()
+        z = np.asarray(res["x"]).ravel()[: self.n_unknowns]
         states, tau, refs, p = self.unpack(z)
         status = stats.get("return_status", "unknown")
         success = bool(stats.get("success", False))
