@@ -6,6 +6,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Any
 
+import casadi as ca
+
 from motionid.errors import MotionIdError
 
 #: IPOPT settings of a start near an optimum (``SolverOptions.warm_start``).
@@ -26,6 +28,22 @@ MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 
 #: The values IPOPT accepts for ``mumps_scaling`` (MUMPS ICNTL(8)).
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
+
+
+def ipopt_nlpsol(name: str, nlp: dict, options: dict) -> ca.Function:
+    """``casadi.nlpsol(name, "ipopt", nlp, options)``, where IPOPT's refusal of an option (a
+    name it does not know, a value of the wrong type) is a :class:`MotionIdError` that names
+    the IPOPT options given, instead of CasADi's ``RuntimeError``."""
+    try:
+        return ca.nlpsol(name, "ipopt", nlp, options)
+    except RuntimeError as exc:
+        text = str(exc)
+        if "IpoptInterface::finalize" not in text:
+            raise
+        reason = text.strip().splitlines()[-1].split(": ", 1)[-1].strip()
+        given = {k: v for k, v in options.get("ipopt", {}).items() if k != "sb"}
+        raise MotionIdError(f"IPOPT rejected the solver options ({reason}); the IPOPT options "
+                            f"were {given}") from None
 
 
 def _is_positive_number(v: Any) -> bool:
@@ -91,9 +109,10 @@ class SolverOptions:
         regularization, so with an indefinite Hessian that first factorization is always
         wasted. No IPOPT option skips it; IPOPT does so by itself only once it has found the
         Hessian *structurally* singular in three tests. ``transcribe`` (and the walking
-        transcription) therefore adds one unbounded unknown that enters nothing (an empty row of the KKT matrix): the first
-        iterations pay a few extra factorizations, every later one starts from a third of
-        the last regularization, and the unknown never moves. Where the unregularized
+        transcription) therefore adds one unbounded unknown that enters nothing (an empty
+        row of the KKT matrix): the first iterations pay a few extra factorizations, every
+        later one starts from a third of the last regularization, and the unknown never
+        moves. Where the unregularized
         factorization would have been accepted (PD's Hessian), the regularization added
         instead decays by 3 per iteration; it changes the last iterations' path. Measured
         per law in BENCHMARKS.md ("One factorization fewer per iteration").

@@ -161,3 +161,12 @@ def test_walking_law_gets_the_probe_only_when_asked():
     law = FootPlacementController.indefinite_hessian
     assert not SolverOptions().probe(law)
     assert SolverOptions(skip_unperturbed=True).probe(law)
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ({"bogus_opt": 3}, r"No such IPOPT option: bogus_opt\).*'bogus_opt': 3"),
+    ({"mumps_pivtol": "x"}, r"type mismatch\).*'mumps_pivtol': 'x'")])
+def test_an_option_ipopt_refuses_is_named_not_a_casadi_traceback(small, extra, message):
+    pb, _ = small
+    with pytest.raises(MotionIdError, match=message):
+        transcribe(pb, SolverOptions.from_mapping(extra))

@@ -26,7 +26,7 @@ from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
-from motionid.solver import SolverOptions
+from motionid.solver import SolverOptions, ipopt_nlpsol
 from motionid.transcription.assembly import Scatter, SharedNodeSum
 from motionid.transcription.checkpoint import Checkpoint
 from motionid.transcription.iteration_report import IterationReporter
@@ -300,7 +300,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         reporter = IterationReporter(ctrl.name, x.numel(), m, options.progress_every,
                                      objective_unit="deg²", checkpoint=checkpoint)
         solver_opts["iteration_callback"] = reporter
-    solver = ca.nlpsol("identify", "ipopt", nlp, solver_opts)
+    solver = ipopt_nlpsol("identify", nlp, solver_opts)
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,

@@ -43,6 +43,7 @@ from motionid.controllers.footplacement import (
 )
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
+from motionid.solver import ipopt_nlpsol
 from motionid.transcription.iteration_report import IterationReporter
 from motionid.walking.schedule import NodeSchedule
 
@@ -305,7 +306,7 @@ class TranscribedWalking:
                 reporter = IterationReporter("walking", nlp["x"].numel(), nlp["g"].numel(),
                                              progress_every)
                 opts["iteration_callback"] = reporter
-            cache[key] = ca.nlpsol("walking", "ipopt", nlp, opts), reporter
+            cache[key] = ipopt_nlpsol("walking", nlp, opts), reporter
         return cache[key]
 
     def pack(self, states: np.ndarray, torques: np.ndarray | None, refs: np.ndarray | None,
