@@ -38,19 +38,28 @@ def _prepare(recording, args):
     return recording
 
 
+def _assignments(items: list[str] | None, flag: str, strings: bool = False) -> dict:
+    """``NAME=VALUE`` items of a repeated ``flag`` as a dictionary, each value read as JSON (a
+    number, list, true/false); with ``strings`` a value that is not JSON is kept as text."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise MotionIdError(f"{flag} expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            out[k] = json.loads(v)
+        except json.JSONDecodeError:
+            if not strings:
+                raise MotionIdError(f"{flag} {k}: {v!r} is not a number, list or "
+                                    "JSON value") from None
+            out[k] = v
+    return out
+
+
 def _controller_from_args(args, recording=None):
     from motionid.controllers import LookupTable, make_controller
 
-    options = {}
-    for item in getattr(args, "controller_option", None) or []:
-        if "=" not in item:
-            raise MotionIdError(f"--controller-option expects NAME=VALUE, got {item!r}")
-        k, v = item.split("=", 1)
-        try:
-            options[k] = json.loads(v)
-        except json.JSONDecodeError:
-            raise MotionIdError(f"--controller-option {k}: {v!r} is not a number, list or "
-                                "JSON value") from None
+    options = _assignments(getattr(args, "controller_option", None), "--controller-option")
     if args.controller == "table" and recording is not None and "ranges" not in options:
         return LookupTable.for_data(recording, **options)  # the grid spans the data
     return make_controller(args.controller, **options)
@@ -98,7 +107,17 @@ def solver_options_from_args(args) -> dict:
     if getattr(args, "checkpoint", None):
         out["checkpoint"] = args.checkpoint
         out["checkpoint_every"] = args.checkpoint_every
-    return out
+    given = _assignments(getattr(args, "solver_option", None), "--solver-option", strings=True)
+    for k in given:
+        if k in _SOLVER_FLAGS:
+            raise MotionIdError(f"--solver-option {k}: use {_SOLVER_FLAGS[k]} for this setting")
+    return {**out, **given}
+
+
+#: Solver settings that have a flag of their own (``--solver-option`` refuses them).
+_SOLVER_FLAGS = {"max_iter": "--max-iter", "max_wall_time": "--max-wall-time",
+                 "progress_every": "--progress-every", "checkpoint": "--checkpoint",
+                 "checkpoint_every": "--checkpoint-every"}
 
 
 def _print_table(results: dict[str, dict]) -> None:
@@ -291,6 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "by the start's seed (needed with several starts)")
     i.add_argument("--checkpoint-every", type=cli_types.seconds, default=60.0,
                    help="least time between two checkpoint writes [s] [60]")
+    i.add_argument("--solver-option", action="append", metavar="NAME=VALUE",
+                   help="a motionid.solver.SolverOptions field or an IPOPT option by its IPOPT "
+                        "name, e.g. mumps_scaling=8, skip_unperturbed=true, tol=1e-6 "
+                        "(repeatable)")
     i.add_argument("--episodes", type=int, default=1,
                    help="episodes of stochastic identification, each with its own fixed torque "
                         "noise [1 = deterministic]")

@@ -87,6 +87,15 @@ def test_identify_with_episodes_records_them(tmp_path, capsys):
      "--progress-every must be >= 0 seconds, got -5"),
     (["identify", "{folder}", "--max-wall-time", "0", "--output", "x.json"],
      "max_wall_time must be positive, got 0"),
+    (["identify", "{folder}", "--solver-option", "max_iter=5", "--output", "x.json"],
+     "--solver-option max_iter: use --max-iter for this setting"),
+    (["identify", "{folder}", "--solver-option", "mumps_scaling", "--output", "x.json"],
+     "--solver-option expects NAME=VALUE, got 'mumps_scaling'"),
+    (["identify", "{folder}", "--solver-option", "mumps_scaling=5.5", "--output", "x.json"],
+     "mumps_scaling must be one of"),
+    (["identify", "{folder}", "--window", "170", "172", "--controller", "pd", "--starts", "1",
+      "--solver-option", "bogus_opt=3", "--output", "x.json"],
+     "No such IPOPT option: bogus_opt"),
     (["simulate", "--param", "kp_knee=3", "--output", "x.csv"], "kp_knee"),
     (["simulate", "--param", "kp_ankle=abc", "--output", "x.csv"], "abc"),
 ])
@@ -129,3 +138,15 @@ def test_seeds_and_filter_cutoffs_are_checked_at_the_command_line(capsys, args, 
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert needle in err and "Traceback" not in err
+
+
+def test_solver_options_from_the_command_line_reach_the_solver_settings():
+    from motionid.cli import build_parser, solver_options_from_args
+
+    args = build_parser().parse_args(
+        ["identify", "rec.csv", "--output", "o.json", "--max-iter", "50", "--solver-option",
+         "mumps_scaling=8", "--solver-option", "skip_unperturbed=true", "--solver-option",
+         "linear_solver=spral"])
+    got = solver_options_from_args(args)
+    assert got["max_iter"] == 50 and got["mumps_scaling"] == 8
+    assert got["skip_unperturbed"] is True and got["linear_solver"] == "spral"
