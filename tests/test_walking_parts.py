@@ -208,3 +208,9 @@ def test_probe_unknown_regularizes_every_walking_iteration(plant, tmp_path):
     assert all(runs[True]), runs[True]
     assert not all(runs[False]), runs[False]
 
+
+
+def test_an_ipopt_option_the_walking_solve_refuses_is_raised_by_name(plant):
+    tw, z0 = _open_loop_walk(plant, 1.0)
+    with pytest.raises(MotionIdError, match="No such IPOPT option: bogus_opt"):
+        tw.solve(z0, {"bogus_opt": 1}, fix_parameters=True)

@@ -384,9 +384,9 @@ class TranscribedWalking:
         if fix_parameters:
             lower[NW * n:] = upper[NW * n:] = z0[NW * n:]
         z0 = np.clip(z0, lower, upper)
+        solver, reporter = self.solver(options, progress_every, probe)  # bad options raise
         t0 = _time.perf_counter()
         try:
-            solver, reporter = self.solver(options, progress_every, probe)
             if reporter is not None:
                 reporter.begin(seed)
             free = np.full(int(bool(probe)), np.inf)
