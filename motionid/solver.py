@@ -82,10 +82,12 @@ class SolverOptions:
         against 369, and from the *measured* states it made NN on 30 s far slower.
     mumps_scaling : int, optional
         MUMPS's scaling of the KKT matrix (IPOPT's ``mumps_scaling``). ``None`` (default)
-        chooses by the problem: 0 (off) with one episode, whose unknowns and rows are already
-        scaled to order one, and MUMPS's own scaling made FPD solves on the bundled recording
-        about 7 times slower (119 s vs 17 s for one start, same optimum; PD unchanged). With
-        several episodes see ``MULTI_EPISODE``.
+        chooses by the problem: with one episode the law's
+        (:attr:`~motionid.controllers.base.Controller.mumps_scaling`): 0 (off) for most,
+        whose unknowns and rows are already scaled to order one (MUMPS's automatic scaling 77
+        made FPD solves on the bundled recording about 7 times slower, 119 s vs 17 s for one
+        start, same optimum; PD unchanged), and 8 for LSCTD, whose random starts otherwise
+        stall MUMPS. With several episodes see ``MULTI_EPISODE``.
     progress_every : float, optional
         Print a progress line (iteration, objective, constraint violation, elapsed time) to
         stderr at most every this many seconds during one solve [s]; ``None`` (default):
@@ -168,13 +170,16 @@ class SolverOptions:
         if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
-    def ipopt(self, episodes: int = 1) -> dict[str, Any]:
+    def ipopt(self, episodes: int = 1, law_scaling: int = 0) -> dict[str, Any]:
         """The ``ipopt.*`` dictionary for ``casadi.nlpsol``.
 
         Parameters
         ----------
         episodes : int
             Episodes of the problem; above 1 the ``MULTI_EPISODE`` MUMPS settings apply.
+        law_scaling : int
+            MUMPS scaling of a one-episode problem unless ``mumps_scaling`` is set: the law's
+            (:attr:`~motionid.controllers.base.Controller.mumps_scaling`).
         """
         opts = {
             "tol": self.tol,
@@ -185,7 +190,7 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
-            "mumps_scaling": 0,
+            "mumps_scaling": law_scaling,
         }
         if episodes > 1:
             opts.update(MULTI_EPISODE)

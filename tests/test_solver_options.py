@@ -31,6 +31,22 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
     assert SolverOptions.from_mapping({"mumps_scaling": 8}).mumps_scaling == 8
 
 
+def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypatch):
+    from motionid.controllers import LSCTD, PD
+
+    assert PD.mumps_scaling == 0 and LSCTD.mumps_scaling == 8
+    assert SolverOptions().ipopt(1, 8)["mumps_scaling"] == 8
+    assert SolverOptions().ipopt(3, 8)["mumps_scaling"] == MULTI_EPISODE["mumps_scaling"]
+    assert SolverOptions(mumps_scaling=0).ipopt(1, 8)["mumps_scaling"] == 0
+    seen = []
+    original = SolverOptions.ipopt
+    monkeypatch.setattr(SolverOptions, "ipopt",
+                        lambda self, *a: seen.append(a) or original(self, *a))
+    pb, _ = small
+    transcribe(pb)
+    assert seen == [(pb.episodes, pb.controller.mumps_scaling)]
+
+
 @pytest.mark.parametrize("kwargs, message", [
     ({"mumps_scaling": 9}, "mumps_scaling must be one of .* or None, got 9"),
     ({"warm_start": "yes"}, "warm_start must be True or False, got 'yes'"),

@@ -37,6 +37,10 @@ Rules for implementers
    regularize in most iterations (measured, see BENCHMARKS.md); IPOPT then begins each
    iteration's factorization from the last regularization instead of an unregularized one
    (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
+13. :attr:`mumps_scaling` is MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode: 0
+   (off) unless the law's starts drive the matrix over so many orders of magnitude that MUMPS
+   delays most pivots (measured, see BENCHMARKS.md); ``SolverOptions.mumps_scaling``
+   overrides it.
 """
 
 from __future__ import annotations
@@ -61,6 +65,8 @@ class Controller(ABC):
     n_tau: int = 2
     #: Rule 12: IPOPT must regularize this law's Hessian in most iterations.
     indefinite_hessian: bool = False
+    #: Rule 13: MUMPS scaling (ICNTL(8)) of a one-episode problem.
+    mumps_scaling: int = 0
 
     @property
     @abstractmethod

@@ -113,6 +113,12 @@ class LSCTD(Controller):
     #: times and 34 parameters: skipping IPOPT's unregularized factorization made a start on
     #: 100 s 3.7x faster (BENCHMARKS.md, "One factorization fewer per iteration")
     indefinite_hessian = True
+    #: from uniform random starts the dual infeasibility reaches 1e10 and the regularization
+    #: 1e7 within ten iterations; unscaled, MUMPS then delays so many pivots that one
+    #: factorization holds 20x the entries and takes minutes. Scaled (8), none did: 10 random
+    #: starts on 100 s, 3 converged and none stalled, against 1 of 8 and 2 stalls unscaled
+    #: (BENCHMARKS.md, "MUMPS stalls")
+    mumps_scaling = 8
 
     def __init__(self, delays: Sequence[float] = (0.0, 0.06, 0.12, 0.18)) -> None:
         try:

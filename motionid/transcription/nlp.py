@@ -289,8 +289,8 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     }
     n_probe = int(options.probe(ctrl.indefinite_hessian))
     x, nlp, derivatives = _with_probe(functions, n_probe, m)
-    solver_opts = {"ipopt": options.ipopt(pb.episodes), "print_time": False, "error_on_fail": False,
-                   "jac_g": derivatives["jac_g"]}
+    solver_opts = {"ipopt": options.ipopt(pb.episodes, ctrl.mumps_scaling), "print_time": False,
+                   "error_on_fail": False, "jac_g": derivatives["jac_g"]}
     if options.hessian == "exact":
         solver_opts["hess_lag"] = derivatives["hess_lag"]
     reporter = None
