@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
+import numpy as np
 
 from motionid.errors import MotionIdError
 
@@ -44,6 +45,15 @@ def ipopt_nlpsol(name: str, nlp: dict, options: dict) -> ca.Function:
         given = {k: v for k, v in options.get("ipopt", {}).items() if k != "sb"}
         raise MotionIdError(f"IPOPT rejected the solver options ({reason}); the IPOPT options "
                             f"were {given}") from None
+
+
+def with_probe(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, n_probe: int
+               ) -> dict[str, np.ndarray]:
+    """``x0``, ``lbx`` and ``ubx`` of a solver whose unknowns end with ``n_probe`` probes
+    (``SolverOptions.probe``): each starts at 0 and is unbounded."""
+    free = np.full(int(n_probe), np.inf)
+    return {"x0": np.r_[x0, np.zeros(free.size)], "lbx": np.r_[lower, -free],
+            "ubx": np.r_[upper, free]}
 
 
 def _is_positive_number(v: Any) -> bool:

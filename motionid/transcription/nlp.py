@@ -26,7 +26,7 @@ from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.errors import MotionIdError
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
-from motionid.solver import SolverOptions, ipopt_nlpsol
+from motionid.solver import SolverOptions, ipopt_nlpsol, with_probe
 from motionid.transcription.assembly import Scatter, SharedNodeSum
 from motionid.transcription.checkpoint import Checkpoint
 from motionid.transcription.iteration_report import IterationReporter
@@ -83,10 +83,9 @@ class TranscribedProblem:
         if self.reporter is not None:
             self.reporter.begin(seed)
         start = _time.perf_counter()
-        free = np.full(self.n_probe, np.inf)
         try:
-            out = self.solver(x0=np.r_[z0, np.zeros(self.n_probe)], lbx=np.r_[self.z_lower, -free],
-                              ubx=np.r_[self.z_upper, free], lbg=0.0, ubg=0.0)
+            out = self.solver(**with_probe(z0, self.z_lower, self.z_upper, self.n_probe),
+                              lbg=0.0, ubg=0.0)
             stats = self.solver.stats()
             status = str(stats.get("return_status", "Unknown"))
             success = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"

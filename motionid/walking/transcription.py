@@ -43,7 +43,7 @@ from motionid.controllers.footplacement import (
 )
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
-from motionid.solver import ipopt_nlpsol
+from motionid.solver import ipopt_nlpsol, with_probe
 from motionid.transcription.iteration_report import IterationReporter
 from motionid.walking.schedule import NodeSchedule
 
@@ -389,9 +389,7 @@ class TranscribedWalking:
         try:
             if reporter is not None:
                 reporter.begin(seed)
-            free = np.full(int(bool(probe)), np.inf)
-            res = solver(x0=np.r_[z0, np.zeros(free.size)], lbx=np.r_[lower, -free],
-                         ubx=np.r_[upper, free], lbg=0.0, ubg=0.0)
+            res = solver(**with_probe(z0, lower, upper, int(bool(probe))), lbg=0.0, ubg=0.0)
             stats = solver.stats()
         except Exception as exc:  # noqa: BLE001 - a failed start is recorded, never raised
             return WalkingSolution("Exception", False, str(exc), 0, _time.perf_counter() - t0,
