@@ -216,7 +216,9 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         FPD for FPDTD, LSCTD and the networks; :mod:`motionid.nesting`): its parameters,
         embedded in this law, are the first guess, and its state trajectory (interpolated onto
         this window's nodes) the states every start begins from, unless ``initial_states`` is
-        given (why the states matter: see ``initial_states``). It may also be this law's own
+        given (why the states matter: see ``initial_states``; LSCTD begins from the measured
+        states, which converged where the FPD optimum's did not, rule 14 of
+        :mod:`motionid.controllers.base`). It may also be this law's own
         result with fewer episodes (same noise seed): a stochastic PD whose deterministic
         optimum is unstable converges this way one episode at a time (4 episodes on 100 s of the
         bundled recording from the 3-episode optimum: 43 iterations; from the deterministic
@@ -272,7 +274,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         nested, nested_states = start_from(source, ctrl, problem.time, plant.state_names,
                                            episodes=problem.episodes)
         initial.insert(0, nested)
-        if start_states is None:
+        if start_states is None and nested_states is not None:
             problem = replace(problem, start_states=nested_states)
     guesses = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(initial)]
     guesses += [(i, start_parameters(problem, seed, i)) for i in range(starts)]

@@ -139,8 +139,12 @@ def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,
 
 def start_from(source: str | Path | Mapping[str, Any], controller: Controller, time: np.ndarray,
                state_names: tuple[str, ...], episodes: int = 1
-               ) -> tuple[np.ndarray, np.ndarray]:
+               ) -> tuple[np.ndarray, np.ndarray | None]:
     """Parameters and states [SI] of a start at a nested law's identified optimum.
+
+    The states are the result's trajectory, or ``None`` (start from the measured states) where
+    the law to identify is another one and does not take a simpler law's states
+    (:attr:`~motionid.controllers.base.Controller.nested_states`, rule 14).
 
     Parameters
     ----------
@@ -160,5 +164,9 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
     inner = result.get("controller")
     if result.get("parameters") is None:
         raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
-    return (embed(controller, str(inner), result["parameters"], result.get("controller_config")),
-            states_on(result, label, np.asarray(time, dtype=float), state_names, episodes))
+    parameters = embed(controller, str(inner), result["parameters"],
+                       result.get("controller_config"))
+    if inner != controller.name and not controller.nested_states:
+        return parameters, None
+    return parameters, states_on(result, label, np.asarray(time, dtype=float), state_names,
+                                 episodes)

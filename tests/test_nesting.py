@@ -1,6 +1,7 @@
 """Starting a law at the optimum of a simpler law it contains (motionid.nesting)."""
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -90,6 +91,27 @@ def test_states_are_interpolated_onto_the_new_nodes_and_a_short_result_is_reject
         start_from(path, make_controller("nn"), nodes, names)
     with pytest.raises(MotionIdError, match="nope.json: no such result file"):
         start_from(tmp_path / "nope.json", make_controller("nn"), nodes, names)
+
+
+def test_lsctd_from_fpd_begins_at_the_measured_states_but_resumes_its_own():
+    names = ("ankle", "hip", "ankle_rate", "hip_rate")
+    nodes = np.linspace(161.0, 169.0, 7)
+    lsctd = make_controller("lsctd")
+    p, x = start_from(_result(trajectory=False), lsctd, nodes, names)  # no states needed
+    assert x is None and p.shape == (34,)
+    own = _result()
+    own.update(controller="lsctd", parameters=lsctd.as_dict(p))
+    assert start_from(own, lsctd, nodes, names)[1].shape == (7, 4)
+    rec = bundled_recording().window(160.0, 166.0).filtered(6.0)
+    seen = []
+    with pytest.MonkeyPatch.context() as mp:
+        ident = sys.modules["motionid.identify"]  # the module, not the function of that name
+        mp.setattr(ident, "run_starts", lambda problem, *a, **k: seen.append(problem) or [])
+        mp.setattr(ident, "agreement", lambda *a: (None, 0, {}))
+        identify(rec, "lsctd", start_from=_result(160.0, 166.0), workers=1)
+        identify(rec, "nn", start_from=_result(160.0, 166.0), workers=1)
+    assert seen[0].start_states is None  # LSCTD: the measured states
+    np.testing.assert_allclose(seen[1].start_states[:, 2], 1.0)  # NN: the FPD result's
 
 
 def test_nn_from_an_identified_fpd_fits_at_least_as_well():

@@ -34,7 +34,8 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
 def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypatch):
     from motionid.controllers import LSCTD, PD
 
-    assert PD.mumps_scaling == 0 and LSCTD.mumps_scaling == 8
+    assert PD.mumps_scaling == 0 and PD.random_start_mumps_scaling is None
+    assert LSCTD.mumps_scaling == 0 and LSCTD.random_start_mumps_scaling == 8
     assert SolverOptions().ipopt(1, 8)["mumps_scaling"] == 8
     assert SolverOptions().ipopt(3, 8)["mumps_scaling"] == MULTI_EPISODE["mumps_scaling"]
     assert SolverOptions(mumps_scaling=0).ipopt(1, 8)["mumps_scaling"] == 0
@@ -43,8 +44,32 @@ def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypa
     monkeypatch.setattr(SolverOptions, "ipopt",
                         lambda self, *a: seen.append(a) or original(self, *a))
     pb, _ = small
-    transcribe(pb)
+    assert transcribe(pb).random_solver is None
     assert seen == [(pb.episodes, pb.controller.mumps_scaling)]
+
+
+def test_lsctd_random_starts_get_their_own_scaled_solver_and_given_guesses_the_plain_one():
+    from motionid.controllers import LSCTD
+
+    rec = bundled_recording().window(160.0, 163.0).filtered(6.0)
+    plant = StandingPlant(SegmentParameters(**rec.meta["segments"]))
+    pb = IdentificationProblem.from_recording(rec, plant, LSCTD(), nodes_per_second=50)
+    tp = transcribe(pb)
+    assert tp.random_solver is not None
+    called = []
+
+    def fake(name):
+        def solver(**kw):
+            called.append(name)
+            raise RuntimeError("stop")
+        return solver
+
+    tp.solver, tp.random_solver = fake("given"), fake("random")
+    p0 = LSCTD().check_parameters(np.zeros(34))
+    assert tp.solve(p0, seed=-1).status == "Exception"
+    tp.solve(p0, seed=3)
+    assert called == ["given", "random"]
+    assert transcribe(pb, SolverOptions(mumps_scaling=8)).random_solver is None  # one setting
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -37,10 +37,15 @@ Rules for implementers
    regularize in most iterations (measured, see BENCHMARKS.md); IPOPT then begins each
    iteration's factorization from the last regularization instead of an unregularized one
    (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
-13. :attr:`mumps_scaling` is MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode: 0
-   (off) unless the law's starts drive the matrix over so many orders of magnitude that MUMPS
-   delays most pivots (measured, see BENCHMARKS.md); ``SolverOptions.mumps_scaling``
-   overrides it.
+13. :attr:`mumps_scaling` is MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode, and
+   :attr:`random_start_mumps_scaling` the same for the law's random starts (``None``: the
+   same): 0 (off) unless the law's starts drive the matrix over so many orders of magnitude
+   that MUMPS delays most pivots (measured, see BENCHMARKS.md); ``SolverOptions.mumps_scaling``
+   overrides both.
+14. :attr:`nested_states` says whether a start at a simpler law's optimum (``identify(...,
+   start_from=...)``) begins from that optimum's state trajectory (True, the default: the
+   networks need it to be feasible) or from the measured states (False; measured, see
+   BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -65,8 +70,12 @@ class Controller(ABC):
     n_tau: int = 2
     #: Rule 12: IPOPT must regularize this law's Hessian in most iterations.
     indefinite_hessian: bool = False
-    #: Rule 13: MUMPS scaling (ICNTL(8)) of a one-episode problem.
+    #: Rule 13: MUMPS scaling (ICNTL(8)) of a one-episode problem ...
     mumps_scaling: int = 0
+    #: ... and of its random starts (None: ``mumps_scaling``).
+    random_start_mumps_scaling: int | None = None
+    #: Rule 14: a start at a simpler law's optimum takes that optimum's states.
+    nested_states: bool = True
 
     @property
     @abstractmethod

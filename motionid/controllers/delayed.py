@@ -116,9 +116,14 @@ class LSCTD(Controller):
     #: from uniform random starts the dual infeasibility reaches 1e10 and the regularization
     #: 1e7 within ten iterations; unscaled, MUMPS then delays so many pivots that one
     #: factorization holds 20x the entries and takes minutes. Scaled (8), none did: 10 random
-    #: starts on 100 s, 3 converged and none stalled, against 1 of 8 and 2 stalls unscaled
-    #: (BENCHMARKS.md, "MUMPS stalls")
-    mumps_scaling = 8
+    #: starts on 100 s, 3 converged and none stalled, against 1 of 8 and 2 stalls unscaled.
+    #: The start at the FPD optimum converges only unscaled (174 iterations, against 1000
+    #: without converging scaled; BENCHMARKS.md, "MUMPS stalls")
+    random_start_mumps_scaling = 8
+    #: from the FPD optimum's embedded gains and the *measured* states the start on 100 s
+    #: converged in 174 iterations; from the FPD optimum's states it did not in 1000, scaled or
+    #: not (BENCHMARKS.md, "MUMPS stalls")
+    nested_states = False
 
     def __init__(self, delays: Sequence[float] = (0.0, 0.06, 0.12, 0.18)) -> None:
         try:

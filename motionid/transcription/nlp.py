@@ -63,6 +63,9 @@ class TranscribedProblem:
     functions: dict[str, ca.Function]
     reporter: IterationReporter | None = None
     n_probe: int = 0
+    #: the solver of the random starts where the law wants other IPOPT settings for them
+    #: (:attr:`~motionid.controllers.base.Controller.random_start_mumps_scaling`)
+    random_solver: ca.Function | None = None
 
     def initial_guess(self, parameters: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
         """Scaled ``z``: states from the data (or ``states``), the given parameters."""
@@ -75,8 +78,14 @@ class TranscribedProblem:
 
     def solve(self, parameters: np.ndarray, seed: int = 0,
               states: np.ndarray | None = None) -> Solution:
-        """Solve from a parameter guess; a failure is returned as data, not raised."""
+        """Solve from a parameter guess; a failure is returned as data, not raised.
+
+        ``seed >= 0`` marks a random start (``identify`` numbers given guesses -1, -2, ...),
+        solved by :attr:`random_solver` where there is one.
+        """
         pb = self.problem
+        solver = self.random_solver if seed >= 0 and self.random_solver is not None \
+            else self.solver
         ctrl = pb.controller
         p0 = ctrl.check_parameters(parameters)
         z0 = self.initial_guess(p0, states)
@@ -84,9 +93,9 @@ class TranscribedProblem:
             self.reporter.begin(seed)
         start = _time.perf_counter()
         try:
-            out = self.solver(**with_probe(z0, self.z_lower, self.z_upper, self.n_probe),
-                              lbg=0.0, ubg=0.0)
-            stats = self.solver.stats()
+            out = solver(**with_probe(z0, self.z_lower, self.z_upper, self.n_probe),
+                         lbg=0.0, ubg=0.0)
+            stats = solver.stats()
             status = str(stats.get("return_status", "Unknown"))
             success = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
             iterations = int(stats.get("iter_count", -1))
@@ -288,8 +297,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     }
     n_probe = int(options.probe(ctrl.indefinite_hessian))
     x, nlp, derivatives = _with_probe(functions, n_probe, m)
-    solver_opts = {"ipopt": options.ipopt(pb.episodes, ctrl.mumps_scaling), "print_time": False,
-                   "error_on_fail": False, "jac_g": derivatives["jac_g"]}
+    solver_opts = {"print_time": False, "error_on_fail": False, "jac_g": derivatives["jac_g"]}
     if options.hessian == "exact":
         solver_opts["hess_lag"] = derivatives["hess_lag"]
     reporter = None
@@ -299,12 +307,19 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         reporter = IterationReporter(ctrl.name, x.numel(), m, options.progress_every,
                                      objective_unit="deg²", checkpoint=checkpoint)
         solver_opts["iteration_callback"] = reporter
-    solver = ipopt_nlpsol("identify", nlp, solver_opts)
+    ipopt = options.ipopt(pb.episodes, ctrl.mumps_scaling)
+    solver = ipopt_nlpsol("identify", nlp, {**solver_opts, "ipopt": ipopt})
+    random_solver = None
+    if ctrl.random_start_mumps_scaling is not None:
+        ipopt_random = options.ipopt(pb.episodes, ctrl.random_start_mumps_scaling)
+        if ipopt_random != ipopt:
+            random_solver = ipopt_nlpsol("identify_random", nlp,
+                                         {**solver_opts, "ipopt": ipopt_random})
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,
         n_constraints=m, build_seconds=_time.perf_counter() - t0, functions=functions,
-        reporter=reporter, n_probe=n_probe,
+        reporter=reporter, n_probe=n_probe, random_solver=random_solver,
     )
 
 
