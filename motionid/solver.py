@@ -96,8 +96,10 @@ class SolverOptions:
         (:attr:`~motionid.controllers.base.Controller.mumps_scaling`): 0 (off) for most,
         whose unknowns and rows are already scaled to order one (MUMPS's automatic scaling 77
         made FPD solves on the bundled recording about 7 times slower, 119 s vs 17 s for one
-        start, same optimum; PD unchanged), and 8 for LSCTD, whose random starts otherwise
-        stall MUMPS. With several episodes see ``MULTI_EPISODE``.
+        start, same optimum; PD unchanged), and 8 for LSCTD's random starts, which otherwise
+        stall MUMPS (:attr:`~motionid.controllers.base.Controller.random_start_mumps_scaling`;
+        its nested start converged only unscaled). Set, it applies to every start. With
+        several episodes see ``MULTI_EPISODE``.
     progress_every : float, optional
         Print a progress line (iteration, objective, constraint violation, elapsed time) to
         stderr at most every this many seconds during one solve [s]; ``None`` (default):
