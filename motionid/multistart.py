@@ -16,15 +16,18 @@ import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, replace
 from multiprocessing import connection as mp_connection
+from typing import Any
 
 import numpy as np
 
 from motionid.blas_threads import limit_blas_threads
 from motionid.errors import MotionIdError
+from motionid.heartbeat import Heartbeat
 from motionid.problem import IdentificationProblem
 from motionid.solution import Solution
-from motionid.solver import SolverOptions
+from motionid.solver import SolverOptions, stall_scaling
 from motionid.transcription.nlp import TranscribedProblem, transcribe
 
 ProgressCallback = Callable[[int, int, Solution], None]
@@ -88,64 +91,147 @@ def die_with_parent(parent: int, poll: bool = False) -> None:
 
 
 def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
-                    parent: int, alongside: bool) -> None:
+                    parent: int, alongside: bool, heartbeat: Heartbeat | None = None,
+                    states: np.ndarray | None = None, first_iteration: int = 0) -> None:
     die_with_parent(parent)
     if alongside:  # other starts run beside this one: one BLAS thread each (blas_threads)
         limit_blas_threads(1)
+    if tp.reporter is not None:
+        tp.reporter.heartbeat, tp.reporter.first_iteration = heartbeat, first_iteration
     try:
-        sol = tp.solve(p0, seed=seed)
+        sol = tp.solve(p0, seed=seed, states=states)
     except Exception as exc:  # noqa: BLE001 - reported to the parent
         sol = failed_solution(tp.problem, p0, seed, "Exception", f"{type(exc).__name__}: {exc}")
     conn.send(sol)
     conn.close()
 
 
-def hard_timeout(options: SolverOptions) -> float:
+def hard_timeout(options: SolverOptions | float) -> float:
     """Seconds after which a start's process is killed: IPOPT checks its wall-time limit only
     between iterations, and one pathological iteration (a factorization with heavy pivoting)
-    can last minutes."""
-    return 1.25 * options.max_wall_time + 10.0
+    can last minutes. ``options`` may also be the wall-time limit itself [s]."""
+    limit = options.max_wall_time if isinstance(options, SolverOptions) else float(options)
+    return 1.25 * limit + 10.0
+
+
+@dataclass
+class _Running:
+    """One forked start: its process, pipe, clock, heartbeat and what it resumes."""
+
+    proc: Any
+    recv: Any
+    t0: float
+    seed: int
+    p0: np.ndarray
+    tp: TranscribedProblem
+    timeout: float
+    heartbeat: Heartbeat | None
+    #: (iterations, seconds, note) of the stalled run this one resumes, else None
+    resumes: tuple[int, float, str] | None = None
+
+
+def _resume_stalled(run: _Running, since: float) -> tuple[TranscribedProblem, np.ndarray,
+                                                          np.ndarray, float, str] | str:
+    """The problem, parameters and states to resume a stalled start with, its remaining wall
+    time [s] and a note for its message; or why it cannot be resumed."""
+    tp, hb = run.tp, run.heartbeat
+    k = hb.iterations
+    elapsed = time.monotonic() - run.t0
+    z = hb.iterate()[: tp.layout.size]
+    where = f"iteration {k + 1} ran {since:.0f} s (mean of the {k} before: " \
+            f"{(elapsed - since) / max(k, 1):.2g} s), a MUMPS stall"
+    if tp.reporter is not None and tp.reporter.checkpoint is not None:  # keep the iterate
+        g = np.asarray(tp.functions["constraints"](z)).ravel()
+        first, before = (0, 0.0) if run.resumes is None else run.resumes[:2]
+        tp.reporter.checkpoint.write(z, g, first + k, run.seed, before + elapsed,
+                                     status="Stalled")
+    if run.resumes is not None:
+        return f"{where}, again after resuming ({run.resumes[2]})"
+    ipopt = tp.ipopt_of(run.seed)
+    left = float(ipopt.get("max_wall_time", 3600.0)) - elapsed
+    if left < 1.0:
+        return f"{where}, with no wall time left to resume"
+    scaling = stall_scaling(int(ipopt.get("mumps_scaling", 0)))
+    states, p = tp.layout.unpack(z)
+    note = (f"resumed at iteration {k} with mumps_scaling {scaling} after {where}")
+    return tp.with_ipopt(run.seed, mumps_scaling=scaling, max_wall_time=left), p, states, \
+        left, note
 
 
 def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], workers: int,
-                timeout: float, finish: Callable[[int, Solution], None]) -> None:
+                timeout: float, finish: Callable[[int, Solution], None],
+                options: SolverOptions | None = None) -> None:
     """One forked child per start (inherits the built NLP), at most ``workers`` at a time
     (with more than one, each child's BLAS gets one thread, see :mod:`motionid.blas_threads`);
-    a child that overruns ``timeout`` is killed and a child that dies is recorded."""
+    a child that overruns ``timeout`` is killed and a child that dies is recorded. With
+    ``options.stall_seconds``, a child stuck in one iteration is stopped and its start resumed
+    once from its last iterate with another MUMPS scaling (:meth:`SolverOptions.is_stalled`)."""
     ctx = mp.get_context("fork")
+    watch = options is not None and options.stall_seconds is not None and tp.reporter is not None
     pending = list(enumerate(guesses))
-    running: dict[int, tuple] = {}
+    running: dict[int, _Running] = {}
+
+    def launch(i: int, run_tp: TranscribedProblem, seed: int, p0: np.ndarray,
+               run_timeout: float, states: np.ndarray | None = None,
+               resumes: tuple[int, float, str] | None = None) -> None:
+        hb = Heartbeat(run_tp.reporter.n_x, ctx) if watch else None
+        recv, send = ctx.Pipe(duplex=False)
+        first = 0 if resumes is None else resumes[0]
+        proc = ctx.Process(target=_solve_in_child,
+                           args=(run_tp, p0, seed, send, os.getpid(), workers > 1, hb, states,
+                                 first), daemon=True)
+        proc.start()
+        send.close()
+        running[i] = _Running(proc, recv, time.monotonic(), seed, p0, run_tp, run_timeout, hb,
+                              resumes)
+
+    originals = {i: p0 for i, (_, p0) in enumerate(guesses)}
     while pending or running:
         while pending and len(running) < workers:
             i, (seed, p0) = pending.pop(0)
-            recv, send = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_solve_in_child,
-                               args=(tp, p0, seed, send, os.getpid(), workers > 1), daemon=True)
-            proc.start()
-            send.close()
-            running[i] = (proc, recv, time.monotonic(), seed, p0)
-        waitables = [r for (_, r, *_rest) in running.values()]
-        waitables += [proc.sentinel for (proc, *_rest) in running.values()]
+            launch(i, tp, seed, p0, timeout)
+        waitables = [r.recv for r in running.values()] + [r.proc.sentinel for r in running.values()]
         mp_connection.wait(waitables, timeout=0.5)
-        for i, (proc, recv, t0, seed, p0) in list(running.items()):
-            sol = None
-            if recv.poll():
+        for i, run in list(running.items()):
+            sol, seed, p0 = None, run.seed, originals[i]
+            if run.recv.poll():
                 try:
-                    sol = recv.recv()
+                    sol = run.recv.recv()
                 except (EOFError, OSError) as exc:
                     sol = failed_solution(tp.problem, p0, seed, "WorkerDied", f"lost result: {exc}")
-            elif not proc.is_alive():
+            elif not run.proc.is_alive():
                 sol = failed_solution(tp.problem, p0, seed, "WorkerDied",
-                                      f"worker process ended with exit code {proc.exitcode}")
-            elif time.monotonic() - t0 > timeout:
-                proc.kill()
+                                      f"worker process ended with exit code {run.proc.exitcode}")
+            elif time.monotonic() - run.t0 > run.timeout:
+                run.proc.kill()
                 sol = failed_solution(tp.problem, p0, seed, "Timeout",
-                                      f"killed after {timeout:.0f} s (one IPOPT iteration "
+                                      f"killed after {run.timeout:.0f} s (one IPOPT iteration "
                                       "overran the wall-time limit)")
-            if sol is not None:
-                proc.join()
-                recv.close()
+            elif watch and options.is_stalled(run.heartbeat.iterations, *run.heartbeat.seconds()):
+                since = run.heartbeat.seconds()[1]
+                run.proc.kill()
+                plan = _resume_stalled(run, since)
+                run.proc.join()
+                run.recv.close()
                 del running[i]
+                if isinstance(plan, str):
+                    finish(i, failed_solution(tp.problem, p0, seed, "Stalled", plan))
+                    continue
+                new_tp, p, states, left, note = plan
+                label = tp.problem.controller.name
+                print(f"  [{label}] seed {seed}: {note}", file=sys.stderr, flush=True)
+                before = (run.heartbeat.iterations, time.monotonic() - run.t0, note)
+                launch(i, new_tp, seed, p, hard_timeout(left), states, before)
+                continue
+            if sol is not None:
+                run.proc.join()
+                run.recv.close()
+                del running[i]
+                if run.resumes is not None:
+                    k, secs, note = run.resumes
+                    sol = replace(sol, iterations=sol.iterations + k, seconds=sol.seconds + secs,
+                                  initial_parameters=tp.problem.controller.as_dict(p0),
+                                  message=f"{sol.message}; {note}")
                 finish(i, sol)
 
 
@@ -205,7 +291,8 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         # factorization (PD with 4 episodes from an unstable 3-episode optimum on the bundled
         # recording: over 30 min, 2.3 GB, with max_wall_time 1500 s) would hold the batch.
         tp = transcribed or transcribe(problem, options)
-        _run_forked(tp, guesses, min(workers, total), timeout or hard_timeout(options), finish)
+        _run_forked(tp, guesses, min(workers, total), timeout or hard_timeout(options), finish,
+                    options)
         return results  # type: ignore[return-value]
 
     ctx = mp.get_context("spawn")
@@ -233,9 +320,12 @@ def can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
 
 
-def solve_start(tp: TranscribedProblem, p0: np.ndarray, seed: int, timeout: float) -> Solution:
+def solve_start(tp: TranscribedProblem, p0: np.ndarray, seed: int, timeout: float,
+                options: SolverOptions | None = None) -> Solution:
     """Solve one start of a built NLP; failure is returned as data.
 
-    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here.
+    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here;
+    ``options`` (those ``tp`` was built with) set the stall watchdog.
     """
-    return run_starts(tp.problem, [(seed, p0)], workers=1, transcribed=tp, timeout=timeout)[0]
+    return run_starts(tp.problem, [(seed, p0)], options, workers=1, transcribed=tp,
+                      timeout=timeout)[0]

@@ -31,6 +31,13 @@ MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
 
 
+def stall_scaling(scaling: int) -> int:
+    """The MUMPS scaling to resume a stalled start with: 8 (row and column scaling, which the
+    NNTD and LSCTD solves on the bundled recording never stalled with), or 77 (MUMPS's
+    automatic choice) for a start that stalled with 8."""
+    return 77 if scaling == 8 else 8
+
+
 def ipopt_nlpsol(name: str, nlp: dict, options: dict) -> ca.Function:
     """``casadi.nlpsol(name, "ipopt", nlp, options)``, where IPOPT's refusal of an option (a
     name it does not know, a value of the wrong type) is a :class:`MotionIdError` that names
@@ -130,6 +137,17 @@ class SolverOptions:
         factorization would have been accepted (PD's Hessian), the regularization added
         instead decays by 3 per iteration; it changes the last iterations' path. Measured
         per law in BENCHMARKS.md ("One factorization fewer per iteration").
+    stall_seconds : float, optional
+        Watchdog on MUMPS stalls [s]; ``None`` turns it off. A forked start whose current
+        iteration has lasted longer than ``stall_seconds`` and ``stall_factor`` times its
+        mean iteration so far (after at least 3 iterations) is stopped and resumed once from
+        its last iterate with another MUMPS scaling (:func:`stall_scaling`). On the bundled
+        recording an unscaled NNTD start on 100 s ran 861 iterations at about 5 s each, then
+        sat in one factorization for over 350 s at 5.6 GB; resumed from its iterate with
+        scaling 8 it ran 903 more iterations without a stall (BENCHMARKS.md, "MUMPS stalls").
+        Default 120.
+    stall_factor : float
+        See ``stall_seconds`` (default 20).
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -147,6 +165,8 @@ class SolverOptions:
     checkpoint: str | os.PathLike | None = None
     checkpoint_every: float = 60.0
     skip_unperturbed: bool | None = None
+    stall_seconds: float | None = 120.0
+    stall_factor: float = 20.0
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -179,6 +199,12 @@ class SolverOptions:
         if not _is_positive_number(self.checkpoint_every):
             raise MotionIdError(f"solver option checkpoint_every must be a positive number of "
                                 f"seconds, got {self.checkpoint_every!r}")
+        if self.stall_seconds is not None and not _is_positive_number(self.stall_seconds):
+            raise MotionIdError(f"solver option stall_seconds must be a positive number of "
+                                f"seconds or None, got {self.stall_seconds!r}")
+        if not (_is_positive_number(self.stall_factor) and self.stall_factor >= 1):
+            raise MotionIdError(f"solver option stall_factor must be a number >= 1, "
+                                f"got {self.stall_factor!r}")
         if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
@@ -212,6 +238,14 @@ class SolverOptions:
             opts.update(WARM_START)
         opts.update(self.extra)
         return opts
+
+    def is_stalled(self, iterations: int, seconds: float, since_last: float) -> bool:
+        """Whether a start that has made ``iterations`` iterations in ``seconds`` [s] and has
+        spent ``since_last`` [s] in the current one is stalled (see ``stall_seconds``)."""
+        if self.stall_seconds is None or iterations < 3:
+            return False
+        mean = (seconds - since_last) / iterations
+        return since_last > max(self.stall_seconds, self.stall_factor * mean)
 
     def probe(self, indefinite_hessian: bool) -> bool:
         """Whether the NLP gets the unknown that makes IPOPT skip the unregularized

@@ -105,3 +105,102 @@ def test_a_forked_start_ends_when_its_parent_is_killed(tmp_path):
     else:
         os.kill(child, signal.SIGKILL)
         raise AssertionError("the child outlived its killed parent")
+
+
+def stall_at(tmp_path, iteration, seconds, times=1, seed=None):
+    """Patch the iteration callback (inherited by forked starts) so that the first ``times``
+    solves (of start ``seed``, or any) sit ``seconds`` in iteration ``iteration``, as a MUMPS
+    factorization that delays pivots does; returns the patch's undo."""
+    from motionid.transcription.iteration_report import IterationReporter
+
+    real = IterationReporter.eval
+    marks = tmp_path / "stalls"
+    marks.mkdir()
+
+    def eval(self, arg):
+        if (self.iteration - self.first_iteration == iteration and seed in (None, self.seed)
+                and len(list(marks.iterdir())) < times):
+            (marks / f"{os.getpid()}").touch()
+            time.sleep(seconds)
+        return real(self, arg)
+
+    IterationReporter.eval = eval
+    return lambda: setattr(IterationReporter, "eval", real)
+
+
+def test_a_stalled_start_is_resumed_from_its_last_iterate_with_mumps_scaled(small, tmp_path, capsys):
+    from motionid.solver import SolverOptions
+
+    pb, tp = small
+    p0 = start_parameters(pb, 0, 0)
+    plain = run_starts(pb, [(0, p0)], workers=1, transcribed=tp)[0]
+    assert plain.success and plain.iterations > 6
+    undo = stall_at(tmp_path, 5, 30.0)  # in the callback of iteration 5: 4 are recorded
+    try:
+        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0)
+        t = time.monotonic()
+        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+        took = time.monotonic() - t
+    finally:
+        undo()
+    assert took < 15.0  # not the 30 s of the stalled iteration
+    assert sol.success, sol.message
+    assert "resumed at iteration 4 with mumps_scaling 8 after iteration 5 ran" in sol.message
+    assert "MUMPS stall" in capsys.readouterr().err
+    assert sol.iterations > 4 and sol.initial_parameters == plain.initial_parameters
+    # the same optimum as the start that did not stall (one gain sits at its bound, 0)
+    np.testing.assert_allclose(list(sol.parameters.values()), list(plain.parameters.values()),
+                               rtol=1e-4, atol=1e-6)
+
+
+def test_a_start_that_stalls_again_is_recorded_and_its_iterate_checkpointed(recording, plant,
+                                                                           tmp_path):
+    import json
+
+    from motionid.controllers import PD
+    from motionid.problem import IdentificationProblem
+    from motionid.solver import SolverOptions
+    from motionid.transcription.nlp import transcribe
+
+    pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
+                                              plant, PD())
+    opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0,
+                         checkpoint=tmp_path / "cp_{seed}.json", checkpoint_every=1e6)
+    tp = transcribe(pb, opts)
+    undo = stall_at(tmp_path, 4, 30.0, times=2, seed=1)
+    try:
+        guesses = [(0, start_parameters(pb, 0, 0)), (1, start_parameters(pb, 0, 1))]
+        sols = run_starts(pb, guesses, opts, workers=2, transcribed=tp)
+    finally:
+        undo()
+    assert sols[0].success and "resumed" not in sols[0].message  # the other start finished
+    stalled = [s for s in sols if not s.success]
+    assert len(stalled) == 1 and stalled[0].status == "Stalled" and stalled[0].seed == 1
+    assert "again after resuming (resumed at iteration 3 with mumps_scaling 8" in stalled[0].message
+    record = json.loads((tmp_path / f"cp_{stalled[0].seed}.json").read_text())
+    assert record["status"] == "Stalled" and record["iteration"] == 6  # 3 + 3 after resuming
+    assert np.isfinite(record["rms_total_deg"])
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("stall_seconds", 0, "stall_seconds must be a positive number of seconds or None, got 0"),
+    ("stall_seconds", "1m", "stall_seconds must be a positive number of seconds or None, got '1m'"),
+    ("stall_factor", 0.5, "stall_factor must be a number >= 1, got 0.5")])
+def test_a_stall_setting_that_cannot_work_is_refused_by_name(name, value, message):
+    from motionid.errors import MotionIdError
+    from motionid.solver import SolverOptions
+
+    with pytest.raises(MotionIdError, match=message):
+        SolverOptions(**{name: value})
+
+
+def test_the_stall_rule_waits_for_three_iterations_and_compares_with_their_mean():
+    from motionid.solver import SolverOptions
+
+    o = SolverOptions(stall_seconds=60.0, stall_factor=20.0)
+    assert not o.is_stalled(2, 1000.0, 990.0)  # too early to know the pace
+    assert not o.is_stalled(10, 150.0, 100.0)  # 100 s < 60 s and 20 x 5 s? 100 is not > 100
+    assert o.is_stalled(10, 151.0, 101.0)
+    assert not o.is_stalled(100, 1050.0, 90.0)  # 90 s against 20 x 9.6 s: slow, not stalled
+    assert o.is_stalled(100, 100.0 + 61.0, 61.0)  # 61 s against 1 s iterations
+    assert not SolverOptions(stall_seconds=None).is_stalled(100, 1e6, 1e5)

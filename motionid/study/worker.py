@@ -130,4 +130,4 @@ def execute(task: StartTask, problem: IdentificationProblem | None = None) -> di
     except Exception as exc:  # noqa: BLE001 - a problem that cannot be built fails its starts
         return failed_record(task, "Exception", f"building the NLP: {type(exc).__name__}: {exc}")
     build = time.perf_counter() - t0
-    return record(task, solve_start(tp, task.initial, task.start, task.timeout), build)
+    return record(task, solve_start(tp, task.initial, task.start, task.timeout, task.solver), build)

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 if TYPE_CHECKING:
+    from motionid.heartbeat import Heartbeat
     from motionid.transcription.checkpoint import Checkpoint
 
 
@@ -36,6 +37,14 @@ class IterationReporter(ca.Callback):
         Unit printed after the objective.
     checkpoint : Checkpoint, optional
         Writes the iterate at most every ``checkpoint.every`` seconds.
+
+    Attributes
+    ----------
+    heartbeat : Heartbeat or None
+        Set by the process that solves (:mod:`motionid.multistart`): receives the iteration
+        count and the iterate after every iteration, for the parent's stall watchdog.
+    first_iteration : int
+        Number of the first iteration (a start resumed after a stall counts on).
     """
 
     def __init__(self, label: str, n_x: int, n_g: int, every: float | None,
@@ -44,6 +53,8 @@ class IterationReporter(ca.Callback):
         self.label, self.n_x, self.n_g = label, int(n_x), int(n_g)
         self.every = None if every is None else float(every)
         self.checkpoint = checkpoint
+        self.heartbeat: Heartbeat | None = None
+        self.first_iteration = 0
         self.unit = f" {objective_unit}" if objective_unit else ""
         names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
         self._x, self._f, self._g = names.index("x"), names.index("f"), names.index("g")
@@ -52,7 +63,9 @@ class IterationReporter(ca.Callback):
 
     def begin(self, seed: int) -> None:
         """Reset the counter and clocks at the start of a solve from start ``seed``."""
-        self.seed, self.iteration = int(seed), 0
+        self.seed, self.iteration = int(seed), self.first_iteration
+        if self.heartbeat is not None:
+            self.heartbeat.start()
         self.t_start = self.t_last = self.t_saved = time.perf_counter()
 
     # ---- the CasADi Callback protocol ---------------------------------------------------------
@@ -93,4 +106,8 @@ class IterationReporter(ca.Callback):
             self.checkpoint.write(np.asarray(arg[self._x]).ravel(), np.asarray(arg[self._g]),
                                   self.iteration, self.seed, now - self.t_start)
         self.iteration += 1
+        if self.heartbeat is not None:
+            # IPOPT reports its start as iteration 0: calls - 1 iterations are done
+            self.heartbeat.beat(max(self.iteration - self.first_iteration - 1, 0),
+                                np.asarray(arg[self._x]).ravel())
         return [0]

@@ -17,7 +17,8 @@ divided by a torque scale and kinematic rows by the rate scales.
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -66,6 +67,36 @@ class TranscribedProblem:
     #: the solver of the random starts where the law wants other IPOPT settings for them
     #: (:attr:`~motionid.controllers.base.Controller.random_start_mumps_scaling`)
     random_solver: ca.Function | None = None
+    #: what the solvers were built from, for :meth:`with_ipopt`: the NLP, CasADi's nlpsol
+    #: options without ``ipopt``, and the ``ipopt`` options of :attr:`solver` and
+    #: :attr:`random_solver`
+    nlp: dict | None = None
+    nlpsol_options: dict | None = None
+    ipopt_options: dict | None = None
+    random_ipopt_options: dict | None = None
+
+    def ipopt_of(self, seed: int) -> dict:
+        """The IPOPT options that start ``seed`` is solved with (see :meth:`solve`)."""
+        if seed >= 0 and self.random_solver is not None:
+            return dict(self.random_ipopt_options or {})
+        return dict(self.ipopt_options or {})
+
+    def with_ipopt(self, seed: int, **changes: Any) -> TranscribedProblem:
+        """A copy with one solver, for every start: the IPOPT options start ``seed`` is solved
+        with here, with ``changes`` applied (e.g. ``mumps_scaling=8, max_wall_time=600.0``).
+
+        Raises
+        ------
+        MotionIdError
+            If this problem was not built by :func:`transcribe`.
+        """
+        if self.nlp is None or self.nlpsol_options is None:
+            raise MotionIdError("with_ipopt needs a problem built by transcribe")
+        ipopt = {**self.ipopt_of(seed), **changes}
+        solver = ipopt_nlpsol("identify_resumed", self.nlp,
+                              {**self.nlpsol_options, "ipopt": ipopt})
+        return replace(self, solver=solver, random_solver=None, ipopt_options=ipopt,
+                       random_ipopt_options=None)
 
     def initial_guess(self, parameters: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
         """Scaled ``z``: states from the data (or ``states``), the given parameters."""
@@ -303,23 +334,27 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     reporter = None
     checkpoint = (None if options.checkpoint is None else
                   Checkpoint(options.checkpoint, options.checkpoint_every, pb, layout))
-    if options.progress_every is not None or checkpoint is not None:
+    if (options.progress_every is not None or checkpoint is not None
+            or options.stall_seconds is not None):  # the watchdog's heartbeat rides on it
         reporter = IterationReporter(ctrl.name, x.numel(), m, options.progress_every,
                                      objective_unit="deg²", checkpoint=checkpoint)
         solver_opts["iteration_callback"] = reporter
     ipopt = options.ipopt(pb.episodes, ctrl.mumps_scaling)
     solver = ipopt_nlpsol("identify", nlp, {**solver_opts, "ipopt": ipopt})
-    random_solver = None
+    random_solver, ipopt_random = None, None
     if ctrl.random_start_mumps_scaling is not None:
         ipopt_random = options.ipopt(pb.episodes, ctrl.random_start_mumps_scaling)
         if ipopt_random != ipopt:
             random_solver = ipopt_nlpsol("identify_random", nlp,
                                          {**solver_opts, "ipopt": ipopt_random})
+        else:
+            ipopt_random = None
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, solver=solver, z_lower=z_lo, z_upper=z_hi,
         n_constraints=m, build_seconds=_time.perf_counter() - t0, functions=functions,
-        reporter=reporter, n_probe=n_probe, random_solver=random_solver,
+        reporter=reporter, n_probe=n_probe, random_solver=random_solver, nlp=nlp,
+        nlpsol_options=solver_opts, ipopt_options=ipopt, random_ipopt_options=ipopt_random,
     )
 
 
