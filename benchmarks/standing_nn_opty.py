@@ -6,7 +6,8 @@ law replaced by motionid's ``NN()`` (one hidden layer of 4 units, 30 dimensionle
 parameters, bounds +-10, scale 1):
 
 * ``u = x / INPUT_SCALE`` (``x = [theta_a, theta_h, omega_a, omega_h]``),
-* ``tau = TORQUE_SCALE * (W2 f(W1 u + b1) + b2)``, ``TORQUE_SCALE = 100`` N m,
+* ``tau = TORQUE_SCALE * (W2 f(s (W1 u + b1)) / s + b2)``, ``TORQUE_SCALE = 100`` N m, ``s``
+  the hidden scale (``NN().hidden_scale``, 0.1 since 2026-12-14; 1 in the runs before),
 * ``f(z) = z + c (z - sqrt(z^2 + 1e-4)) / 2``, ``c = negative_slope - 1 = 0.7``,
 * the default weight decay ``1e-4 * sum(p^2)`` [deg^2] in both objectives.
 
@@ -116,7 +117,8 @@ def nn_torque(x, p):
     for h in range(ctrl.hidden):
         z = sum((p[f"w1_{h}_{lab}_d0"] * ui for lab, ui in zip(STATE_LABELS, u, strict=True)),
                 sm.S.Zero) + p[f"b1_{h}"]
-        hidden.append(z + c * (z - sm.sqrt(z**2 + SMOOTHING)) / 2)
+        z = ctrl.hidden_scale * z
+        hidden.append((z + c * (z - sm.sqrt(z**2 + SMOOTHING)) / 2) / ctrl.hidden_scale)
     return sm.Matrix([TORQUE_SCALE * (sum((p[f"w2_{o}_{h}"] * hidden[h]
                                            for h in range(ctrl.hidden)), sm.S.Zero)
                                       + p[f"b2_{o}"]) for o in JOINTS])

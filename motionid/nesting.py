@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from motionid.controllers import FPD, Controller, make_controller
+from motionid.controllers import FPD, Controller, controller_from_dict
 from motionid.errors import MotionIdError
 
 #: Which simpler laws each controller can start from.
@@ -48,20 +48,26 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
     name = controller.name
     can = NESTS_IN.get(name, ())
     if inner == name:
-        if inner_config is not None:
-            want = {k: v for k, v in controller.to_dict().items() if k != "controller"}
-            got = {k: v for k, v in inner_config.items() if k != "controller"}
-            if json.loads(json.dumps(want)) != json.loads(json.dumps(got)):
-                raise MotionIdError(f"the {name!r} result has configuration {got}, this "
-                                    f"controller {want}")
-        return controller.check_parameters(dict(parameters))
+        if inner_config is None:
+            return controller.check_parameters(dict(parameters))
+        saved = controller_from_dict({**inner_config, "controller": name})
+        want = {k: v for k, v in controller.to_dict().items() if k != "controller"}
+        got = {k: v for k, v in saved.to_dict().items() if k != "controller"}
+        if json.loads(json.dumps(want)) == json.loads(json.dumps(got)):
+            return controller.check_parameters(dict(parameters))
+        if hasattr(controller, "embed_network") and \
+                {k for k in want if want[k] != got[k]} == {"hidden_scale"}:
+            # the same network in another parameterization: convert its weights
+            return controller.check_parameters(
+                controller.embed_network(saved, saved.check_parameters(dict(parameters))))
+        raise MotionIdError(f"the {name!r} result has configuration {got}, this "
+                            f"controller {want}")
     if inner not in can:
         raise MotionIdError(
             f"controller {name!r} cannot start from a {inner!r} result"
             + (f"; it contains {' or '.join(map(repr, can))}" if can
                else "; it contains no simpler law"))
-    inner_law = make_controller(inner, **{k: v for k, v in (inner_config or {}).items()
-                                          if k != "controller"})
+    inner_law = controller_from_dict({**(inner_config or {}), "controller": inner})
     missing = [k for k in inner_law.parameter_names if k not in parameters]
     if missing:
         raise MotionIdError(f"the {inner!r} result lacks parameter(s) {', '.join(missing)}")

@@ -73,8 +73,9 @@ def test_activation_slopes_printed_and_conventional():
         assert d_neg == pytest.approx(slope, abs=1e-4)
 
 
-def test_nn_forward_pass_by_hand():
-    c = NN()
+@pytest.mark.parametrize("scale", [1.0, 0.1])
+def test_nn_forward_pass_by_hand(scale):
+    c = NN(hidden_scale=scale)
     rng = np.random.default_rng(3)
     p = rng.uniform(-1, 1, c.n_p)
     x = np.array([0.02, -0.05, 0.1, -0.2])
@@ -83,7 +84,7 @@ def test_nn_forward_pass_by_hand():
     w2 = p[20:28].reshape(2, 4)
     b2 = p[28:30]
     u = x / np.array([0.05, 0.1, 0.2, 0.5])
-    expected = 100.0 * (w2 @ activation(w1 @ u + b1) + b2)
+    expected = 100.0 * (w2 @ activation(scale * (w1 @ u + b1)) / scale + b2)
     np.testing.assert_allclose(c.evaluate(x, p), expected, rtol=1e-12)
     assert NNTD().max_delay(None) == pytest.approx(0.18)
     assert NN(hidden=6).n_p == 6 * 5 + 6 * 2 + 2
@@ -117,6 +118,8 @@ def test_table_penalty_grows_with_roughness():
     (lambda: LSCTD(delays=(0.06, 0.06)), "increasing"),
     (lambda: NN(hidden=0), "hidden"),
     (lambda: NN(weight_decay=-1e-4), "weight_decay"),
+    (lambda: NN(hidden_scale=0.0), "hidden_scale must be a positive number, got 0.0"),
+    (lambda: NNTD(hidden_scale="0.1"), "hidden_scale must be a positive number, got '0.1'"),
     (lambda: NNTD(delays=(0.0, -1.0)), "delays"),
     (lambda: LookupTable(points=1), "points"),
     (lambda: LookupTable(points=3), "too few"),
@@ -151,7 +154,12 @@ def test_network_embeds_an_fpd_law(name):
     p = net.embed_fpd(fpd)
     assert p.size == len(net.parameter_names)
     x = np.random.default_rng(1).uniform([-0.08, -0.15, -0.3, -0.6], [0.08, 0.15, 0.3, 0.6], (200, 4))
-    np.testing.assert_allclose(net.evaluate(x, p), FPD().evaluate(x, fpd), atol=1e-3, rtol=0)
+    want = FPD().evaluate(x, fpd)
+    s = net.hidden_scale
+    # the activation's bend: 0.7e-4 / (4 s^2 (bias - |tau| / 100)) per unit, times 100 N m
+    bound = 100.0 * 0.7e-4 / (4 * s**2 * (3.0 - np.abs(want) / 100.0))
+    assert np.abs(want).max() > 100.0
+    assert np.all(np.abs(net.evaluate(x, p) - want) <= 1.05 * bound + 1e-9)
     with pytest.raises(MotionIdError, match="weight_bound"):
         make_controller(name, weight_bound=2.0).embed_fpd(fpd)
     with pytest.raises(MotionIdError, match="hidden"):
@@ -193,3 +201,27 @@ def test_random_starts_other_laws_stay_uniform():
 
     want = np.random.default_rng([3, 1]).uniform(_Pb.lower, _Pb.upper)
     np.testing.assert_array_equal(start_parameters(_Pb, 3, 1), want)
+
+
+def test_the_hidden_scale_reparameterizes_the_same_network():
+    """(W1, b1, W2) at scale s is the network (W1 s/s', b1 s/s', W2 s'/s) at scale s'."""
+    x = rng_states(50)
+    for name in ("nn", "nntd"):
+        fine = make_controller(name, hidden_scale=1.0)
+        p = np.random.default_rng(4).uniform(-2, 2, fine.n_p)
+        coarse = make_controller(name)
+        q = coarse.embed_network(fine, p)
+        np.testing.assert_allclose(coarse.evaluate(x, q), fine.evaluate(x, p), rtol=1e-12,
+                                   atol=1e-9)
+        h = coarse.hidden * coarse.n_inputs
+        np.testing.assert_allclose(q[:h], p[:h] / 0.1)  # W1 grows as s shrinks
+
+
+def test_a_network_configuration_saved_before_the_hidden_scale_reads_as_scale_one():
+    from motionid.controllers import controller_from_dict
+
+    assert NN().hidden_scale == 0.1 and NN().to_dict()["hidden_scale"] == 0.1
+    old = {k: v for k, v in NNTD().to_dict().items() if k != "hidden_scale"}
+    assert controller_from_dict(old).hidden_scale == 1.0
+    assert controller_from_dict(NNTD().to_dict()).hidden_scale == 0.1
+    assert controller_from_dict({"controller": "pd"}).name == "pd"

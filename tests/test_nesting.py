@@ -15,7 +15,7 @@ from motionid.nesting import NESTS_IN, embed, start_from
 
 # close to quiet stance, within the networks' linear region and the default table's grid
 STATES = np.random.default_rng(3).uniform(-1, 1, (200, 4)) * [0.03, 0.05, 0.1, 0.2]
-TOLERANCE_NM = {"nn": 2e-2, "nntd": 2e-2}  # the activation's smoothing (NN.embed_fpd)
+TOLERANCE_NM = {"nn": 0.1, "nntd": 0.1}  # the activation's smoothing (NN.embed_fpd)
 
 
 @pytest.mark.parametrize("outer, inner", [(o, i) for o, ins in sorted(NESTS_IN.items())
@@ -45,6 +45,18 @@ def test_nntd_contains_the_nn_exactly_whatever_the_delayed_states():
         NN().embed_network(NN(hidden=8), np.zeros(NN(hidden=8).n_p))
     with pytest.raises(MotionIdError, match="delays \\[0.05\\] of nn are not among"):
         nntd.embed_network(NN(delays=(0.0, 0.05)), np.zeros(NN(delays=(0.0, 0.05)).n_p))
+
+
+def test_a_network_resumes_from_its_own_result_saved_at_another_hidden_scale():
+    old = make_controller("nntd", hidden_scale=1.0)
+    q = np.random.default_rng(8).uniform(-2, 2, old.n_p)
+    config = {k: v for k, v in old.to_dict().items() if k != "hidden_scale"}  # as saved before
+    new = make_controller("nntd")
+    p = embed(new, "nntd", old.as_dict(q), config)
+    np.testing.assert_allclose(new.evaluate(STATES, p), old.evaluate(STATES, q),
+                               rtol=1e-12, atol=1e-9)
+    with pytest.raises(MotionIdError, match="has configuration"):
+        embed(new, "nntd", old.as_dict(q), {**config, "hidden": 4})
 
 
 @pytest.mark.parametrize("outer, inner, message", [

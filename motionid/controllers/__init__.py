@@ -29,6 +29,9 @@ def make_controller(name: str, **options) -> Controller:
 
 
 def controller_from_dict(data: dict) -> Controller:
-    """Rebuild a controller from :meth:`Controller.to_dict` output."""
-    options = {k: v for k, v in data.items() if k != "controller"}
-    return make_controller(data["controller"], **options)
+    """Rebuild a controller from :meth:`Controller.to_dict` output; a setting it lacks takes
+    the value it had before the setting existed (:attr:`Controller.legacy_config`)."""
+    key = str(data["controller"]).lower()
+    legacy = getattr(CONTROLLERS.get(key), "legacy_config", {})
+    options = {**legacy, **{k: v for k, v in data.items() if k != "controller"}}
+    return make_controller(key, **options)

@@ -46,6 +46,9 @@ Rules for implementers
    start_from=...)``) begins from that optimum's state trajectory (True, the default: the
    networks need it to be feasible) or from the measured states (False; measured, see
    BENCHMARKS.md).
+15. :attr:`legacy_config` holds the value each setting had before it was added, where today's
+   default differs; a saved configuration that lacks the setting is read with it, so saved
+   parameters keep their meaning (the networks' ``hidden_scale``).
 """
 
 from __future__ import annotations
@@ -76,6 +79,9 @@ class Controller(ABC):
     random_start_mumps_scaling: int | None = None
     #: Rule 14: a start at a simpler law's optimum takes that optimum's states.
     nested_states: bool = True
+    #: Rule 15: settings that a configuration (:meth:`to_dict`) written before they existed
+    #: had, where they differ from today's defaults (:func:`controller_from_dict`).
+    legacy_config: dict[str, Any] = {}
 
     @property
     @abstractmethod

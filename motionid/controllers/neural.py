@@ -2,13 +2,26 @@
 
 One hidden layer. Inputs are the states (``theta_a, theta_h, theta_a', theta_h'``), divided by
 fixed input scales so that the weights are of order one, at each configured delay; outputs are
-the two joint torques, ``tau = torque_scale * (W2 f(W1 u + b1) + b2)``.
+the two joint torques, ``tau = torque_scale * (W2 f(s (W1 u + b1)) / s + b2)`` with the hidden
+scale ``s`` (``hidden_scale``, default 0.1).
 
 Activation (smooth leaky ReLU of the source, as printed):
 ``f(x) = x + c (x - sqrt(x^2 + 1e-4)) / 2`` with ``c = 0.7`` (slope 1 for x >> 0 and ``1 + c``
 for x << 0). The source's text reads like a conventional leaky ReLU with slope 0.3 below zero,
 which is ``c = -0.7``; choose with ``negative_slope`` (slope for x << 0 is ``negative_slope``,
 ``c = negative_slope - 1``; the printed form is ``negative_slope = 1.7``).
+
+The hidden scale changes the parameterization, not the law: the activation is the printed one
+for every ``s``, and ``(W1, b1, W2)`` at scale ``s`` is the same network as
+``(W1 s / s', b1 s / s', W2 s' / s)`` at scale ``s'`` (:meth:`NeuralNetwork.embed_network`
+converts). It matters to IPOPT: the activation bends within ``|x| ~ sqrt(1e-4) = 0.01`` of zero,
+and with ``s = 1`` and weights of order one IPOPT's quadratic model of the hidden units is
+valid only for steps of about that size. At the NNTD's 1764th iterate on 100 s of the bundled
+recording, the Lagrangian's most negative curvature on the constraints' null space (-0.24)
+held for steps of 0.003 and was gone at 0.01 (BENCHMARKS.md). With ``s = 0.1`` the bend spans
+unit changes of the weights: NNTD on 20 s from the FPD-nested start took 146 iterations
+(49.7 s) against 463 (431.5 s), fit 0.089 against 0.087 deg. Results written before the
+hidden scale existed have ``s = 1`` (:data:`LEGACY_HIDDEN_SCALE`).
 
 Parameter order: ``w1_<h>_<i>`` (hidden unit h, input i), ``b1_<h>``, ``w2_<o>_<h>``, ``b2_<o>``.
 """
@@ -36,6 +49,10 @@ SMOOTHING = 1e-4
 #: Default weight decay [deg^2]: 0.6 % of the FPD fit's objective on the bundled recording;
 #: ``weight_decay=0`` is the source's objective.
 WEIGHT_DECAY = 1e-4
+#: Default hidden scale ``s`` (see the module docstring) ...
+HIDDEN_SCALE = 0.1
+#: ... and the one of a configuration that does not name it (written before it existed).
+LEGACY_HIDDEN_SCALE = 1.0
 
 
 def activation(x: Any, negative_slope: float = PRINTED_NEGATIVE_SLOPE) -> Any:
@@ -65,16 +82,21 @@ class NeuralNetwork(Controller):
         it unused hidden units and the symmetry between units leave flat directions in which
         IPOPT wanders (measured on 20 s of the bundled recording from the FPD-nested start:
         1000 iterations without converging; with 1e-4, 160 iterations, 7.7 s).
+    hidden_scale : float
+        Scale ``s`` of the hidden units' pre-activations (default :data:`HIDDEN_SCALE`; see
+        the module docstring). The same law for every value; the weights' values and the
+        meaning of ``weight_bound`` change with it.
     """
 
     name = "nn"
+    legacy_config = {"hidden_scale": LEGACY_HIDDEN_SCALE}
     #: the output weights times the hidden units are bilinear: the unregularized KKT matrix
     #: has the wrong inertia from the first iteration on (see BENCHMARKS.md)
     indefinite_hessian = True
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,
-                 weight_decay: float = WEIGHT_DECAY) -> None:
+                 weight_decay: float = WEIGHT_DECAY, hidden_scale: float = HIDDEN_SCALE) -> None:
         if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
             raise MotionIdError(f"{self.name}: hidden must be a positive integer, got {hidden!r}")
         try:
@@ -90,7 +112,12 @@ class NeuralNetwork(Controller):
             raise MotionIdError(f"{self.name}: weight_bound must be positive, got {weight_bound!r}")
         if not (np.isfinite(weight_decay) and weight_decay >= 0):
             raise MotionIdError(f"{self.name}: weight_decay must be >= 0, got {weight_decay!r}")
+        if not (isinstance(hidden_scale, int | float) and not isinstance(hidden_scale, bool)
+                and np.isfinite(hidden_scale) and hidden_scale > 0):
+            raise MotionIdError(f"{self.name}: hidden_scale must be a positive number, "
+                                f"got {hidden_scale!r}")
         self.weight_decay = float(weight_decay)
+        self.hidden_scale = float(hidden_scale)
         self.hidden = int(hidden)
         self.delays = tuple(float(v) for v in d)
         self.negative_slope = float(negative_slope)
@@ -145,17 +172,19 @@ class NeuralNetwork(Controller):
         u = ca.vertcat(*((x if (d == 0 or delayed is None) else delayed(d)) / scale
                          for d in self.delays))
         w1, b1, w2, b2 = self._split(p)
-        hidden = activation(w1 @ u + b1, self.negative_slope)
-        return TORQUE_SCALE * (w2 @ hidden + b2)
+        s = self.hidden_scale
+        hidden = activation(s * (w1 @ u + b1), self.negative_slope)
+        return TORQUE_SCALE * (w2 @ hidden / s + b2)
 
     def embed_fpd(self, fpd_parameters: dict[str, float], bias: float = 3.0,
                   jitter: float = 0.01, seed: int = 0) -> np.ndarray:
-        """Weights whose network equals an FPD law (to about 1e-3 N m, the activation's
-        smoothing) wherever the torque stays within ``+-(bias - 0.1) * TORQUE_SCALE`` [N m]
-        (about 290 N m by default).
+        """Weights whose network equals an FPD law wherever the torque stays within
+        ``+-(bias - 0.1) * TORQUE_SCALE`` [N m] (about 290 N m by default), to within the
+        activation's smoothing: ``TORQUE_SCALE * 0.7e-4 / (4 s^2 (bias - |tau| / TORQUE_SCALE))``
+        [N m] (``s`` the hidden scale; 0.07 N m at 50 N m with the defaults).
 
         Two hidden units carry the two FPD torque rows and work in the linear part of the
-        activation (pre-activation offset by ``bias``); the output biases cancel the offset and
+        activation (pre-activation offset by ``s * bias``); the output biases cancel the offset and
         add the reference terms; delayed inputs get zero weights. The other units get small
         random weights (``+-jitter``, seeded) into the hidden layer and zero output weights, so
         that their gradients do not vanish. FPD is thus nested in the network, and an identified
@@ -182,7 +211,8 @@ class NeuralNetwork(Controller):
         w1[:2, :4] = -k * np.asarray(INPUT_SCALE) / TORQUE_SCALE
         b1[:2] = bias
         w2[0, 0] = w2[1, 1] = 1.0
-        b2 = const / TORQUE_SCALE - activation(bias, self.negative_slope)
+        s = self.hidden_scale
+        b2 = const / TORQUE_SCALE - activation(s * bias, self.negative_slope) / s
         out = np.concatenate([w1.ravel(), b1, w2.ravel(), b2])
         if np.max(np.abs(out)) > self.weight_bound:
             raise MotionIdError(f"{self.name}.embed_fpd: weight {np.max(np.abs(out)):.3g} exceeds "
@@ -194,9 +224,10 @@ class NeuralNetwork(Controller):
         """Weights whose network equals a smaller one exactly (e.g. an NN inside the NNTD).
 
         ``other`` must have at most this network's hidden units, a subset of its delays and
-        the same activation. Its units are copied into the first hidden units (weights on
-        delays it lacks are zero); the other units get small random input weights (``+-jitter``,
-        seeded) and zero output weights, as in :meth:`embed_fpd`.
+        the same activation; its hidden scale may differ (its weights are converted). Its
+        units are copied into the first hidden units (weights on delays it lacks are zero);
+        the other units get small random input weights (``+-jitter``, seeded) and zero output
+        weights, as in :meth:`embed_fpd`.
 
         Raises
         ------
@@ -218,6 +249,8 @@ class NeuralNetwork(Controller):
         w1_o = q[:h_o * i_o].reshape(h_o, i_o)
         b1_o = q[h_o * i_o:h_o * i_o + h_o]
         w2_o = q[h_o * i_o + h_o:h_o * i_o + 3 * h_o].reshape(2, h_o)
+        k = other.hidden_scale / self.hidden_scale  # the same pre-activations and torques
+        w1_o, b1_o, w2_o = w1_o * k, b1_o * k, w2_o / k
         rng = np.random.default_rng(seed)
         H = self.hidden
         w1 = rng.uniform(-jitter, jitter, (H, self.n_inputs))
@@ -232,10 +265,11 @@ class NeuralNetwork(Controller):
         return np.concatenate([w1.ravel(), b1, w2.ravel(), q[-2:]])
 
     def to_dict(self) -> dict:
-        """Configuration: hidden units, delays, activation slope, weight bound."""
+        """Configuration: hidden units, delays, activation slope, weight bound and decay,
+        hidden scale."""
         return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
                 "negative_slope": self.negative_slope, "weight_bound": self.weight_bound,
-                "weight_decay": self.weight_decay}
+                "weight_decay": self.weight_decay, "hidden_scale": self.hidden_scale}
 
 
 class NN(NeuralNetwork):
