@@ -15,13 +15,12 @@ The hidden scale changes the parameterization, not the law: the activation is th
 for every ``s``, and ``(W1, b1, W2)`` at scale ``s`` is the same network as
 ``(W1 s / s', b1 s / s', W2 s' / s)`` at scale ``s'`` (:meth:`NeuralNetwork.embed_network`
 converts). It matters to IPOPT: the activation bends within ``|x| ~ sqrt(1e-4) = 0.01`` of zero,
-and with ``s = 1`` and weights of order one IPOPT's quadratic model of the hidden units is
-valid only for steps of about that size. At the NNTD's 1764th iterate on 100 s of the bundled
-recording, the Lagrangian's most negative curvature on the constraints' null space (-0.24)
-held for steps of 0.003 and was gone at 0.01 (BENCHMARKS.md). With ``s = 0.1`` the bend spans
-unit changes of the weights: NNTD on 20 s from the FPD-nested start took 146 iterations
-(49.7 s) against 463 (431.5 s), fit 0.089 against 0.087 deg. Results written before the
-hidden scale existed have ``s = 1`` (:data:`LEGACY_HIDDEN_SCALE`).
+so with ``s = 1`` and weights of order one a hidden unit's curvature changes over weight steps
+of about 0.01; with ``s = 0.1`` over steps of about 0.1. Measured on the bundled recording from
+the FPD-nested start (BENCHMARKS.md, "The networks' hidden scale"): NNTD on 20 s took 146
+iterations (49.7 s) against 463 (431.5 s), fit 0.089 against 0.087 deg; NN on 100 s 144
+against 214. Results written before the hidden scale existed have ``s = 1``
+(:data:`LEGACY_HIDDEN_SCALE`).
 
 Parameter order: ``w1_<h>_<i>`` (hidden unit h, input i), ``b1_<h>``, ``w2_<o>_<h>``, ``b2_<o>``.
 """
