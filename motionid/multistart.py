@@ -122,7 +122,6 @@ class _Running:
     recv: Any
     t0: float
     seed: int
-    p0: np.ndarray
     tp: TranscribedProblem
     timeout: float
     heartbeat: Heartbeat | None
@@ -182,7 +181,7 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                                  first), daemon=True)
         proc.start()
         send.close()
-        running[i] = _Running(proc, recv, time.monotonic(), seed, p0, run_tp, run_timeout, hb,
+        running[i] = _Running(proc, recv, time.monotonic(), seed, run_tp, run_timeout, hb,
                               resumes)
 
     originals = {i: p0 for i, (_, p0) in enumerate(guesses)}
