@@ -206,8 +206,9 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 sol = failed_solution(tp.problem, p0, seed, "Timeout",
                                       f"killed after {run.timeout:.0f} s (one IPOPT iteration "
                                       "overran the wall-time limit)")
-            elif watch and options.is_stalled(run.heartbeat.iterations, *run.heartbeat.seconds()):
-                since = run.heartbeat.seconds()[1]
+            elif watch and options.is_stalled(run.heartbeat.iterations,
+                                              *(clock := run.heartbeat.seconds())):
+                since = clock[1]
                 run.proc.kill()
                 plan = _resume_stalled(run, since)
                 run.proc.join()

@@ -75,11 +75,14 @@ class TranscribedProblem:
     ipopt_options: dict | None = None
     random_ipopt_options: dict | None = None
 
+    def _random(self, seed: int) -> bool:
+        """Whether start ``seed`` is solved by :attr:`random_solver` (see :meth:`solve`)."""
+        return seed >= 0 and self.random_solver is not None
+
     def ipopt_of(self, seed: int) -> dict:
         """The IPOPT options that start ``seed`` is solved with (see :meth:`solve`)."""
-        if seed >= 0 and self.random_solver is not None:
-            return dict(self.random_ipopt_options or {})
-        return dict(self.ipopt_options or {})
+        return dict((self.random_ipopt_options if self._random(seed) else self.ipopt_options)
+                    or {})
 
     def with_ipopt(self, seed: int, **changes: Any) -> TranscribedProblem:
         """A copy with one solver, for every start: the IPOPT options start ``seed`` is solved
@@ -115,8 +118,7 @@ class TranscribedProblem:
         solved by :attr:`random_solver` where there is one.
         """
         pb = self.problem
-        solver = self.random_solver if seed >= 0 and self.random_solver is not None \
-            else self.solver
+        solver = self.random_solver if self._random(seed) else self.solver
         ctrl = pb.controller
         p0 = ctrl.check_parameters(parameters)
         z0 = self.initial_guess(p0, states)
