@@ -148,16 +148,6 @@ class SolverOptions:
         Default 120.
     stall_factor : float
         See ``stall_seconds`` (default 20).
-    lift : bool
-        Make a law's intermediate quantities (the networks' hidden pre-activations, rule 16 of
-        :mod:`motionid.controllers.base`) unknowns of each interval, tied to the law by
-        constraints (default False). The same optimum; the Hessian loses the products of every
-        input-layer weight with every input at every interval, but MUMPS's factorization of the
-        larger KKT matrix costs more: measured on NNTD, 20 s of the bundled recording, FPD-nested
-        start, Hessian nonzeros 171k against 794k and function evaluations 1.0 s against 4.7 s
-        in 40 iterations, but the linear solves 26.7 s against 5.9 s; 286 iterations (192.8 s,
-        fit 0.076 deg) to the optimum against 146 (37.1 s, 0.089 deg) (BENCHMARKS.md,
-        "Lifting the networks' hidden layer").
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -177,7 +167,6 @@ class SolverOptions:
     skip_unperturbed: bool | None = None
     stall_seconds: float | None = 120.0
     stall_factor: float = 20.0
-    lift: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -190,8 +179,6 @@ class SolverOptions:
                 raise MotionIdError(f"solver option {name} must be positive, got {getattr(self, name)!r}")
         if not isinstance(self.warm_start, bool):
             raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
-        if not isinstance(self.lift, bool):
-            raise MotionIdError(f"solver option lift must be True or False, got {self.lift!r}")
         if self.skip_unperturbed is not None and not isinstance(self.skip_unperturbed, bool):
             raise MotionIdError(f"solver option skip_unperturbed must be True, False or None, "
                                 f"got {self.skip_unperturbed!r}")

@@ -6,7 +6,6 @@ import pytest
 
 from motionid.controllers import make_controller
 from motionid.problem import IdentificationProblem
-from motionid.solver import SolverOptions
 from motionid.transcription.nlp import transcribe
 
 
@@ -18,28 +17,20 @@ def small_problem(recording, plant, controller, scheme, episodes):
 
 
 def random_point(tp, rng):
-    """Within the bounds; unbounded unknowns (a lifted law's) of order 0.3."""
     lo, hi = tp.z_lower, tp.z_upper
-    free = ~(np.isfinite(lo) & np.isfinite(hi))
-    z = np.where(free, 0.0, lo) + np.where(free, 0.0, hi - lo) * rng.uniform(0.2, 0.8, lo.size)
-    return np.where(free, rng.normal(0.0, 0.3, lo.size), z)
+    return lo + (hi - lo) * rng.uniform(0.2, 0.8, lo.size)
 
 
-CASES = [("midpoint", 1, "fpd", False), ("backward-euler", 2, "pd", False),
-         ("midpoint", 1, "fpdtd", False), ("backward-euler", 2, "lsctd", False),
-         ("midpoint", 1, "nn", False), ("midpoint", 1, "nntd", False),
-         ("midpoint", 2, "table", False), ("midpoint", 1, "nntd", True),
-         ("backward-euler", 2, "nn", True)]
+CASES = [("midpoint", 1, "fpd"), ("backward-euler", 2, "pd"), ("midpoint", 1, "fpdtd"),
+         ("backward-euler", 2, "lsctd"), ("midpoint", 1, "nn"), ("midpoint", 1, "nntd"),
+         ("midpoint", 2, "table")]
 
 
-@pytest.fixture(scope="module", params=CASES,
-                ids=["-".join(map(str, c[:3])) + ("-lifted" if c[3] else "") for c in CASES])
+@pytest.fixture(scope="module", params=CASES, ids=["-".join(map(str, c)) for c in CASES])
 def case(request, recording, plant):
-    scheme, episodes, name, lift = request.param
+    scheme, episodes, name = request.param
     ctrl = make_controller(name)
-    tp = transcribe(small_problem(recording, plant, ctrl, scheme, episodes),
-                    SolverOptions(lift=lift))
-    assert (tp.layout.n_lifted > 0) == lift
+    tp = transcribe(small_problem(recording, plant, ctrl, scheme, episodes))
     return tp, np.random.default_rng(7)
 
 
@@ -110,33 +101,3 @@ def test_hessian_of_lagrangian_matches_finite_differences_and_casadi_ad(case):
     h_ad = ca.Function("h", [zs, lf, lg], [ca.hessian(lag, zs)[0]])
     np.testing.assert_allclose(full, np.asarray(ca.densify(h_ad(z, lam_f, lam_g))),
                                rtol=1e-9, atol=1e-9 * scale)
-
-
-@pytest.mark.parametrize("name, episodes", [("nntd", 1), ("nn", 2)])
-def test_lifted_network_is_the_same_nlp_at_a_consistent_point(recording, plant, name, episodes):
-    """With the hidden pre-activations as unknowns set to their values (``initial_guess``),
-    the lifted NLP has the unlifted one's objective and dynamic residuals, and its extra
-    rows vanish; the Hessian has far fewer nonzeros."""
-    ctrl = make_controller(name)
-    pb = small_problem(recording, plant, ctrl, "midpoint", episodes)
-    plain, lifted = (transcribe(pb, SolverOptions(lift=v)) for v in (False, True))
-    p = np.random.default_rng(3).uniform(-1.0, 1.0, ctrl.n_p)
-    z0, z1 = plain.initial_guess(p), lifted.initial_guess(p)
-    n_a, n_x = ctrl.hidden, plant.n_x
-    assert lifted.layout.size == plain.layout.size + lifted.layout.n_lifted
-    assert lifted.layout.n_lifted % n_a == 0
-    k = lifted.layout.n_lifted // n_a  # intervals with dynamics
-    assert float(lifted.functions["objective"](z1)) == pytest.approx(
-        float(plain.functions["objective"](z0)), rel=1e-14)
-    g0 = np.asarray(plain.functions["constraints"](z0)).ravel()
-    g1 = np.asarray(lifted.functions["constraints"](z1)).ravel()
-    rows = g1[: k * (n_x + n_a)].reshape(k, n_x + n_a)
-    np.testing.assert_allclose(rows[:, :n_x], g0[: k * n_x].reshape(k, n_x), rtol=1e-12,
-                               atol=1e-12)
-    assert np.abs(rows[:, n_x:]).max() < 1e-14
-    np.testing.assert_allclose(g1[k * (n_x + n_a):], g0[k * n_x:], atol=1e-14)  # episode ties
-    np.testing.assert_allclose(lifted.layout.unpack(z1)[1], p)
-    lam0, lam1 = np.ones(g0.size), np.ones(g1.size)
-    nnz = [f.functions["hessian"](z, 1.0, lam).nnz() for f, z, lam in
-           ((plain, z0, lam0), (lifted, z1, lam1))]
-    assert nnz[1] < nnz[0] / 2

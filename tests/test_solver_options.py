@@ -75,7 +75,6 @@ def test_lsctd_random_starts_get_their_own_scaled_solver_and_given_guesses_the_p
 @pytest.mark.parametrize("kwargs, message", [
     ({"mumps_scaling": 9}, "mumps_scaling must be one of .* or None, got 9"),
     ({"warm_start": "yes"}, "warm_start must be True or False, got 'yes'"),
-    ({"lift": "yes"}, "lift must be True or False, got 'yes'"),
     ({"skip_unperturbed": 1}, "skip_unperturbed must be True, False or None, got 1"),
     ({"hessian": "newton"}, "hessian must be 'exact' or 'limited-memory', got 'newton'"),
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),

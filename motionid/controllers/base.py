@@ -49,12 +49,6 @@ Rules for implementers
 15. :attr:`legacy_config` holds the value each setting had before it was added, where today's
    default differs; a saved configuration that lacks the setting is read with it, so saved
    parameters keep their meaning (the networks' ``hidden_scale``).
-16. :meth:`lifted` (optional) returns intermediate quantities ``a = h(x, p)`` of the torque
-   (a CasADi column, e.g. a network's hidden pre-activations) and :meth:`torque_lifted` the
-   torque as a function of ``a`` and ``p``, so that ``torque_lifted(lifted(x, p, d), p)`` is
-   ``torque(x, p, d)``. The transcription may then make ``a`` unknowns of each interval, tied
-   to ``h`` by constraints (``SolverOptions.lift``): the same optimum, with a far sparser
-   Hessian where ``h`` couples many parameters with many inputs (measured, see BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -121,16 +115,6 @@ class Controller(ABC):
     def max_delay(self, upper: np.ndarray) -> float:
         """Longest feedback delay [s] the law can request with parameters up to ``upper``."""
         return 0.0
-
-    def lifted(self, x: Any, p: Any, delayed: Callable[[Any], Any] | None = None) -> Any | None:
-        """Intermediate quantities ``a = h(x, p)`` of the torque (rule 16), or None (the
-        default: the law is not lifted)."""
-        return None
-
-    def torque_lifted(self, a: Any, p: Any) -> Any:
-        """Joint torques [N m] from the intermediate quantities ``a`` of :meth:`lifted` and
-        the parameters (rule 16)."""
-        raise NotImplementedError(f"{self.name} has no lifted form")
 
     def penalty(self, p: Any) -> Any:
         """Regularization of the parameters added to the objective [deg^2] (rule 10)."""

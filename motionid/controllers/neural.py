@@ -167,22 +167,13 @@ class NeuralNetwork(Controller):
 
     def torque(self, x: Any, p: Any, delayed: Any = None) -> Any:
         """Joint torques [N m]."""
-        return self.torque_lifted(self.lifted(x, p, delayed), p)
-
-    def lifted(self, x: Any, p: Any, delayed: Any = None) -> Any:
-        """The hidden units' pre-activations ``s (W1 u + b1)`` (dimensionless, one per
-        hidden unit; rule 16 of :mod:`motionid.controllers.base`)."""
         scale = ca.DM(INPUT_SCALE)
         u = ca.vertcat(*((x if (d == 0 or delayed is None) else delayed(d)) / scale
                          for d in self.delays))
-        w1, b1, _, _ = self._split(p)
-        return self.hidden_scale * (w1 @ u + b1)
-
-    def torque_lifted(self, a: Any, p: Any) -> Any:
-        """Joint torques [N m] from the pre-activations ``a`` of :meth:`lifted`."""
-        _, _, w2, b2 = self._split(p)
+        w1, b1, w2, b2 = self._split(p)
         s = self.hidden_scale
-        return TORQUE_SCALE * (w2 @ activation(a, self.negative_slope) / s + b2)
+        hidden = activation(s * (w1 @ u + b1), self.negative_slope)
+        return TORQUE_SCALE * (w2 @ hidden / s + b2)
 
     def embed_fpd(self, fpd_parameters: dict[str, float], bias: float = 3.0,
                   jitter: float = 0.01, seed: int = 0) -> np.ndarray:

@@ -123,10 +123,10 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     cache: dict = {}
     prints: dict = {}
     solver = SolverOptions.from_mapping(spec.solver)
-    # the stall watchdog and lifting change how a start is run, not its problem: not part of
-    # the key, so that stores written before they existed still resume
+    # the stall watchdog changes how a start is run, not its problem: not part of the key,
+    # so that stores written before it existed still resume
     solver_desc = {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__
-                   if k not in ("stall_seconds", "stall_factor", "lift")}
+                   if k not in ("stall_seconds", "stall_factor")}
     problems: list[PlannedProblem] = []
     for rec in spec.recordings:
         data = _read(rec, cache)

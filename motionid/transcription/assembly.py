@@ -81,12 +81,9 @@ class SharedNodeSum:
 
     @classmethod
     def build(cls, rows_v: np.ndarray, cols_v: np.ndarray, n_x: int, lags: int,
-              n_nodes: int, n_episodes: int, n_states_v: int,
-              parameter_offset: int | None = None) -> SharedNodeSum:
+              n_nodes: int, n_episodes: int, n_states_v: int) -> SharedNodeSum:
         """From the entries' ``(row, col)`` in one interval's unknowns ``v`` (upper triangle,
-        rows in the state slots ``< n_states_v``, parameters after them), with the first
-        parameter at ``parameter_offset`` of the NLP's unknowns (default: right after the
-        states of all episodes)."""
+        rows in the state slots ``< n_states_v``, parameters after them)."""
         rows_v = np.asarray(rows_v, dtype=np.int64)
         cols_v = np.asarray(cols_v, dtype=np.int64)
         if np.any(rows_v >= n_states_v) or np.any(cols_v < rows_v):
@@ -115,8 +112,7 @@ class SharedNodeSum:
         base = e * n_x * N
         is_s, ka, kd, kb = (keys[u, c] for c in range(4))
         rows = base + n * n_x + ka
-        p0 = M * n_x * N if parameter_offset is None else parameter_offset
-        cols = np.where(is_s == 1, base + (n + kd) * n_x + kb, p0 + kb)
+        cols = np.where(is_s == 1, base + (n + kd) * n_x + kb, M * n_x * N + kb)
         return cls(rows, cols, tuple(slot_keys), tuple(slot_entries), tuple(slots), n_keys,
                    N, M, per_ep, col * n_keys + u)
 

@@ -10,12 +10,10 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Layout:
-    """Decision vector ``z = [X_1 / sx, ..., X_M / sx, A, P / sp]`` (scaled unknowns).
+    """Decision vector ``z = [X_1 / sx, ..., X_M / sx, P / sp]`` (scaled unknowns).
 
     ``X_e`` is the ``n_x x n_nodes`` state matrix of episode ``e`` (column-major per node),
-    ``sx`` the state scale and ``sp`` the parameter scale; ``A`` holds the ``n_lifted``
-    intermediate quantities of a lifted law (dimensionless, interval after interval; empty
-    unless the law is lifted, see :mod:`motionid.transcription.nlp`); nobody else slices ``z``.
+    ``sx`` the state scale and ``sp`` the parameter scale; nobody else slices ``z``.
     """
 
     n_x: int
@@ -24,7 +22,6 @@ class Layout:
     n_p: int
     state_scale: np.ndarray
     parameter_scale: np.ndarray
-    n_lifted: int = 0
 
     @property
     def n_states_total(self) -> int:
@@ -32,14 +29,9 @@ class Layout:
         return self.n_x * self.n_nodes * self.n_episodes
 
     @property
-    def parameter_offset(self) -> int:
-        """Index of the first parameter in ``z``."""
-        return self.n_states_total + self.n_lifted
-
-    @property
     def size(self) -> int:
         """Length of ``z``."""
-        return self.parameter_offset + self.n_p
+        return self.n_states_total + self.n_p
 
     # ---- symbolic views ---------------------------------------------------------------------
     def states(self, z: ca.MX, episode: int) -> ca.MX:
@@ -50,30 +42,24 @@ class Layout:
 
     def parameters(self, z: ca.MX) -> ca.MX:
         """Physical parameter vector."""
-        return z[self.parameter_offset:] * ca.DM(self.parameter_scale)
+        return z[self.n_states_total:] * ca.DM(self.parameter_scale)
 
     # ---- numeric packing --------------------------------------------------------------------
-    def pack(self, states: np.ndarray, parameters: np.ndarray,
-             lifted: np.ndarray | None = None) -> np.ndarray:
-        """``states`` shape ``(n_episodes, n_nodes, n_x)``, ``parameters`` and the lifted
-        quantities (``n_lifted`` values; zeros if omitted) -> scaled ``z``."""
+    def pack(self, states: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        """``states`` shape ``(n_episodes, n_nodes, n_x)`` and ``parameters`` -> scaled ``z``."""
         s = np.asarray(states, float).reshape(self.n_episodes, self.n_nodes, self.n_x)
         zs = (s / self.state_scale).reshape(-1)
-        a = np.zeros(self.n_lifted) if lifted is None else np.asarray(lifted, float).ravel()
-        return np.concatenate([zs, a, np.asarray(parameters, float) / self.parameter_scale])
+        return np.concatenate([zs, np.asarray(parameters, float) / self.parameter_scale])
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Scaled ``z`` -> physical states ``(n_episodes, n_nodes, n_x)`` and parameters
-        (the lifted quantities follow from them)."""
+        """Scaled ``z`` -> physical states ``(n_episodes, n_nodes, n_x)`` and parameters."""
         z = np.asarray(z, float).ravel()
         s = z[: self.n_states_total].reshape(self.n_episodes, self.n_nodes, self.n_x)
-        return s * self.state_scale, z[self.parameter_offset:] * self.parameter_scale
+        return s * self.state_scale, z[self.n_states_total:] * self.parameter_scale
 
     def bounds(self, state_lower: np.ndarray, state_upper: np.ndarray,
                p_lower: np.ndarray, p_upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Scaled bounds on ``z`` from per-state and per-parameter physical bounds (the lifted
-        quantities are unbounded)."""
+        """Scaled bounds on ``z`` from per-state and per-parameter physical bounds."""
         lo_s = np.tile(np.asarray(state_lower, float), (self.n_episodes, self.n_nodes, 1))
         hi_s = np.tile(np.asarray(state_upper, float), (self.n_episodes, self.n_nodes, 1))
-        inf = np.full(self.n_lifted, np.inf)
-        return self.pack(lo_s, p_lower, -inf), self.pack(hi_s, p_upper, inf)
+        return self.pack(lo_s, p_lower), self.pack(hi_s, p_upper)

@@ -107,11 +107,8 @@ class TranscribedProblem:
         if states is None:
             start = pb.initial_states if pb.start_states is None else pb.start_states
             states = np.broadcast_to(start, (pb.episodes, *pb.initial_states.shape))
-        z = np.clip(self.layout.pack(states, parameters), self.z_lower, self.z_upper)
-        if self.layout.n_lifted:
-            z[self.layout.n_states_total:self.layout.parameter_offset] = np.asarray(
-                self.functions["lifted"](z)).ravel()
-        return z
+        z = self.layout.pack(states, parameters)
+        return np.clip(z, self.z_lower, self.z_upper)
 
     def solve(self, parameters: np.ndarray, seed: int = 0,
               states: np.ndarray | None = None) -> Solution:
@@ -197,6 +194,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     N, M = pb.n_nodes, pb.episodes
     sx = state_scale(pb)
     sp = ctrl.scale()
+    layout = Layout(nx, N, M, n_p, sx, sp)
     # An interval sees nodes k - L ... k + 1 (L > 0 only for laws with feedback delays). The
     # first L intervals of the window are its history: their states are tracked but their
     # dynamics are not imposed, since the controller's inputs there lie before the window.
@@ -208,81 +206,58 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         )
     K = M * (N - 1 - L)  # intervals with dynamics, over all episodes
     n_nodes_v = L + 2
-    n_sv = n_nodes_v * nx  # unknowns of v that are states; the lifted ones and P follow
+    nv = n_nodes_v * nx + n_p
 
-    # ---- one interval, in scaled unknowns v = [x_{k-L} ... x_{k+1}, a_k, P] ----------------
-    v_s = ca.SX.sym("v_x", n_sv)
-    v_p = ca.SX.sym("v_p", n_p)
+    # ---- one interval, in scaled unknowns --------------------------------------------------
+    v = ca.SX.sym("v", nv)
     u = ca.SX.sym("u", pb.inputs.shape[1])
     noise = ca.SX.sym("n", ntau)
-    nodes = [v_s[i * nx:(i + 1) * nx] * ca.DM(sx) for i in range(n_nodes_v)]  # x_{k-L} ... x_{k+1}
-    p = v_p * ca.DM(sp)
+    lam = ca.SX.sym("lam", nx)
+    nodes = [v[i * nx:(i + 1) * nx] * ca.DM(sx) for i in range(n_nodes_v)]  # x_{k-L} ... x_{k+1}
+    p = v[n_nodes_v * nx:] * ca.DM(sp)
     w = pb.scheme.weight_next
     # the state the dynamics see on interval k - j, for the delay line (j = 0: this interval)
     evaluated = [(1 - w) * nodes[L - j] + w * nodes[L - j + 1] for j in range(L + 1)]
     x0, x1 = nodes[L], nodes[L + 1]
     xm = evaluated[0]
     xdot = (x1 - x0) / pb.step
-    line = DelayLine(evaluated, pb.step)
-    h = ctrl.lifted(xm, p, line) if options.lift else None
-    if h is None:
-        v_a = ca.SX.sym("v_a", 0)
-        tau = ctrl.torque(xm, p, line)
-    else:  # a_k are unknowns, tied to h by n_a more rows of this interval
-        v_a = ca.SX.sym("v_a", h.numel())
-        tau = ctrl.torque_lifted(v_a, p)
-    n_a = v_a.numel()
-    v = ca.vertcat(v_s, v_a, v_p)
-    nv = v.numel()
+    tau = ctrl.torque(xm, p, DelayLine(evaluated, pb.step)) + noise
     row_scale = np.r_[sx[nq:], np.full(nq, _torque_scale(plant))]
-    res = plant.residual(xm, xdot, tau + noise, u) / ca.DM(row_scale)
-    if n_a:
-        res = ca.vertcat(res, v_a - h)
-    n_r = nx + n_a  # rows of one interval
-    lam = ca.SX.sym("lam", n_r)
-    layout = Layout(nx, N, M, n_p, sx, sp, n_lifted=K * n_a)
+    res = plant.residual(xm, xdot, tau, u) / ca.DM(row_scale)
     jac = ca.jacobian(res, v)
     hess = ca.triu(ca.hessian(ca.dot(lam, res), v)[0])
     hr, hc = (np.asarray(a) for a in hess.sparsity().get_triplet())
     h_nz = hess.nonzeros()
-    n_sa = n_sv + n_a
-    # entries with a state row and a state or parameter column; parameter-parameter entries
-    # (one sum over all intervals); and those of a_k's rows and columns (each interval its own)
-    local = np.flatnonzero((hr < n_sv) & ((hc < n_sv) | (hc >= n_sa)))
-    shared = np.flatnonzero(hr >= n_sa)
-    direct = np.setdiff1d(np.arange(hr.size), np.r_[local, shared])
+    n_sv = n_nodes_v * nx  # unknowns of v that are states; the parameters follow
+    local = np.flatnonzero(hr < n_sv)  # entries with a state row
+    shared = np.flatnonzero(hr >= n_sv)  # parameter-parameter: one sum over all intervals
     f_res = ca.Function("residual", [v, u, noise], [res], _CSE).map(K)
     f_jac = ca.Function("interval_jac", [v, u, noise], [ca.vertcat(*jac.nonzeros())],
                         _CSE).map(K)
     # entries with a state row are summed over the intervals sharing their node (one
     # output per node slot, see SharedNodeSum); parameter-parameter entries over all
     # intervals by the map itself
-    node_sum = SharedNodeSum.build(hr[local], np.where(hc[local] >= n_sa, hc[local] - n_a,
-                                                       hc[local]), nx, L, N, M, n_sv,
-                                   layout.parameter_offset)
+    node_sum = SharedNodeSum.build(hr[local], hc[local], nx, L, N, M, n_sv)
     f_hess = ca.Function("interval_hess", [v, u, noise, lam],
                          node_sum.slot_outputs([h_nz[i] for i in local]), _CSE).map(K)
     f_hess_p = ca.Function("interval_hess_p", [v, u, noise, lam],
                            [ca.vertcat(*(h_nz[i] for i in shared))], _CSE).map(
                                "interval_hess_p_sum", "serial", K, [], [0])
-    f_hess_a = ca.Function("interval_hess_a", [v, u, noise, lam],
-                           [ca.vertcat(*(h_nz[i] for i in direct))], _CSE).map(K)
 
     # ---- where each interval's unknowns sit in z -------------------------------------------
     e_idx = np.repeat(np.arange(M), N - 1 - L)
     k_idx = np.tile(np.arange(L, N - 1), M)
     node = k_idx[None, :] - L + np.arange(n_nodes_v)[:, None]  # node k - L + i, shape (L + 2, K)
     state_rows = [e_idx * nx * N + node[i] * nx + c for i in range(n_nodes_v) for c in range(nx)]
-    lifted_rows = [layout.n_states_total + np.arange(K) * n_a + i for i in range(n_a)]
-    idx = np.vstack(state_rows + lifted_rows
-                    + [np.full(K, layout.parameter_offset + j) for j in range(n_p)])  # (nv, K)
+    idx = np.vstack(state_rows
+                    + [np.full(K, layout.n_states_total + j) for j in range(n_p)])  # (nv, K)
     U = ca.DM(np.tile(pb.inputs[L:].T, (1, M)))
     NZ = ca.DM(np.concatenate([w[L:] for w in pb.process_noise], axis=0).T)
 
     z = ca.MX.sym("z", layout.size)
     V = ca.reshape(z[idx.ravel(order="F").tolist()], nv, K)
     g_dyn = ca.vec(f_res(V, U, NZ))
-    n_dyn = K * n_r
+    n_dyn = K * nx
 
     # episodes share their initial state (source §4.2.4): z_0 - z_e = 0 at node 0, and with
     # delays the whole history (nodes 0 ... L), which is the same measured past for all
@@ -302,7 +277,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     # ---- Jacobian --------------------------------------------------------------------------
     jr, jc = (np.asarray(a) for a in jac.sparsity().get_triplet())
     kk = np.repeat(np.arange(K), jr.size)
-    rows = kk * n_r + np.tile(jr, K)
+    rows = kk * nx + np.tile(jr, K)
     cols = idx[np.tile(jc, K), kk]
     jac_scatter = Scatter.from_triplets(
         m, layout.size, np.r_[rows, tie_rows], np.r_[cols, tie_cols]
@@ -320,33 +295,30 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
     c = DEG**2 / n_err
     err = z[obj_idx.tolist()] * ca.DM(obj_scale) - ca.DM(meas)
     f = c * ca.sumsqr(err)
-    p_z = z[layout.parameter_offset:]
+    p_z = z[layout.n_states_total:]
     penalty = ctrl.penalty(p_z * ca.DM(sp))
     if not _is_zero(penalty):
         f = f + penalty
 
     # ---- Hessian of the Lagrangian (upper triangle) -----------------------------------------
-    p0_idx = layout.parameter_offset
+    p0_idx = layout.n_states_total
     pen_v = ca.SX.sym("pen_v", n_p)
     pen = ctrl.penalty(pen_v * ca.DM(sp))
     pen_hess = ca.triu(ca.hessian(pen, pen_v)[0]) if not _is_zero(pen) else ca.SX(n_p, n_p)
     pr, pc = (np.asarray(a) for a in pen_hess.sparsity().get_triplet())
     hess_scatter = Scatter.from_triplets(
         layout.size, layout.size,
-        np.r_[node_sum.rows, p0_idx + hr[shared] - n_sa, obj_idx, p0_idx + pr,
-              idx[hr[direct]].ravel(order="F")],
-        np.r_[node_sum.cols, p0_idx + hc[shared] - n_sa, obj_idx, p0_idx + pc,
-              idx[hc[direct]].ravel(order="F")],
+        np.r_[node_sum.rows, p0_idx + hr[shared] - n_sv, obj_idx, p0_idx + pr],
+        np.r_[node_sum.cols, p0_idx + hc[shared] - n_sv, obj_idx, p0_idx + pc],
     )
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", m)
-    LAM = ca.reshape(lam_g[:n_dyn], n_r, K)
+    LAM = ca.reshape(lam_g[:n_dyn], nx, K)
     f_pen_h = ca.Function("penalty_hess", [pen_v], [ca.vertcat(*pen_hess.nonzeros())])
     hess_vals = ca.vertcat(node_sum.values(f_hess(V, U, NZ, LAM)),
                            f_hess_p(V, U, NZ, LAM),
                            lam_f * ca.DM(2 * c * obj_scale**2),
-                           lam_f * f_pen_h(z[layout.parameter_offset:]),
-                           ca.vec(f_hess_a(V, U, NZ, LAM)))
+                           lam_f * f_pen_h(z[layout.n_states_total:]))
     H = hess_scatter.assemble(hess_vals)
 
     functions = {
@@ -356,9 +328,6 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
-    if n_a:  # a_k = h(x, p) of every interval, for a start that satisfies their rows
-        f_lift = ca.Function("interval_lifted", [v], [h]).map(K)
-        functions["lifted"] = ca.Function("lifted", [z], [ca.vec(f_lift(V))])
     n_probe = int(options.probe(ctrl.indefinite_hessian))
     x, nlp, derivatives = _with_probe(functions, n_probe, m)
     solver_opts = {"print_time": False, "error_on_fail": False, "jac_g": derivatives["jac_g"]}
