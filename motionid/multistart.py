@@ -125,34 +125,37 @@ class _Running:
     tp: TranscribedProblem
     timeout: float
     heartbeat: Heartbeat | None
-    #: (iterations, seconds, note) of the stalled run this one resumes, else None
-    resumes: tuple[int, float, str] | None = None
+    #: (iterations, seconds, notes, resumes so far) of the stalled runs this one resumes,
+    #: else None
+    resumes: tuple[int, float, str, int] | None = None
 
 
-def _resume_stalled(run: _Running, since: float) -> tuple[TranscribedProblem, np.ndarray,
-                                                          np.ndarray, float, str] | str:
+def _resume_stalled(run: _Running, since: float, allowed: int
+                    ) -> tuple[TranscribedProblem, np.ndarray, np.ndarray, float, str] | str:
     """The problem, parameters and states to resume a stalled start with, its remaining wall
-    time [s] and a note for its message; or why it cannot be resumed."""
+    time [s] and a note for its message; or why it cannot be resumed (``allowed``: resumes
+    per start, ``SolverOptions.stall_resumes``)."""
     tp, hb = run.tp, run.heartbeat
     k = hb.iterations
     elapsed = time.monotonic() - run.t0
     z = hb.iterate()[: tp.layout.size]
-    where = f"iteration {k + 1} ran {since:.0f} s (mean of the {k} before: " \
+    first, before, notes, count = run.resumes or (0, 0.0, "", 0)
+    where = f"iteration {first + k + 1} ran {since:.0f} s (mean of the {k} before: " \
             f"{(elapsed - since) / max(k, 1):.2g} s), a MUMPS stall"
     if tp.reporter is not None and tp.reporter.checkpoint is not None:  # keep the iterate
         g = np.asarray(tp.functions["constraints"](z)).ravel()
-        first, before = (0, 0.0) if run.resumes is None else run.resumes[:2]
         tp.reporter.checkpoint.write(z, g, first + k, run.seed, before + elapsed,
                                      status="Stalled")
-    if run.resumes is not None:
-        return f"{where}, again after resuming ({run.resumes[2]})"
+    if count >= allowed:
+        return (f"{where}, again after resuming ({notes})" if count else
+                f"{where}, not resumed (stall_resumes 0)")
     ipopt = tp.ipopt_of(run.seed)
     left = float(ipopt.get("max_wall_time", 3600.0)) - elapsed
     if left < 1.0:
         return f"{where}, with no wall time left to resume"
     scaling = stall_scaling(int(ipopt.get("mumps_scaling", 0)))
     states, p = tp.layout.unpack(z)
-    note = (f"resumed at iteration {k} with mumps_scaling {scaling} after {where}")
+    note = f"resumed at iteration {first + k} with mumps_scaling {scaling} after {where}"
     return tp.with_ipopt(run.seed, mumps_scaling=scaling, max_wall_time=left), p, states, \
         left, note
 
@@ -164,7 +167,8 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
     (with more than one, each child's BLAS gets one thread, see :mod:`motionid.blas_threads`);
     a child that overruns ``timeout`` is killed and a child that dies is recorded. With
     ``options.stall_seconds``, a child stuck in one iteration is stopped and its start resumed
-    once from its last iterate with another MUMPS scaling (:meth:`SolverOptions.is_stalled`)."""
+    from its last iterate with another MUMPS scaling (:meth:`SolverOptions.is_stalled`), up to
+    ``options.stall_resumes`` times."""
     ctx = mp.get_context("fork")
     watch = options is not None and options.stall_seconds is not None and tp.reporter is not None
     pending = list(enumerate(guesses))
@@ -172,7 +176,7 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
 
     def launch(i: int, run_tp: TranscribedProblem, seed: int, p0: np.ndarray,
                run_timeout: float, states: np.ndarray | None = None,
-               resumes: tuple[int, float, str] | None = None) -> None:
+               resumes: tuple[int, float, str, int] | None = None) -> None:
         hb = Heartbeat(run_tp.reporter.n_x, ctx) if watch else None
         recv, send = ctx.Pipe(duplex=False)
         first = 0 if resumes is None else resumes[0]
@@ -210,7 +214,7 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                                               *(clock := run.heartbeat.seconds())):
                 since = clock[1]
                 run.proc.kill()
-                plan = _resume_stalled(run, since)
+                plan = _resume_stalled(run, since, options.stall_resumes)
                 run.proc.join()
                 run.recv.close()
                 del running[i]
@@ -220,7 +224,9 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 new_tp, p, states, left, note = plan
                 label = tp.problem.controller.name
                 print(f"  [{label}] seed {seed}: {note}", file=sys.stderr, flush=True)
-                before = (run.heartbeat.iterations, time.monotonic() - run.t0, note)
+                first, secs, notes, count = run.resumes or (0, 0.0, "", 0)
+                before = (first + run.heartbeat.iterations, secs + time.monotonic() - run.t0,
+                          f"{notes}; {note}" if notes else note, count + 1)
                 launch(i, new_tp, seed, p, hard_timeout(left), states, before)
                 continue
             if sol is not None:
@@ -228,7 +234,7 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 run.recv.close()
                 del running[i]
                 if run.resumes is not None:
-                    k, secs, note = run.resumes
+                    k, secs, note, _ = run.resumes
                     sol = replace(sol, iterations=sol.iterations + k, seconds=sol.seconds + secs,
                                   initial_parameters=tp.problem.controller.as_dict(p0),
                                   message=f"{sol.message}; {note}")

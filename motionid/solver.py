@@ -140,14 +140,20 @@ class SolverOptions:
     stall_seconds : float, optional
         Watchdog on MUMPS stalls [s]; ``None`` turns it off. A forked start whose current
         iteration has lasted longer than ``stall_seconds`` and ``stall_factor`` times its
-        mean iteration so far (after at least 3 iterations) is stopped and resumed once from
-        its last iterate with another MUMPS scaling (:func:`stall_scaling`). On the bundled
+        mean iteration so far (after at least 3 iterations) is stopped and resumed from
+        its last iterate with another MUMPS scaling (:func:`stall_scaling`), up to
+        ``stall_resumes`` times. On the bundled
         recording an unscaled NNTD start on 100 s ran 861 iterations at about 5 s each, then
         sat in one factorization for over 350 s at 5.6 GB; resumed from its iterate with
         scaling 8 it ran 903 more iterations without a stall (BENCHMARKS.md, "MUMPS stalls").
         Default 120.
     stall_factor : float
         See ``stall_seconds`` (default 20).
+    stall_resumes : int
+        How many times one start is resumed after a stall (default 1), each time from its
+        last iterate with the other of MUMPS's scalings 8 and 77 (:func:`stall_scaling`);
+        the next stall ends it with status ``Stalled`` (and its iterate in the checkpoint,
+        where one is set). 0 records the first stall.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -167,6 +173,7 @@ class SolverOptions:
     skip_unperturbed: bool | None = None
     stall_seconds: float | None = 120.0
     stall_factor: float = 20.0
+    stall_resumes: int = 1
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -205,6 +212,10 @@ class SolverOptions:
         if not (_is_positive_number(self.stall_factor) and self.stall_factor >= 1):
             raise MotionIdError(f"solver option stall_factor must be a number >= 1, "
                                 f"got {self.stall_factor!r}")
+        if not (isinstance(self.stall_resumes, int) and not isinstance(self.stall_resumes, bool)
+                and self.stall_resumes >= 0):
+            raise MotionIdError(f"solver option stall_resumes must be an integer >= 0, "
+                                f"got {self.stall_resumes!r}")
         if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 

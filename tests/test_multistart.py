@@ -182,10 +182,46 @@ def test_a_start_that_stalls_again_is_recorded_and_its_iterate_checkpointed(reco
     assert np.isfinite(record["rms_total_deg"])
 
 
+def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling(small,
+                                                                                 tmp_path):
+    """Allowed two resumes, a start that stalls twice is resumed with scaling 8 and then 77
+    and reaches the unstalled optimum, its iterations counted across the three runs; allowed
+    none, its first stall ends it."""
+    from motionid.solver import SolverOptions
+
+    pb, tp = small
+    p0 = start_parameters(pb, 0, 0)
+    plain = run_starts(pb, [(0, p0)], workers=1, transcribed=tp)[0]
+    undo = stall_at(tmp_path, 4, 30.0, times=2)
+    try:
+        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0, stall_resumes=2)
+        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+    finally:
+        undo()
+    assert sol.success, sol.message
+    first, second = sol.message.split("; resumed at")[1:]
+    assert first.startswith(" iteration 3 with mumps_scaling 8 after iteration 4 ran")
+    assert second.startswith(" iteration 6 with mumps_scaling 77 after iteration 7 ran")
+    assert sol.iterations > 6
+    np.testing.assert_allclose(list(sol.parameters.values()), list(plain.parameters.values()),
+                               rtol=1e-4, atol=1e-6)
+    (tmp_path / "none").mkdir()
+    undo = stall_at(tmp_path / "none", 4, 30.0)
+    try:
+        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0, stall_resumes=0)
+        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+    finally:
+        undo()
+    assert sol.status == "Stalled" and "not resumed (stall_resumes 0)" in sol.message
+
+
 @pytest.mark.parametrize("name, value, message", [
     ("stall_seconds", 0, "stall_seconds must be a positive number of seconds or None, got 0"),
     ("stall_seconds", "1m", "stall_seconds must be a positive number of seconds or None, got '1m'"),
-    ("stall_factor", 0.5, "stall_factor must be a number >= 1, got 0.5")])
+    ("stall_factor", 0.5, "stall_factor must be a number >= 1, got 0.5"),
+    ("stall_resumes", -1, "stall_resumes must be an integer >= 0, got -1"),
+    ("stall_resumes", 1.5, "stall_resumes must be an integer >= 0, got 1.5"),
+    ("stall_resumes", True, "stall_resumes must be an integer >= 0, got True")])
 def test_a_stall_setting_that_cannot_work_is_refused_by_name(name, value, message):
     from motionid.errors import MotionIdError
     from motionid.solver import SolverOptions

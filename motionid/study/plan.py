@@ -126,7 +126,7 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     # the stall watchdog changes how a start is run, not its problem: not part of the key,
     # so that stores written before it existed still resume
     solver_desc = {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__
-                   if k not in ("stall_seconds", "stall_factor")}
+                   if k not in ("stall_seconds", "stall_factor", "stall_resumes")}
     problems: list[PlannedProblem] = []
     for rec in spec.recordings:
         data = _read(rec, cache)
