@@ -131,10 +131,12 @@ class _Running:
 
 
 def _resume_stalled(run: _Running, since: float, allowed: int
-                    ) -> tuple[TranscribedProblem, np.ndarray, np.ndarray, float, str] | str:
+                    ) -> tuple[TranscribedProblem, np.ndarray, np.ndarray, float, str,
+                               tuple[int, float, str, int]] | str:
     """The problem, parameters and states to resume a stalled start with, its remaining wall
-    time [s] and a note for its message; or why it cannot be resumed (``allowed``: resumes
-    per start, ``SolverOptions.stall_resumes``)."""
+    time [s], a note for its message and what the resumed run carries (its
+    :attr:`_Running.resumes`); or why it cannot be resumed (``allowed``: resumes per start,
+    ``SolverOptions.stall_resumes``)."""
     tp, hb = run.tp, run.heartbeat
     k = hb.iterations
     elapsed = time.monotonic() - run.t0
@@ -156,8 +158,9 @@ def _resume_stalled(run: _Running, since: float, allowed: int
     scaling = stall_scaling(int(ipopt.get("mumps_scaling", 0)))
     states, p = tp.layout.unpack(z)
     note = f"resumed at iteration {first + k} with mumps_scaling {scaling} after {where}"
+    carried = (first + k, before + elapsed, f"{notes}; {note}" if notes else note, count + 1)
     return tp.with_ipopt(run.seed, mumps_scaling=scaling, max_wall_time=left), p, states, \
-        left, note
+        left, note, carried
 
 
 def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], workers: int,
@@ -221,13 +224,10 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 if isinstance(plan, str):
                     finish(i, failed_solution(tp.problem, p0, seed, "Stalled", plan))
                     continue
-                new_tp, p, states, left, note = plan
+                new_tp, p, states, left, note, carried = plan
                 label = tp.problem.controller.name
                 print(f"  [{label}] seed {seed}: {note}", file=sys.stderr, flush=True)
-                first, secs, notes, count = run.resumes or (0, 0.0, "", 0)
-                before = (first + run.heartbeat.iterations, secs + time.monotonic() - run.t0,
-                          f"{notes}; {note}" if notes else note, count + 1)
-                launch(i, new_tp, seed, p, hard_timeout(left), states, before)
+                launch(i, new_tp, seed, p, hard_timeout(left), states, carried)
                 continue
             if sol is not None:
                 run.proc.join()
