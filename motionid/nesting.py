@@ -51,15 +51,11 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
         if inner_config is None:
             return controller.check_parameters(dict(parameters))
         saved = controller_from_dict({**inner_config, "controller": name})
+        p = controller.parameters_from(saved, dict(parameters))
+        if p is not None:
+            return p
         want = {k: v for k, v in controller.to_dict().items() if k != "controller"}
         got = {k: v for k, v in saved.to_dict().items() if k != "controller"}
-        if json.loads(json.dumps(want)) == json.loads(json.dumps(got)):
-            return controller.check_parameters(dict(parameters))
-        if hasattr(controller, "embed_network") and \
-                {k for k in want if want[k] != got[k]} == {"hidden_scale"}:
-            # the same network in another parameterization: convert its weights
-            return controller.check_parameters(
-                controller.embed_network(saved, saved.check_parameters(dict(parameters))))
         raise MotionIdError(f"the {name!r} result has configuration {got}, this "
                             f"controller {want}")
     if inner not in can:

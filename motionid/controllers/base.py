@@ -48,11 +48,15 @@ Rules for implementers
    BENCHMARKS.md).
 15. :attr:`legacy_config` holds the value each setting had before it was added, where today's
    default differs; a saved configuration that lacks the setting is read with it, so saved
-   parameters keep their meaning (the networks' ``hidden_scale``).
+   parameters keep their meaning (the networks' ``hidden_scale``). :meth:`parameters_from`
+   reads a result of the same law saved with another configuration: unchanged where the
+   configurations agree; a law overrides it where a setting only reparameterizes the law (the
+   networks convert their weights between hidden scales).
 """
 
 from __future__ import annotations
 
+import json
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from functools import cached_property
@@ -184,6 +188,16 @@ class Controller(ABC):
     def as_dict(self, p: Any) -> dict[str, float]:
         """``{name: value}`` for a parameter vector."""
         return dict(zip(self.parameter_names, map(float, self.check_parameters(p)), strict=True))
+
+    def config_differences(self, other: Controller) -> set[str]:
+        """Settings of :meth:`to_dict` whose values differ between this law and ``other``."""
+        mine, theirs = (json.loads(json.dumps(c.to_dict())) for c in (self, other))
+        return {k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k)}
+
+    def parameters_from(self, saved: Controller, parameters: Any) -> np.ndarray | None:
+        """This law's parameters for ``parameters`` of the same law configured as ``saved``
+        (rule 15): unchanged where the configurations agree, else None."""
+        return None if self.config_differences(saved) else self.check_parameters(parameters)
 
     def summary(self, p: Any) -> dict[str, float]:
         """Physically meaningful quantities (rule 7); default: the parameters by name."""

@@ -248,8 +248,8 @@ class NeuralNetwork(Controller):
         w1_o = q[:h_o * i_o].reshape(h_o, i_o)
         b1_o = q[h_o * i_o:h_o * i_o + h_o]
         w2_o = q[h_o * i_o + h_o:h_o * i_o + 3 * h_o].reshape(2, h_o)
-        k = other.hidden_scale / self.hidden_scale  # the same pre-activations and torques
-        w1_o, b1_o, w2_o = w1_o * k, b1_o * k, w2_o / k
+        ratio = other.hidden_scale / self.hidden_scale  # the same pre-activations, torques
+        w1_o, b1_o, w2_o = w1_o * ratio, b1_o * ratio, w2_o / ratio
         rng = np.random.default_rng(seed)
         H = self.hidden
         w1 = rng.uniform(-jitter, jitter, (H, self.n_inputs))
@@ -262,6 +262,14 @@ class NeuralNetwork(Controller):
         b1[:h_o] = b1_o
         w2[:, :h_o] = w2_o
         return np.concatenate([w1.ravel(), b1, w2.ravel(), q[-2:]])
+
+    def parameters_from(self, saved: Controller, parameters: Any) -> np.ndarray | None:
+        """As :meth:`Controller.parameters_from`, and weights saved at another hidden scale
+        converted to this one (the same network, :meth:`embed_network`)."""
+        same = super().parameters_from(saved, parameters)
+        if same is not None or self.config_differences(saved) != {"hidden_scale"}:
+            return same
+        return self.check_parameters(self.embed_network(saved, saved.check_parameters(parameters)))
 
     def to_dict(self) -> dict:
         """Configuration: hidden units, delays, activation slope, weight bound and decay,
