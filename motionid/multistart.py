@@ -106,12 +106,11 @@ def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
     conn.close()
 
 
-def hard_timeout(options: SolverOptions | float) -> float:
-    """Seconds after which a start's process is killed: IPOPT checks its wall-time limit only
-    between iterations, and one pathological iteration (a factorization with heavy pivoting)
-    can last minutes. ``options`` may also be the wall-time limit itself [s]."""
-    limit = options.max_wall_time if isinstance(options, SolverOptions) else float(options)
-    return 1.25 * limit + 10.0
+def hard_timeout(max_wall_time: float) -> float:
+    """Seconds after which a start's process is killed, given IPOPT's wall-time limit
+    ``max_wall_time`` [s]: IPOPT checks that limit only between iterations, and one
+    pathological iteration (a factorization with heavy pivoting) can last minutes."""
+    return 1.25 * float(max_wall_time) + 10.0
 
 
 @dataclass
@@ -260,8 +259,8 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         A ready NLP (skips construction).
     timeout : float, optional
         Seconds after which a start's worker process is killed and the start recorded as
-        ``"Timeout"`` (default :func:`hard_timeout` of ``options``; where this process may
-        fork, with any number of workers).
+        ``"Timeout"`` (default :func:`hard_timeout` of ``options.max_wall_time``; where this
+        process may fork, with any number of workers).
     """
     options = options or SolverOptions()
     guesses = list(guesses)
@@ -297,8 +296,8 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         # factorization (PD with 4 episodes from an unstable 3-episode optimum on the bundled
         # recording: over 30 min, 2.3 GB, with max_wall_time 1500 s) would hold the batch.
         tp = transcribed or transcribe(problem, options)
-        _run_forked(tp, guesses, min(workers, total), timeout or hard_timeout(options), finish,
-                    options)
+        _run_forked(tp, guesses, min(workers, total),
+                    timeout or hard_timeout(options.max_wall_time), finish, options)
         return results  # type: ignore[return-value]
 
     ctx = mp.get_context("spawn")

@@ -58,9 +58,10 @@ from __future__ import annotations
 
 import json
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import cached_property
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -85,7 +86,7 @@ class Controller(ABC):
     nested_states: bool = True
     #: Rule 15: settings that a configuration (:meth:`to_dict`) written before they existed
     #: had, where they differ from today's defaults (:func:`controller_from_dict`).
-    legacy_config: dict[str, Any] = {}
+    legacy_config: ClassVar[Mapping[str, Any]] = MappingProxyType({})
 
     @property
     @abstractmethod

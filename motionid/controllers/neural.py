@@ -28,6 +28,7 @@ Parameter order: ``w1_<h>_<i>`` (hidden unit h, input i), ``b1_<h>``, ``w2_<o>_<
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import MappingProxyType
 from typing import Any
 
 import casadi as ca
@@ -88,7 +89,7 @@ class NeuralNetwork(Controller):
     """
 
     name = "nn"
-    legacy_config = {"hidden_scale": LEGACY_HIDDEN_SCALE}
+    legacy_config = MappingProxyType({"hidden_scale": LEGACY_HIDDEN_SCALE})
     #: the output weights times the hidden units are bilinear: the unregularized KKT matrix
     #: has the wrong inertia from the first iteration on (see BENCHMARKS.md)
     indefinite_hessian = True

@@ -201,7 +201,7 @@ def start_tasks(spec: StudySpec, problem: PlannedProblem, starts: list[int] | No
                 ) -> list[StartTask]:
     """The :class:`StartTask` of each wanted start of ``problem`` (default: all)."""
     solver = SolverOptions.from_mapping(spec.solver)
-    timeout = spec.timeout or hard_timeout(solver)
+    timeout = spec.timeout or hard_timeout(solver.max_wall_time)
     wanted = range(problem.starts) if starts is None else starts
     return [StartTask(problem.id, problem.key, i, spec.seed,
                       start_parameters(problem.problem, spec.seed, i), solver, timeout,
