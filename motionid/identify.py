@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import Controller, make_controller
-from motionid.errors import MotionIdError, check_unknown_keywords
+from motionid.errors import MotionIdError, MotionIdWarning, check_unknown_keywords
 from motionid.multistart import run_starts, start_parameters
 from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.problem import IdentificationProblem
@@ -245,6 +246,13 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     starts = options.get("starts", 10 if source is None else 0)
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    if starts and source is None and not ctrl.random_starts_converge:
+        simpler = (ctrl.nested_from or "a simpler law's").upper()
+        warnings.warn(MotionIdWarning(
+            f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
+            f"so these {starts} may all fail; start from {simpler} result instead "
+            f"(identify(..., start_from=...), motionid identify --start-from {simpler}.json)"),
+            stacklevel=2)
     seed = int(options.get("seed", 0))
     solver = options.get("solver_options")
     if not isinstance(solver, SolverOptions):

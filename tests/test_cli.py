@@ -150,3 +150,21 @@ def test_solver_options_from_the_command_line_reach_the_solver_settings():
     got = solver_options_from_args(args)
     assert got["max_iter"] == 50 and got["mumps_scaling"] == 8
     assert got["skip_unperturbed"] is True and got["linear_solver"] == "spral"
+
+
+def test_random_network_starts_get_a_one_line_warning_naming_the_nested_start(tmp_path, capsys):
+    import warnings
+
+    from motionid.errors import MotionIdWarning
+
+    folder = str(bundled_recording().meta["source"])
+    out = tmp_path / "nn.json"
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", MotionIdWarning)  # the suite turns them into errors
+        code, _, err = run(["identify", folder, "--controller", "nn", "--window", "160", "162",
+                            "--starts", "1", "--workers", "1", "--max-iter", "1",
+                            "--progress-every", "0", "--output", str(out)], capsys)
+    assert code in (0, 1)  # one iteration: whatever IPOPT reports, the run itself ends
+    lines = [ln for ln in err.splitlines() if "warning" in ln]
+    assert lines == [lines[0]] and lines[0].startswith("motionid: warning: nn: ")
+    assert "--start-from FPD.json" in lines[0] and "Traceback" not in err

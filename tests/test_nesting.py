@@ -197,3 +197,14 @@ def test_fpd_episodes_grow_one_at_a_time_from_the_fewer_episode_optimum():
     assert three.best.success and len(three.starts) == 1
     # the start's first two episodes are the 2-episode optimum's
     np.testing.assert_allclose(np.asarray(three.problem.start_states)[:2], two.best.states)
+
+
+def test_random_starts_of_a_network_warn_and_name_the_law_to_start_from(recording, plant):
+    from motionid.errors import MotionIdWarning
+
+    rec = recording.window(160.0, 161.0)
+    # the suite turns MotionIdWarning into an error, so the warning stops the call before
+    # anything is solved
+    with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; start from FPD"):
+        identify(rec, make_controller("nntd"), plant=plant, starts=3)
+    assert make_controller("fpd").random_starts_converge and not NN.random_starts_converge

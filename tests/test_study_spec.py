@@ -103,3 +103,12 @@ def test_bad_files_are_reported(tmp_path):
     (tmp_path / "s.json").write_text("{}")
     with pytest.raises(MotionIdError, match="expected a .toml"):
         load_study(tmp_path / "s.json")
+
+
+def test_a_network_in_a_study_is_warned_about_by_its_place_in_the_spec(tmp_path):
+    from motionid.errors import MotionIdWarning
+
+    # the suite turns MotionIdWarning into an error
+    with pytest.raises(MotionIdWarning, match=r"controllers\[1\]: nn's random starts .* "
+                                               r"--start-from FPD.json"):
+        parse_study(study(controllers=[{"name": "pd"}, {"name": "nn"}]), tmp_path)

@@ -52,6 +52,10 @@ Rules for implementers
    reads a result of the same law saved with another configuration: unchanged where the
    configurations agree; a law overrides it where a setting only reparameterizes the law (the
    networks convert their weights between hidden scales).
+16. :attr:`random_starts_converge` is False for a law whose random starts were measured not to
+   converge (the networks, see BENCHMARKS.md "NN from random starts");
+   :func:`~motionid.identify.identify` then warns when it is asked for random starts without
+   ``start_from``, and names the simpler law to start from (:attr:`nested_from`).
 """
 
 from __future__ import annotations
@@ -87,6 +91,10 @@ class Controller(ABC):
     #: Rule 15: settings that a configuration (:meth:`to_dict`) written before they existed
     #: had, where they differ from today's defaults (:func:`controller_from_dict`).
     legacy_config: ClassVar[Mapping[str, Any]] = MappingProxyType({})
+    #: Rule 16: random starts of this law converge (measured), ...
+    random_starts_converge: ClassVar[bool] = True
+    #: ... and, where they do not, the law whose result to start from instead.
+    nested_from: ClassVar[str | None] = None
 
     @property
     @abstractmethod

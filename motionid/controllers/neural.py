@@ -93,6 +93,10 @@ class NeuralNetwork(Controller):
     #: the output weights times the hidden units are bilinear: the unregularized KKT matrix
     #: has the wrong inertia from the first iteration on (see BENCHMARKS.md)
     indefinite_hessian = True
+    #: Rule 16: 0 of 5 uniform and 0 of 3 small-weight random NN starts converged on 30 s
+    #: (BENCHMARKS.md "NN from random starts"); the FPD-nested start does.
+    random_starts_converge = False
+    nested_from = "fpd"
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,

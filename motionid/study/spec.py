@@ -35,13 +35,14 @@ import glob
 import math
 import re
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from motionid.errors import MotionIdError
+from motionid.errors import MotionIdError, MotionIdWarning
 
 _ID = re.compile(r"[^A-Za-z0-9_.-]+")
 EXECUTOR_KINDS = ("local", "dask", "slurm", "pbs")
@@ -458,9 +459,16 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
     try:  # the controller and its bounds are checked here, not in a worker hours later
         from motionid.problem import resolve_bounds
 
-        resolve_bounds(make_study_controller(spec), bounds)
+        ctrl = make_study_controller(spec)
+        resolve_bounds(ctrl, bounds)
     except MotionIdError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
+    if not ctrl.random_starts_converge:
+        warnings.warn(MotionIdWarning(
+            f"{where}: {spec.label}'s random starts have not converged where measured "
+            "(BENCHMARKS.md) and a study solves random starts only; identify it with "
+            f"motionid identify --start-from {(ctrl.nested_from or 'simpler-law').upper()}.json"),
+            stacklevel=2)
     return spec
 
 
