@@ -205,6 +205,6 @@ def test_random_starts_of_a_network_warn_and_name_the_law_to_start_from(recordin
     rec = recording.window(160.0, 161.0)
     # the suite turns MotionIdWarning into an error, so the warning stops the call before
     # anything is solved
-    with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; start from FPD"):
+    with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; start from the FPD optimum"):
         identify(rec, make_controller("nntd"), plant=plant, starts=3)
     assert make_controller("fpd").random_starts_converge and not NN.random_starts_converge

@@ -55,7 +55,8 @@ Rules for implementers
 16. :attr:`random_starts_converge` is False for a law whose random starts were measured not to
    converge (the networks, see BENCHMARKS.md "NN from random starts");
    :func:`~motionid.identify.identify` then warns when it is asked for random starts without
-   ``start_from``, and names the simpler law to start from (:attr:`nested_from`).
+   ``start_from``, and so does a study spec that lists the law (studies solve random starts
+   only); both name the simpler law to start from (:attr:`nested_from`).
 """
 
 from __future__ import annotations
