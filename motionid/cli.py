@@ -393,15 +393,16 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: Python's own way of showing a warning, for the warnings that are not motionid's.
+_SHOW_WARNING = warnings.showwarning
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Print motionid's own warnings as one line without a source location."""
     if issubclass(category, MotionIdWarning):
         print(f"motionid: warning: {message}", file=sys.stderr)
     else:
         _SHOW_WARNING(message, category, filename, lineno, file, line)
-
-
-_SHOW_WARNING = warnings.showwarning
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -247,7 +247,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     if starts and source is None and not ctrl.random_starts_converge:
-        simpler = ctrl.nested_from.upper() if ctrl.nested_from else "SIMPLER"
+        simpler = ctrl.nested_start_name()
         warnings.warn(MotionIdWarning(
             f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
             f"so these {starts} may all fail; start from the {simpler} optimum instead "

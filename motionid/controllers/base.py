@@ -97,6 +97,12 @@ class Controller(ABC):
     #: ... and, where they do not, the law whose result to start from instead.
     nested_from: ClassVar[str | None] = None
 
+    @classmethod
+    def nested_start_name(cls) -> str:
+        """Rule 16: the upper-case name of the law to start from where random starts fail
+        (``"FPD"`` for the networks; ``"SIMPLER"`` where :attr:`nested_from` is not set)."""
+        return cls.nested_from.upper() if cls.nested_from else "SIMPLER"
+
     @property
     @abstractmethod
     def parameter_names(self) -> tuple[str, ...]:

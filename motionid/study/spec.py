@@ -467,7 +467,7 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
         warnings.warn(MotionIdWarning(
             f"{where}: {spec.label}'s random starts have not converged where measured "
             "(BENCHMARKS.md) and a study solves random starts only; identify it with "
-            f"motionid identify --start-from {(ctrl.nested_from or 'simpler').upper()}.json"),
+            f"motionid identify --start-from {ctrl.nested_start_name()}.json"),
             stacklevel=2)
     return spec
 
