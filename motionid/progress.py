@@ -12,7 +12,9 @@ from motionid.solution import Solution
 
 def start_printer(label: str):
     """A ``progress(done, total, solution)`` callback for :func:`motionid.identify` that prints
-    one line per finished start with ok/failed counts, status, iterations, fit and ETA."""
+    one line per finished start with ok/failed counts, status, iterations, fit and ETA (for
+    a start that ended unconverged with an iterate, e.g. at the wall-time limit, that
+    iterate's fit)."""
     start = time.perf_counter()
     counts = {"ok": 0, "failed": 0}
 
@@ -21,6 +23,9 @@ def start_printer(label: str):
         elapsed = time.perf_counter() - start
         eta = elapsed / done * (total - done)
         rms = f"RMS {np.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
+        last = list(sol.rms.values())
+        if not sol.success and last and np.all(np.isfinite(last)):  # e.g. a wall-time limit
+            rms += f" (last iterate RMS {np.degrees(np.sqrt(np.mean(np.square(last)))):.3f} deg)"
         print(f"  [{label}] start {done}/{total} (ok {counts['ok']}, failed {counts['failed']}) "
               f"seed {sol.seed}: {sol.status}, {sol.iterations} it, {sol.seconds:.1f} s, {rms}; "
               f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
