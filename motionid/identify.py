@@ -14,6 +14,7 @@ import numpy as np
 from motionid.controllers import Controller, make_controller
 from motionid.errors import MotionIdError, MotionIdWarning, check_unknown_keywords
 from motionid.multistart import run_starts, start_parameters
+from motionid.nesting import nested_start_name, start_from
 from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.problem import IdentificationProblem
 from motionid.recording import Recording
@@ -247,7 +248,7 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
     if not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     if starts and source is None and not ctrl.random_starts_converge:
-        simpler = ctrl.nested_start_name()
+        simpler = nested_start_name(ctrl)
         warnings.warn(MotionIdWarning(
             f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
             f"so these {starts} may all fail; start from the {simpler} optimum instead "
@@ -277,8 +278,6 @@ def identify(recording: Recording, controller: str | Controller = "pd", **option
         problem = replace(problem, start_states=arr)
     initial = list(options.get("initial") or [])
     if source is not None:
-        from motionid.nesting import start_from
-
         nested, nested_states = start_from(source, ctrl, problem.time, plant.state_names,
                                            episodes=problem.episodes)
         initial.insert(0, nested)

@@ -32,6 +32,14 @@ NESTS_IN: dict[str, tuple[str, ...]] = {"fpd": ("pd",), "table": ("pd",), "fpdtd
                                         "nntd": ("fpd", "nn")}
 
 
+def nested_start_name(controller: Controller) -> str:
+    """The upper-case name of the first simpler law ``controller`` can start from
+    (:data:`NESTS_IN`, e.g. ``"FPD"`` for the networks), or ``"SIMPLER"`` for a law that
+    nests none; for messages that name a result file to start from."""
+    inner = NESTS_IN.get(controller.name, ())
+    return inner[0].upper() if inner else "SIMPLER"
+
+
 def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
           inner_config: Mapping[str, Any] | None = None) -> np.ndarray:
     """Parameters of ``controller`` whose law equals the ``inner`` law's (SI units).

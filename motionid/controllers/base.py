@@ -56,7 +56,8 @@ Rules for implementers
    converge (the networks, see BENCHMARKS.md "NN from random starts");
    :func:`~motionid.identify.identify` then warns when it is asked for random starts without
    ``start_from``, and so does a study spec that lists the law (studies solve random starts
-   only); both name the simpler law to start from (:attr:`nested_from`).
+   only); both name the simpler law to start from
+   (:func:`motionid.nesting.nested_start_name`).
 """
 
 from __future__ import annotations
@@ -92,16 +93,8 @@ class Controller(ABC):
     #: Rule 15: settings that a configuration (:meth:`to_dict`) written before they existed
     #: had, where they differ from today's defaults (:func:`controller_from_dict`).
     legacy_config: ClassVar[Mapping[str, Any]] = MappingProxyType({})
-    #: Rule 16: random starts of this law converge (measured), ...
+    #: Rule 16: random starts of this law converge (measured).
     random_starts_converge: ClassVar[bool] = True
-    #: ... and, where they do not, the law whose result to start from instead.
-    nested_from: ClassVar[str | None] = None
-
-    @classmethod
-    def nested_start_name(cls) -> str:
-        """Rule 16: the upper-case name of the law to start from where random starts fail
-        (``"FPD"`` for the networks; ``"SIMPLER"`` where :attr:`nested_from` is not set)."""
-        return cls.nested_from.upper() if cls.nested_from else "SIMPLER"
 
     @property
     @abstractmethod

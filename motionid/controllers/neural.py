@@ -96,7 +96,6 @@ class NeuralNetwork(Controller):
     #: Rule 16: 0 of 5 uniform and 0 of 3 small-weight random NN starts converged on 30 s
     #: (BENCHMARKS.md "NN from random starts"); the FPD-nested start does.
     random_starts_converge = False
-    nested_from = "fpd"
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,

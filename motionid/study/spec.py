@@ -464,10 +464,12 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
     except MotionIdError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
     if not ctrl.random_starts_converge:
+        from motionid.nesting import nested_start_name
+
         warnings.warn(MotionIdWarning(
             f"{where}: {spec.label}'s random starts have not converged where measured "
             "(BENCHMARKS.md) and a study solves random starts only; identify it with "
-            f"motionid identify --start-from {ctrl.nested_start_name()}.json"),
+            f"motionid identify --start-from {nested_start_name(ctrl)}.json"),
             stacklevel=2)
     return spec
 
