@@ -1,7 +1,7 @@
 """``motionid inspect`` and ``motionid convert``: a first look at lab files, and conversion.
 
 Registered into the main parser by :func:`register`; the work is done by the library
-(:mod:`motionid.io`, :mod:`motionid.markers`, :mod:`motionid.inverse_dynamics`).
+(:mod:`motionid.io`, :mod:`motionid.lab.markers`, :mod:`motionid.lab.inverse_dynamics`).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def _groups(table) -> dict[str, list[str]]:
 
 def cmd_inspect(args) -> int:
     from motionid.io import detect_format
-    from motionid.markers import format_gap_report, gap_report
+    from motionid.lab.markers import format_gap_report, gap_report
 
     table = _read(args.file)
     fmt = detect_format(args.file)
@@ -96,7 +96,7 @@ def cmd_convert(args) -> int:
 
 
 def _convert_inverse_dynamics(table, args, out, write_table_csv, write_mot) -> int:
-    from motionid.inverse_dynamics import SIGN_CONVENTION, inverse_dynamics_from_table
+    from motionid.lab.inverse_dynamics import SIGN_CONVENTION, inverse_dynamics_from_table
 
     if args.mass is None:
         raise MotionIdError("--inverse-dynamics needs --mass KG (body mass)")
@@ -124,7 +124,7 @@ def _convert_inverse_dynamics(table, args, out, write_table_csv, write_mot) -> i
 
 def _convert_angles(table, args, out) -> int:
     from motionid.io import write_csv, write_table_csv
-    from motionid.markers import fill_gaps, platform_motion, sagittal_angles
+    from motionid.lab.markers import fill_gaps, platform_motion, sagittal_angles
     from motionid.recording import Recording
 
     filled, report = fill_gaps(table, args.max_gap)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from motionid.errors import MotionIdError
-from motionid.signals import lowpass
+from motionid.lab.signals import lowpass
 
 
 def _as_1d(name: str, values: Any, n: int | None = None) -> np.ndarray:

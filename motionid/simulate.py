@@ -10,9 +10,9 @@ import numpy as np
 from motionid.controllers.base import Controller
 from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.errors import MotionIdError
+from motionid.lab.signals import pink_noise, platform_response, square_pulse_displacement
 from motionid.plants.base import Plant
 from motionid.recording import Recording
-from motionid.signals import pink_noise, platform_response, square_pulse_displacement
 
 
 @dataclass(frozen=True)

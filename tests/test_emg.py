@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from motionid.emg import compare_conditions, envelope
 from motionid.errors import MotionIdError
-from motionid.gait_events import GaitEvents, gait_cycles
+from motionid.lab.emg import compare_conditions, envelope
+from motionid.lab.gait_events import GaitEvents, gait_cycles
 
 RATE = 1000.0
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from motionid.errors import MotionIdError
-from motionid.gait_events import detect_events, gait_cycles, phase_timeline
 from motionid.io.text_table import read_numeric_table
+from motionid.lab.gait_events import detect_events, gait_cycles, phase_timeline
 
 DATA = Path(__file__).parent / "data"
 

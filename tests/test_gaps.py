@@ -10,7 +10,7 @@ import pytest
 
 from motionid.errors import MotionIdError
 from motionid.io import SignalTable, read_dflow_mocap
-from motionid.markers import (
+from motionid.lab.markers import (
     fill_gaps,
     format_gap_report,
     gap_report,

@@ -14,12 +14,12 @@ import pytest
 import scipy.io
 
 from motionid.errors import MotionIdError
-from motionid.inverse_dynamics import (
+from motionid.io import read_dflow_mocap
+from motionid.lab.inverse_dynamics import (
     SIGN_CONVENTION,
     inverse_dynamics_2d,
     inverse_dynamics_from_table,
 )
-from motionid.io import read_dflow_mocap
 
 DATA = Path(__file__).parent / "data"
 MASS = 67.2  # kg, rawdata.txt (subject 7 of the HBM paper)

@@ -24,7 +24,7 @@ from motionid.io import (
     read_table_csv,
     read_trc,
 )
-from motionid.markers import fill_gaps, gap_report
+from motionid.lab.markers import fill_gaps, gap_report
 
 READERS = (read_dflow_mocap, read_dflow_record, read_table_csv, read_mot, read_trc, read_table)
 VALID = ("TimeStamp\tFrameNumber\tA.PosX\tA.PosY\tA.PosZ\tFP1.ForY\n"

@@ -7,7 +7,7 @@ and in Wang 2020, section 3.3):
   clock], ``FrameNumber``, markers ``NAME.PosX/PosY/PosZ`` [m], force plates ``FP1``/``FP2``
   ``.ForX/Y/Z`` [N], ``.MomX/Y/Z`` [N*m], ``.CopX/Y/Z`` [m], analog ``ChannelN.Anlg`` [V], Human
   Body Model outputs (``*.Ang`` [deg], ``*.Mom`` [N*m], ``*.Pow`` [W], ``L_*``/``R_*`` [N]).
-  Missing markers are written as exact zeros (kept; :mod:`motionid.markers` makes them gaps).
+  Missing markers are written as exact zeros (kept; :mod:`motionid.lab.markers` makes them gaps).
   Axes: X right, Y up, Z backwards (``frame="dflow"``). A file with only ``PosX``/``PosY``
   columns (GaitAnalysisToolKit's ``rawdata.txt``, header prefixed by ``%``) is already sagittal:
   X forwards, Y up (``frame="sagittal"``).

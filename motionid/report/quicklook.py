@@ -19,7 +19,7 @@ def plot_quicklook(table, path: str | Path, gaps=None, max_lines: int = 12) -> P
         The data.
     path : str or Path
         PNG to write.
-    gaps : list of motionid.markers.MarkerGaps, optional
+    gaps : list of motionid.lab.markers.MarkerGaps, optional
         Gap report; gaps are shaded on the marker panel.
     max_lines : int
         Most curves per panel.

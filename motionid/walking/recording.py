@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from motionid.errors import MotionIdError
-from motionid.gait_events import detect_events, phase_timeline
+from motionid.lab.gait_events import detect_events, phase_timeline
 from motionid.walking.reference import ANGLE_NAMES
 
 LEGS = ("right", "left")

@@ -3,7 +3,7 @@
 Processing as in the source's evaluation of the exoskeleton controller: high-pass 25 Hz (removes
 motion artefact), full-wave rectification, low-pass 6 Hz (linear envelope), all zero-lag
 Butterworth filters of order 2; then averaging over gait cycles (time-normalized, see
-:mod:`motionid.gait_events`) and, for two conditions, a point-wise Welch t-test over cycles with
+:mod:`motionid.lab.gait_events`) and, for two conditions, a point-wise Welch t-test over cycles with
 a significance mask.
 """
 
@@ -15,7 +15,7 @@ import numpy as np
 from scipy import signal, stats
 
 from motionid.errors import MotionIdError
-from motionid.signals import lowpass
+from motionid.lab.signals import lowpass
 
 
 def envelope(x: np.ndarray, rate_hz: float, highpass_hz: float = 25.0, lowpass_hz: float = 6.0,
@@ -85,7 +85,7 @@ def compare_conditions(cycles_a: np.ndarray, cycles_b: np.ndarray, alpha: float 
     Parameters
     ----------
     cycles_a, cycles_b : ndarray, shape (cycles, p)
-        Time-normalized cycles (e.g. :attr:`motionid.gait_events.GaitCycles.cycles`).
+        Time-normalized cycles (e.g. :attr:`motionid.lab.gait_events.GaitCycles.cycles`).
     alpha : float
         Significance level.
     correction : {"none", "bonferroni"}

@@ -6,7 +6,7 @@ his Table 4.1, ``motionid/data/BSP_DempsterWinter.txt``); the same model as the 
 greater trochanter, lateral knee epicondyle, lateral malleolus, heel, 5th metatarsal head), x
 forwards, y up, [m]; the ground reaction load on the foot (Fx, Fy [N], free moment Mz [N*m] about
 the global origin). Markers and loads are low-passed with the same zero-lag Butterworth filter
-(default 6 Hz, 2nd order, forward-backward as :func:`motionid.signals.lowpass`), then
+(default 6 Hz, 2nd order, forward-backward as :func:`motionid.lab.signals.lowpass`), then
 differentiated; Newton-Euler equations run from the foot up.
 
 Segments: thigh (trochanter to knee), shank (knee to malleolus), foot (heel to 5th metatarsal,
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.lab.signals import lowpass
 from motionid.plants.anthropometry import winter_table
-from motionid.signals import lowpass
 
 #: Written into output headers and docs.
 SIGN_CONVENTION = (
@@ -91,7 +91,7 @@ def inverse_dynamics_2d(time: np.ndarray, markers: dict[str, np.ndarray], grf: n
         Sample times [s], increasing (resampled to a uniform grid inside when uneven).
     markers : dict of str to ndarray
         Sagittal positions (forward, up) [m], shape (n, 2), for the roles :data:`ROLES`; no NaN
-        (fill gaps first, :func:`motionid.markers.fill_gaps`).
+        (fill gaps first, :func:`motionid.lab.markers.fill_gaps`).
     grf : ndarray, shape (n, 3)
         Load on the foot: Fx, Fy [N] and moment Mz [N*m] about the global origin.
     mass : float
@@ -228,7 +228,7 @@ def inverse_dynamics_from_table(table, mass: float, side: str = "R", plate: str 
     max_gap_frames : int or None
         Longest marker gap bridged by PCHIP before filtering.
     """
-    from motionid.markers import fill_gaps
+    from motionid.lab.markers import fill_gaps
 
     if side not in ("R", "L"):
         raise MotionIdError(f"side must be 'R' or 'L', got {side!r}")
