@@ -32,7 +32,8 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited, read_text
-from motionid.io.table import SignalTable, check_time, is_marker_column
+from motionid.io.table import SignalTable, is_marker_column
+from motionid.timeseries import check_time
 
 _UNIT_RULES = (
     (r"\.Pos[XYZ]$", "m"), (r"\.Cop[XYZ]$", "m"), (r"\.For[XYZ]$", "N"),

@@ -18,7 +18,8 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited
-from motionid.io.table import FRAMES, SignalTable, check_time
+from motionid.io.table import FRAMES, SignalTable
+from motionid.timeseries import check_time
 
 _TIME_NAMES = ("time", "time_s", "Time", "TimeStamp")
 _CONVERT = {"deg": (np.pi / 180.0, "rad"), "deg/s": (np.pi / 180.0, "rad/s"),

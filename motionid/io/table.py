@@ -13,12 +13,12 @@ treats both as gaps). ``frame`` names the axis convention of the coordinates:
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.timeseries import TimeSeries
 
 FRAMES = ("dflow", "opensim", "sagittal", "unknown")
 #: For each frame: (column of the forward axis, its sign) and the column of the up axis.
@@ -29,13 +29,12 @@ MAX_MARKER_M = 20.0
 
 
 @dataclass(frozen=True)
-class SignalTable:
-    """Time series by column name, with units.
+class SignalTable(TimeSeries):
+    """Time series by column name, with units: a :class:`~motionid.timeseries.TimeSeries`
+    (``time`` [s], at least 2 samples) whose columns are ``data``.
 
     Parameters
     ----------
-    time : ndarray, shape (n,)
-        Sample times [s], strictly increasing.
     data : dict of str to ndarray
         Columns, each shape (n,). Marker columns may hold NaN (missing); others must be finite.
     units : dict of str to str
@@ -50,7 +49,6 @@ class SignalTable:
         Anything else (trial metadata ...).
     """
 
-    time: np.ndarray
     data: dict[str, np.ndarray]
     units: dict[str, str]
     source: str = ""
@@ -58,36 +56,27 @@ class SignalTable:
     events: dict[str, list[float]] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
 
+    min_samples: ClassVar[int] = 2
+    sample_fields: ClassVar[tuple[str, ...]] = ("data",)
+
     def __post_init__(self) -> None:
-        where = self.source or "table"
-        t = np.asarray(self.time, dtype=float)
-        if t.ndim != 1 or t.size < 2:
-            raise MotionIdError(f"{where}: needs at least 2 samples, got {t.size}")
-        check_time(where, t)
+        super().__post_init__()
         if self.frame not in FRAMES:
-            raise MotionIdError(f"{where}: frame must be one of {FRAMES}, got {self.frame!r}")
-        data = {}
-        for name, v in self.data.items():
-            arr = np.asarray(v, dtype=float)
-            if arr.shape != t.shape:
-                raise MotionIdError(
-                    f"{where}, column {name!r}: {arr.size} samples, time has {t.size}"
-                )
-            if not is_marker_column(name):
-                bad = np.flatnonzero(~np.isfinite(arr))
-                if bad.size:
-                    raise MotionIdError(
-                        f"{where}, column {name!r}: sample {bad[0]} (t = {t[bad[0]]:g} s) is "
-                        f"{arr[bad[0]]}; only marker columns may have missing values"
-                    )
-            data[name] = arr
+            raise MotionIdError(
+                f"{self.label()}: frame must be one of {FRAMES}, got {self.frame!r}"
+            )
+        hint = "; only marker columns may have missing values"
+        data = {name: self.column(name, v, finite=not is_marker_column(name), hint=hint)
+                for name, v in self.data.items()}
         missing_units = [c for c in data if c not in self.units]
         if missing_units:
-            raise MotionIdError(f"{where}: no unit given for column(s) {missing_units[:5]}")
-        object.__setattr__(self, "time", t)
+            raise MotionIdError(f"{self.label()}: no unit given for column(s) {missing_units[:5]}")
         object.__setattr__(self, "data", data)
         object.__setattr__(self, "units", {c: self.units[c] for c in data})
         self._check_marker_units()
+
+    def label(self) -> str:
+        return self.source or "table"
 
     def _check_marker_units(self) -> None:
         for name in self.markers:
@@ -156,55 +145,12 @@ class SignalTable:
             )
         return self.data[name]
 
-    @property
-    def duration(self) -> float:
-        """Length [s]."""
-        return float(self.time[-1] - self.time[0])
-
-    @property
-    def rate_hz(self) -> float:
-        """Median sampling rate [Hz]."""
-        return float(1.0 / np.median(np.diff(self.time)))
-
     # ---- transformations -------------------------------------------------------------------
     def with_columns(self, data: dict[str, np.ndarray], units: dict[str, str]) -> SignalTable:
         """A copy with columns added or replaced."""
         return replace(self, data={**self.data, **data}, units={**self.units, **units})
 
-    def window(self, t0: float, t1: float) -> SignalTable:
-        """The part with ``t0 <= t <= t1`` [s]."""
-        if not t0 < t1:
-            raise MotionIdError(f"window start {t0} s must be before its end {t1} s")
-        keep = (self.time >= t0) & (self.time <= t1)
-        if keep.sum() < 2:
-            raise MotionIdError(
-                f"{self.source}: window {t0:g}-{t1:g} s holds {int(keep.sum())} samples; the "
-                f"table spans {self.time[0]:g}-{self.time[-1]:g} s"
-            )
-        return replace(self, time=self.time[keep], data={k: v[keep] for k, v in self.data.items()},
-                       meta={**self.meta, "window": [float(t0), float(t1)]})
-
 
 def is_marker_column(name: str) -> bool:
     """True for ``NAME.PosX``/``PosY``/``PosZ`` column names."""
     return len(name) > 5 and name[-5:] in (".PosX", ".PosY", ".PosZ")
-
-
-def check_time(where: str | Path, t: np.ndarray, lines: np.ndarray | None = None,
-               column: str = "time") -> None:
-    """Raise unless ``t`` is finite and strictly increasing; name the line when known."""
-    def loc(i: int) -> str:
-        return f"line {int(lines[i])}" if lines is not None else f"sample {i}"
-
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise MotionIdError(f"{where}, {loc(bad[0])}, column {column!r}: time {t[bad[0]]} s")
-    steps = np.diff(t)
-    bad = np.flatnonzero(steps <= 0)
-    if bad.size:
-        i = bad[0] + 1
-        what = "repeats" if steps[bad[0]] == 0 else "goes back from"
-        raise MotionIdError(
-            f"{where}, {loc(i)}, column {column!r}: time {t[i]:.6g} s {what} "
-            f"{t[i - 1]:.6g} s on the previous row (time must increase strictly)"
-        )

@@ -14,25 +14,27 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.lab.gait_events import detect_events, phase_timeline
+from motionid.timeseries import TimeSeries
 from motionid.walking.reference import ANGLE_NAMES
 
 LEGS = ("right", "left")
 
 
 @dataclass(frozen=True)
-class WalkingRecording:
+class WalkingRecording(TimeSeries):
     """Measured walking on a treadmill with belt-speed perturbations.
+
+    A :class:`~motionid.timeseries.TimeSeries` (``time`` [s], window, duration, rate,
+    resampling): stance is resampled by holding, not interpolated.
 
     Parameters
     ----------
-    time : ndarray, shape (n,)
-        Sample times [s], strictly increasing.
     angles : dict of str to ndarray
         The seven angles of :data:`~motionid.walking.reference.ANGLE_NAMES` [rad].
     belt_velocity : ndarray, shape (n,)
@@ -45,66 +47,56 @@ class WalkingRecording:
         Free-form metadata (truth of a synthetic recording, source file ...).
     """
 
-    time: np.ndarray
     angles: dict[str, np.ndarray]
     belt_velocity: np.ndarray | None
     stance: dict[str, np.ndarray] | None
     grf: dict[str, np.ndarray] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
 
+    sample_fields: ClassVar[tuple[str, ...]] = ("angles", "belt_velocity", "stance", "grf")
+    held_fields: ClassVar[tuple[str, ...]] = ("stance",)
+
     def __post_init__(self) -> None:
-        src = self.meta.get("source", "recording")
-        t = np.asarray(self.time, dtype=float)
-        if t.ndim != 1 or t.size < 3 or not np.all(np.diff(t) > 0):
-            raise MotionIdError(f"{src}: time must be 1-D, strictly increasing, 3+ samples")
+        super().__post_init__()
+        src = self.label()
         if self.belt_velocity is None:
             raise MotionIdError(f"{src}: no belt speed (column belt_velocity or belt_speed); the "
                                 f"belt-speed perturbation is the input of the walking model")
         missing = [a for a in ANGLE_NAMES if a not in self.angles]
         if missing:
             raise MotionIdError(f"{src}: missing angle column(s) {missing}")
+        grf = None if self.grf is None else {k: self.column(f"{k}_grf_y", self.grf[k])
+                                             for k in LEGS}
         stance = self.stance
-        if stance is None and self.grf is not None:
-            stance = {}
-            for leg in LEGS:
-                ev = detect_events(t, self.grf[leg])
-                stance[leg] = phase_timeline(t, ev)
+        if stance is None and grf is not None:
+            stance = {leg: phase_timeline(self.time, detect_events(self.time, grf[leg]))
+                      for leg in LEGS}
         if stance is None:
             raise MotionIdError(f"{src}: no gait events (columns right_stance/left_stance or "
                                 f"right_grf_y/left_grf_y); stance and swing timing come from them")
-        for name, arr in [*self.angles.items(), ("belt_velocity", self.belt_velocity),
-                          *[(f"{k}_stance", v) for k, v in stance.items()]]:
-            a = np.asarray(arr, dtype=float)
-            if a.shape != t.shape or not np.all(np.isfinite(a)):
-                raise MotionIdError(f"{src}: column {name} must have {t.size} finite values")
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "angles", {k: np.asarray(self.angles[k], dtype=float)
-                                            for k in ANGLE_NAMES})
-        object.__setattr__(self, "belt_velocity", np.asarray(self.belt_velocity, dtype=float))
-        object.__setattr__(self, "stance", {k: np.asarray(stance[k]).astype(int) for k in LEGS})
+        object.__setattr__(self, "angles", {k: self.column(k, self.angles[k]) for k in ANGLE_NAMES})
+        object.__setattr__(self, "belt_velocity", self.column("belt_velocity", self.belt_velocity))
+        object.__setattr__(self, "stance", {k: self.column(f"{k}_stance", stance[k]).astype(int)
+                                            for k in LEGS})
+        object.__setattr__(self, "grf", grf)
+        object.__setattr__(self, "meta", dict(self.meta))
+
+    def label(self) -> str:
+        return self.meta.get("source", "walking recording")
 
     def angle_matrix(self) -> np.ndarray:
         """The seven angles as an (n, 7) array [rad]."""
         return np.column_stack([self.angles[a] for a in ANGLE_NAMES])
 
-    def window(self, t0: float, t1: float) -> WalkingRecording:
-        """The samples with ``t0 <= t <= t1`` [s]."""
-        keep = (self.time >= t0 - 1e-9) & (self.time <= t1 + 1e-9)
-        if keep.sum() < 3:
-            raise MotionIdError(f"window {t0}-{t1} s holds {keep.sum()} samples of a recording "
-                                f"spanning {self.time[0]:.3f}-{self.time[-1]:.3f} s")
-        return WalkingRecording(self.time[keep], {k: v[keep] for k, v in self.angles.items()},
-                                self.belt_velocity[keep], {k: v[keep] for k, v in self.stance.items()},
-                                None if self.grf is None else {k: v[keep] for k, v in self.grf.items()},
-                                self.meta)
-
     def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """Angles (N, 7) [rad], belt velocity (N,) [m/s] and stance (nearest sample) at ``times``."""
-        tt = np.asarray(times, dtype=float)
-        ang = np.column_stack([np.interp(tt, self.time, self.angles[a]) for a in ANGLE_NAMES])
-        belt = np.interp(tt, self.time, self.belt_velocity)
-        idx = np.clip(np.searchsorted(self.time, tt - 1e-9), 0, self.time.size - 1)
-        return ang, belt, {k: v[idx] for k, v in self.stance.items()}
+        """Angles (N, 7) [rad], belt velocity (N,) [m/s] and stance at ``times``.
+
+        Angles and belt velocity are interpolated linearly; stance is that of the first sample
+        at or after each time (:meth:`~motionid.timeseries.TimeSeries.held_at`).
+        """
+        return (self.values_at(self.angle_matrix(), times),
+                self.values_at(self.belt_velocity, times),
+                {k: self.held_at(v, times) for k, v in self.stance.items()})
 
     def write_csv(self, path: str | Path) -> Path:
         """Write the CSV layout of this module (angles in rad)."""
@@ -158,4 +150,4 @@ def read_walking_csv(path: str | Path) -> WalkingRecording:
     if all(f"{k}_stance" in col for k in LEGS):
         stance = {k: col[f"{k}_stance"] for k in LEGS}
     grf = {k: col[f"{k}_grf_y"] for k in LEGS} if all(f"{k}_grf_y" in col for k in LEGS) else None
-    return WalkingRecording(col["time"], angles, belt, stance, grf, {"source": str(path)})
+    return WalkingRecording(col["time"], angles, belt, stance, grf, meta={"source": str(path)})
