@@ -28,7 +28,7 @@ def main() -> None:
     ap.add_argument("--output", default="benchmarks/walking_identification.json")
     a = ap.parse_args()
 
-    from motionid.cli_walking import run_validation
+    from motionid.walking.validation import run_validation
 
     t0 = time.perf_counter()
 

@@ -141,7 +141,8 @@ def test_seeds_and_filter_cutoffs_are_checked_at_the_command_line(capsys, args, 
 
 
 def test_solver_options_from_the_command_line_reach_the_solver_settings():
-    from motionid.cli import build_parser, solver_options_from_args
+    from motionid.cli import build_parser
+    from motionid.cli.options import solver_options_from_args
 
     args = build_parser().parse_args(
         ["identify", "rec.csv", "--output", "o.json", "--max-iter", "50", "--solver-option",

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from motionid.cli_walking import register
+from motionid.cli.validate import register
 from motionid.errors import MotionIdError
 from motionid.walking import reference
 from motionid.walking.identify import identify_walking, r_squared

@@ -1,0 +1,54 @@
+"""The ``motionid`` command: a thin layer over the library.
+
+One module per subcommand (:mod:`~motionid.cli.identify`, :mod:`~motionid.cli.simulate`,
+:mod:`~motionid.cli.stability`, :mod:`~motionid.cli.validate`, :mod:`~motionid.cli.demo`,
+:mod:`~motionid.cli.data` for ``inspect``/``convert``, :mod:`~motionid.cli.study`), each with a
+``register(subparsers)`` that :func:`~motionid.cli.parser.build_parser` calls; helpers they share
+are in :mod:`~motionid.cli.options` and :mod:`~motionid.cli.types`. Imports go downward only: no
+subcommand module imports another, and nothing outside this package imports it.
+
+Every user error is a :class:`~motionid.errors.MotionIdError`; it is printed as one line and the
+command exits with status 2, without a traceback. motionid's own warnings are printed as one
+``motionid: warning: ...`` line.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+from motionid.cli.parser import build_parser
+from motionid.errors import MotionIdError, MotionIdWarning
+
+__all__ = ["build_parser", "main"]
+
+#: Python's own way of showing a warning, for the warnings that are not motionid's.
+_SHOW_WARNING = warnings.showwarning
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Print motionid's own warnings as one line without a source location."""
+    if issubclass(category, MotionIdWarning):
+        print(f"motionid: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``motionid`` command: 0 on success, 2 on a user error, 130 on Ctrl-C
+    (some commands return 1 when nothing succeeded)."""
+    args = build_parser().parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _run(args)
+
+
+def _run(args) -> int:
+    try:
+        return int(args.func(args) or 0)
+    except MotionIdError as exc:
+        print(f"motionid: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("motionid: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,24 @@
+"""``motionid demo``: identify PD and FPD on the bundled real and synthetic data."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def cmd_demo(args) -> int:
+    """``motionid demo``: run :func:`motionid.demo.run_demo` into ``--output``."""
+    from motionid.demo import run_demo
+
+    run_demo(Path(args.output), starts=args.starts, workers=args.workers, quick=args.quick)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``demo`` to the ``motionid`` parser."""
+    d = sub.add_parser("demo", help="identify PD and FPD on bundled real and synthetic data")
+    d.add_argument("--output", default="motionid-demo", help="output folder [motionid-demo]")
+    d.add_argument("--starts", type=int, default=10, help="random starts per problem [10]")
+    d.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    d.add_argument("--quick", action="store_true", help="30 s of real data, 4 starts")
+    d.set_defaults(func=cmd_demo)

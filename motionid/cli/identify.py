@@ -1,0 +1,176 @@
+"""``motionid identify``: a controller from a recording, standing or (``--plant gait``) walking."""
+
+from __future__ import annotations
+
+import argparse
+
+from motionid.cli import types
+from motionid.cli.options import (
+    add_body_arguments,
+    assignments,
+    plant_from_args,
+    solver_options_from_args,
+    walking_printer,
+)
+from motionid.errors import MotionIdError
+from motionid.progress import start_printer
+
+
+def _prepare(recording, args):
+    if args.window is not None:
+        recording = recording.window(*args.window)
+    if args.filter_hz is not None and args.filter_hz > 0:
+        recording = recording.filtered(args.filter_hz)
+    return recording
+
+
+def _controller_from_args(args, recording=None):
+    from motionid.controllers import LookupTable, make_controller
+
+    options = assignments(getattr(args, "controller_option", None), "--controller-option")
+    if args.controller == "table" and recording is not None and "ranges" not in options:
+        return LookupTable.for_data(recording, **options)  # the grid spans the data
+    return make_controller(args.controller, **options)
+
+
+def cmd_identify(args) -> int:
+    """``motionid identify RECORDING``: write the result JSON, print the parameter table; exit 1
+    when no start succeeded."""
+    if args.plant == "gait":
+        return cmd_identify_gait(args)
+    if args.controller == "foot-placement":
+        raise MotionIdError("--controller foot-placement needs --plant gait")
+    from motionid.identify import identify
+    from motionid.io import read_recording
+
+    rec = _prepare(read_recording(args.recording), args)
+    plant = plant_from_args(args, rec)
+    chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
+              if v is not None}
+    res = identify(
+        rec, _controller_from_args(args, rec), plant=plant, **chosen, seed=args.seed,
+        workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
+        episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
+        solver_options=solver_options_from_args(args),
+        progress=start_printer(args.controller),
+    )
+    path = res.save(args.output)
+    _print_table({args.controller: res.to_dict(trajectories=False)})
+    print(f"wrote {path}")
+    if args.plot:
+        from motionid.report import plot_fit
+
+        print(f"wrote {plot_fit(res.to_dict(), args.plot)}")
+    return 0 if res.best is not None else 1
+
+
+def _print_table(results: dict[str, dict]) -> None:
+    for label, r in results.items():
+        print(f"\n{label}: status {r['status']}, RMS ankle {_deg(r, 'ankle')}, hip "
+              f"{_deg(r, 'hip')}, total {r['rms_total_deg'] or float('nan'):.3f} deg; "
+              f"{r['agreeing_starts']}/{len(r['starts'])} starts within 5 % of the best; "
+              f"{sum(s['seconds'] for s in r['starts']):.1f} s of solver time")
+        if r["parameters"] is None:
+            continue
+        units = r["parameter_units"]
+        print(f"  {'parameter':<16}{'value':>12}  {'spread %':>9}  unit")
+        for n, v in r["parameters"].items():
+            sp = r["spread"].get(n, {}).get("percent", float("nan"))
+            print(f"  {n:<16}{v:>12.4f}  {sp:>9.2f}  {units[n]}")
+
+
+def _deg(r: dict, j: str) -> str:
+    return "n/a" if not r.get("rms_deg") else f"{r['rms_deg'][j]:.3f} deg"
+
+
+def cmd_identify_gait(args: argparse.Namespace) -> int:
+    """``motionid identify RECORDING --plant gait --controller foot-placement``."""
+    from motionid.walking.identify import identify_walking
+    from motionid.walking.recording import read_walking_csv
+
+    if getattr(args, "controller", "foot-placement") != "foot-placement":
+        raise MotionIdError(f"--plant gait works with --controller foot-placement, got "
+                            f"{args.controller!r}")
+    if getattr(args, "start_from", None):
+        raise MotionIdError("--start-from works with the standing plant only")
+    rec = read_walking_csv(args.recording)
+    res = identify_walking(rec, starts=10 if args.starts is None else args.starts, seed=args.seed,
+                           window=tuple(args.window) if args.window else None,
+                           solver_options=solver_options_from_args(args),
+                           progress=walking_printer("foot-placement"))
+    path = res.save(args.output)
+    _gait_summary(res.to_dict(trajectories=False))
+    print(f"wrote {path}")
+    if getattr(args, "plot", None):
+        from motionid.report.walking_figures import plot_angles
+
+        print(f"wrote {plot_angles(res.to_dict(), args.plot)}")
+    return 0 if res.best is not None else 1
+
+
+def _gait_summary(result: dict) -> None:
+    print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
+          f"{len(result['starts'])} starts within 5 % of the best")
+    for n, v in (result["parameters"] or {}).items():
+        sp = result["spread"].get(n, {}).get("percent", float("nan"))
+        print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``identify`` to the ``motionid`` parser."""
+    from motionid.controllers import CONTROLLERS
+    from motionid.core.schemes import SCHEMES
+
+    i = sub.add_parser("identify", help="identify a controller from a recording")
+    i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
+    i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement"], default="pd")
+    i.add_argument("--plant", choices=["standing", "gait"], default="standing",
+                   help="standing (2-link, platform) or gait (9-DOF walking, belt speed) [standing]")
+    i.add_argument("--controller-option", action="append", metavar="NAME=VALUE",
+                   help="controller setting, e.g. hidden=8, delays=[0,0.06], max_delay=0.2, "
+                        "points=6 (see the controller's docstring)")
+    add_body_arguments(i)
+    i.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), help="time window [s]")
+    i.add_argument("--starts", type=int, default=None,
+                   help="random starts [10; 0 with --start-from]")
+    i.add_argument("--start-from", metavar="RESULT.json",
+                   help="start at a simpler law's identified optimum (PD for fpd/table, FPD for "
+                        "fpdtd/lsctd/nn/nntd, FPD or NN for nntd), or the same law's result "
+                        "with fewer --episodes: its parameters embedded and its states")
+    i.add_argument("--seed", type=types.seed, default=0, help="seed of the starts [0]")
+    i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")
+    i.add_argument("--filter-hz", type=types.cutoff_hz, default=6.0,
+                   help="zero-lag 2nd-order Butterworth low-pass of the angles [6 Hz; 0: off]")
+    i.add_argument("--nodes-per-second", type=float, default=50.0, help="collocation nodes/s [50]")
+    _add_solver_arguments(i)
+    i.add_argument("--episodes", type=int, default=1,
+                   help="episodes of stochastic identification, each with its own fixed torque "
+                        "noise [1 = deterministic]")
+    i.add_argument("--process-noise", type=float, default=0.25,
+                   help="torque noise std per episode [N m] [0.25]")
+    i.add_argument("--noise-seed", type=int, default=0, help="seed of the episodes' noise [0]")
+    i.add_argument("--output", required=True, help="result JSON")
+    i.add_argument("--plot", help="also write a measured-vs-model PNG")
+    i.set_defaults(func=cmd_identify)
+
+
+def _add_solver_arguments(i: argparse.ArgumentParser) -> None:
+    """The flags :func:`~motionid.cli.options.solver_options_from_args` reads."""
+    i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
+    i.add_argument("--max-wall-time", type=float, default=None,
+                   help="wall-time limit of one start [s] [3600 standing, 1800 gait]")
+    i.add_argument("--progress-every", type=float, default=60.0,
+                   help="during a start, a progress line (iteration, objective, constraint "
+                        "violation) at most every this many seconds [60; 0: off]")
+    i.add_argument("--checkpoint", metavar="FILE.json",
+                   help="write the current iterate to FILE.json every --checkpoint-every "
+                        "seconds (and the last one if a start ends unconverged), to resume a "
+                        "long solve with --start-from FILE.json; {seed} in the name is replaced "
+                        "by the start's seed (needed with several starts)")
+    i.add_argument("--checkpoint-every", type=types.seconds, default=60.0,
+                   help="least time between two checkpoint writes [s] [60]")
+    i.add_argument("--solver-option", action="append", metavar="NAME=VALUE",
+                   help="a motionid.core.solver.SolverOptions field or an IPOPT option by its IPOPT "
+                        "name, e.g. mumps_scaling=8, skip_unperturbed=true, tol=1e-6 "
+                        "(repeatable)")

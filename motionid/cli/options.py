@@ -1,0 +1,84 @@
+"""Helpers shared by the subcommands: arguments every body model takes, ``NAME=VALUE`` items,
+the solver settings of ``identify``, and the progress lines of walking starts."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from motionid.errors import MotionIdError
+
+#: Solver settings that have a flag of their own (``--solver-option`` refuses them).
+SOLVER_FLAGS = {"max_iter": "--max-iter", "max_wall_time": "--max-wall-time",
+                "progress_every": "--progress-every", "checkpoint": "--checkpoint",
+                "checkpoint_every": "--checkpoint-every"}
+
+
+def add_body_arguments(p: argparse.ArgumentParser) -> None:
+    """``--segments`` or ``--mass``/``--height``: the standing body model (see
+    :func:`plant_from_args`)."""
+    p.add_argument("--segments", help="segment file: 7 numbers (Para_Winter layout) or YAML/JSON")
+    p.add_argument("--mass", type=float, help="body mass [kg] (with --height: Winter's table)")
+    p.add_argument("--height", type=float, help="body height [m]")
+
+
+def plant_from_args(args, recording):
+    """The standing plant of ``--segments``, else ``--mass``/``--height`` (both needed), else the
+    segments a recording carries in its ``meta``."""
+    from motionid.plants import SegmentParameters, StandingPlant
+
+    if args.segments:
+        return StandingPlant(SegmentParameters.from_file(args.segments))
+    if args.mass is not None or args.height is not None:
+        if args.mass is None or args.height is None:
+            raise MotionIdError("give both --mass KG and --height M (or --segments FILE)")
+        return StandingPlant(SegmentParameters.from_winter(args.height, args.mass))
+    if recording is not None and "segments" in recording.meta:
+        return StandingPlant(SegmentParameters(**recording.meta["segments"]))
+    raise MotionIdError("no body model: give --segments FILE or --mass KG --height M")
+
+
+def assignments(items: list[str] | None, flag: str, strings: bool = False) -> dict:
+    """``NAME=VALUE`` items of a repeated ``flag`` as a dictionary, each value read as JSON (a
+    number, list, true/false); with ``strings`` a value that is not JSON is kept as text."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise MotionIdError(f"{flag} expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            out[k] = json.loads(v)
+        except json.JSONDecodeError:
+            if not strings:
+                raise MotionIdError(f"{flag} {k}: {v!r} is not a number, list or "
+                                    "JSON value") from None
+            out[k] = v
+    return out
+
+
+def solver_options_from_args(args) -> dict:
+    """``solver_options`` of ``motionid identify``: the iteration and wall-time limits, the
+    progress lines (``--progress-every 0`` turns them off) and the checkpoint file."""
+    if args.progress_every < 0:
+        raise MotionIdError(f"--progress-every must be >= 0 seconds, got {args.progress_every}")
+    out = {"max_iter": args.max_iter, "progress_every": args.progress_every or None}
+    if args.max_wall_time is not None:
+        out["max_wall_time"] = args.max_wall_time
+    if getattr(args, "checkpoint", None):
+        out["checkpoint"] = args.checkpoint
+        out["checkpoint_every"] = args.checkpoint_every
+    given = assignments(getattr(args, "solver_option", None), "--solver-option", strings=True)
+    for k in given:
+        if k in SOLVER_FLAGS:
+            raise MotionIdError(f"--solver-option {k}: use {SOLVER_FLAGS[k]} for this setting")
+    return {**out, **given}
+
+
+def walking_printer(label: str):
+    """A ``progress(done, total, solution)`` callback printing one line per finished walking
+    start (to stdout): seed, status, iterations, seconds, objective and parameters."""
+    def progress(done: int, total: int, sol) -> None:
+        p = ", ".join(f"{k} {v:.4g}" for k, v in sol.parameters.items())
+        print(f"{label}: start {done}/{total} (seed {sol.seed}) {sol.status}, {sol.iterations} "
+              f"iterations, {sol.seconds:.1f} s, objective {sol.objective:.4g}; {p}", flush=True)
+    return progress

@@ -1,0 +1,21 @@
+"""The argument parser of the ``motionid`` command, built from one ``register(subparsers)`` per
+subcommand module (in the order ``motionid --help`` lists them)."""
+
+from __future__ import annotations
+
+import argparse
+
+from motionid.cli import data, demo, identify, simulate, stability, study, validate
+
+#: The subcommand modules, each with ``register(subparsers)``.
+COMMANDS = (demo, identify, simulate, stability, validate, data, study)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``motionid`` command."""
+    ap = argparse.ArgumentParser(prog="motionid", description=(
+        "Identify human balance controllers from recordings by closed-loop direct collocation."))
+    sub = ap.add_subparsers(dest="command", required=True)
+    for module in COMMANDS:
+        module.register(sub)
+    return ap

@@ -1,0 +1,109 @@
+"""``motionid validate standing|walking``: recover known controllers from synthetic data.
+
+``standing`` runs :func:`motionid.standing.validation.run_standing_validation` (SPEC 6),
+``walking`` runs :func:`motionid.walking.validation.run_validation` (SPEC §8).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from motionid.cli import types
+from motionid.cli.options import add_body_arguments, plant_from_args, walking_printer
+from motionid.errors import MotionIdError
+from motionid.progress import start_printer
+
+
+def cmd_validate_standing(args) -> int:
+    """``motionid validate standing``: print the table, write it and the figure to OUTPUT."""
+    from motionid.demo import bundled_recording
+    from motionid.report.validation_plots import plot_validation
+    from motionid.standing.validation import run_standing_validation
+
+    plant = plant_from_args(args, bundled_recording())
+    summary = run_standing_validation(
+        args.output, plant, realizations=args.realizations, lengths=args.lengths,
+        starts=args.starts, workers=args.workers, nodes_per_second=args.nodes_per_second,
+        sensor_noise=args.sensor_noise, seed=args.seed,
+        solver_options={"max_iter": args.max_iter, "max_wall_time": args.max_wall_time},
+        progress=start_printer,
+    )
+    print((Path(args.output) / "validation.md").read_text())
+    print(f"wrote {plot_validation(summary, Path(args.output) / 'validation.png')}")
+    return 0
+
+
+def cmd_validate_walking(args: argparse.Namespace) -> int:
+    """``motionid validate walking``: items 3-4 end to end; exit 1 when R^2 is not finite."""
+    from motionid.walking.validation import run_validation
+
+    if args.starts < 1:
+        raise MotionIdError(f"--starts must be at least 1, got {args.starts}")
+    out, full, info = run_validation(args.speed, args.duration, args.starts, args.seed,
+                                     args.noise_deg, args.max_iter, walking_printer("walking"))
+    path = Path(args.output)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=1))
+    print(f"true {out['true']}\nidentified {out['identified']}\nR^2 {out['r2']}")
+    print(f"wrote {path}")
+    if args.figures:
+        from motionid.report.walking_figures import write_figures
+
+        for f in write_figures(full, args.figures, true=out["true"]):
+            print(f"wrote {f}")
+    if args.result:
+        Path(args.result).write_text(json.dumps(full, indent=1))
+        print(f"wrote {args.result}")
+    return 0 if np.isfinite(out["r2"] or np.nan) else 1
+
+
+def _register_standing(vsub: argparse._SubParsersAction) -> None:
+    vs = vsub.add_parser("standing", help="recover a known FPDTD from synthetic data (SPEC 6)",
+                         description="Synthetic FPDTD data with pink sensor noise; identify from "
+                         "several data lengths and noise realizations; bias and spread table "
+                         "and figure. Resumable: finished problems in OUTPUT/problems are kept.")
+    vs.add_argument("--output", default="motionid-validation", help="folder [motionid-validation]")
+    vs.add_argument("--realizations", type=int, default=10, help="sensor-noise realizations [10]")
+    vs.add_argument("--lengths", type=float, nargs="+", default=[10, 30, 50, 70, 90],
+                    help="data lengths [s] [10 30 50 70 90]")
+    vs.add_argument("--starts", type=int, default=10, help="random starts per problem [10]")
+    vs.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    vs.add_argument("--nodes-per-second", type=float, default=100.0, help="nodes/s [100]")
+    vs.add_argument("--sensor-noise", type=float, default=0.0001, help="pink noise RMS [rad]")
+    vs.add_argument("--seed", type=types.seed, default=0, help="seed [0]")
+    vs.add_argument("--max-iter", type=int, default=500, help="IPOPT iteration limit [500]")
+    vs.add_argument("--max-wall-time", type=float, default=900.0, help="per start [s] [900]")
+    add_body_arguments(vs)
+    vs.set_defaults(func=cmd_validate_standing)
+
+
+def _register_walking(vsub: argparse._SubParsersAction) -> None:
+    w = vsub.add_parser(
+        "walking", help="synthetic perturbed walking with a known foot-placement controller, "
+        "then its identification",
+        description="Generates walking of the 9-DOF gait model under known foot-placement "
+        "gains (tracking optimization of Winter's cycle, random belt-speed changes, angle "
+        "noise) and identifies the gains from it by multi-start direct collocation.")
+    w.add_argument("--speed", type=float, default=1.2, help="belt speed [m/s] [1.2]")
+    w.add_argument("--duration", type=float, default=10.0, help="length [s] [10]")
+    w.add_argument("--starts", type=int, default=10, help="random starts [10]")
+    w.add_argument("--seed", type=types.seed, default=0,
+                   help="seed of perturbation, noise, starts [0]")
+    w.add_argument("--noise-deg", type=float, default=0.5, help="angle noise std [deg] [0.5]")
+    w.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
+    w.add_argument("--output", required=True, help="validation JSON")
+    w.add_argument("--result", help="also write the full identification result JSON")
+    w.add_argument("--figures", help="folder for the PNG figures")
+    w.set_defaults(func=cmd_validate_walking)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``validate`` with its ``standing`` and ``walking`` studies to the ``motionid`` parser."""
+    v = sub.add_parser("validate", help="synthetic validation studies with known controllers")
+    vsub = v.add_subparsers(dest="study", required=True)
+    _register_standing(vsub)
+    _register_walking(vsub)
