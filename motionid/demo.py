@@ -68,7 +68,7 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
     quick : bool
         30 s of real data and at most 4 starts (for a fast look).
     """
-    from motionid.report import plot_fit, plot_gains
+    from motionid.report import plot_fit, plot_standing_gains
 
     output.mkdir(parents=True, exist_ok=True)
     if quick:
@@ -124,8 +124,8 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
                      title=f"{name.upper()} on 30 s of synthetic data (known controller)")
         results[f"synthetic_{name}"] = d
 
-    plot_gains(results, output / "gains.png",
-               truth={f"synthetic_{n}": TRUE_PARAMETERS[n] for n in ("pd", "fpd")})
+    plot_standing_gains(results, output / "gains.png",
+                        truth={f"synthetic_{n}": TRUE_PARAMETERS[n] for n in ("pd", "fpd")})
     (output / "results.json").write_text(json.dumps(results, indent=1))
     _print_summary(results)
     print(f"\nwrote {output / 'results.json'} and figures in {output}/")

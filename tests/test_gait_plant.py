@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 from motionid.errors import MotionIdError
 from motionid.plants import derive_gait
-from motionid.plants.anthropometry import winter_table
+from motionid.plants.anthropometry import winter_segment_table
 from motionid.plants.gait import DAMPING_SMOOTHING, GaitPlant
 from motionid.plants.gait_parameters import GaitParameters
 
@@ -328,7 +328,7 @@ def test_plant_contract_names_and_round_trip(plant):
 def test_winter_scaling_reproduces_the_constants_and_the_table():
     assert GaitParameters.from_winter(75.0, 1.8) == P
     s = GaitParameters.from_winter(60.0, 1.6)
-    w = winter_table()
+    w = winter_segment_table()
     assert s.total_mass == pytest.approx(60.0, rel=1e-12)
     assert s["mb"] == pytest.approx(w["Thigh"]["mass"] * 60.0, rel=1e-12)
     assert s["mc"] == pytest.approx(w["Leg"]["mass"] * 60.0, rel=1e-12)

@@ -18,7 +18,7 @@ from motionid.plants.anthropometry import (
     HIP_HEIGHT,
     SHOULDER_HEIGHT,
     SegmentParameters,
-    winter_table,
+    winter_segment_table,
 )
 
 PARA = Path(str(resources.files("motionid").joinpath("data/wang2020_p5_t3/Para_Winter_Subj05.txt")))
@@ -37,8 +37,8 @@ def good_mapping() -> dict[str, float]:
 
 
 # ==== from_winter ==============================================================================
-def test_winter_table_rows_used():
-    table = winter_table()
+def test_winter_segment_table_rows_used():
+    table = winter_segment_table()
     assert table["Total leg"] == {"mass": 0.161, "cm_prox": 0.447, "rg_cm": 0.326}
     assert table["HAT"] == {"mass": 0.678, "cm_prox": 0.626, "rg_cm": 0.496}
 

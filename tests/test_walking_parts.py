@@ -22,7 +22,7 @@ def plant():
 
 
 def test_winter_reference_reproduces_table():
-    tab = reference.winter_table()
+    tab = reference.winter_gait_cycle()
     a = reference.leg_angles(tab["percent"] / 100.0)
     # Fourier series of 8 harmonics: within 0.3 deg (hip), 1.2 deg (knee), 0.8 deg (ankle)
     assert np.max(np.abs(np.degrees(a[:, 0]) - tab["hip"])) < 0.3

@@ -22,7 +22,7 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.lab.signals import lowpass
-from motionid.plants.anthropometry import winter_table
+from motionid.plants.anthropometry import winter_segment_table
 
 #: Written into output headers and docs.
 SIGN_CONVENTION = (
@@ -71,7 +71,7 @@ class InverseDynamics:
 
 
 def _segments() -> dict[str, dict[str, float]]:
-    t = winter_table()
+    t = winter_segment_table()
     return {"thigh": t["Thigh"], "shank": t["Leg"], "foot": t["Foot"]}
 
 

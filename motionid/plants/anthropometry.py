@@ -111,7 +111,7 @@ class SegmentParameters:
             raise MotionIdError(f"height must be in metres, between 1.0 and 2.5; got {height!r}")
         if not (isinstance(mass, int | float | np.floating) and 20.0 <= mass <= 250.0):
             raise MotionIdError(f"mass must be in kilograms, between 20 and 250; got {mass!r}")
-        table = winter_table()
+        table = winter_segment_table()
         leg, hat = table["Total leg"], table["HAT"]
         l_leg = (HIP_HEIGHT - ANKLE_HEIGHT) * height
         l_hat = (SHOULDER_HEIGHT - HIP_HEIGHT) * height
@@ -191,7 +191,7 @@ def _is_float(token: str) -> bool:
 
 
 @lru_cache(maxsize=1)
-def winter_table() -> dict[str, dict[str, float]]:
+def winter_segment_table() -> dict[str, dict[str, float]]:
     """Winter's segment table: per segment ``mass`` (fraction of body mass), ``cm_prox``
     (centre of mass from the proximal end, fraction of length) and ``rg_cm`` (radius of
     gyration about the centre of mass, fraction of length)."""

@@ -60,8 +60,8 @@ def plot_fit(result: dict[str, Any], path: str | Path, title: str | None = None,
     return path
 
 
-def plot_gains(results: dict[str, dict[str, Any]], path: str | Path,
-               truth: dict[str, dict[str, float]] | None = None) -> Path:
+def plot_standing_gains(results: dict[str, dict[str, Any]], path: str | Path,
+                        truth: dict[str, dict[str, float]] | None = None) -> Path:
     """Identified gains with the spread over agreeing starts (error bars: one std).
 
     Parameters

@@ -60,8 +60,8 @@ def plot_fit_boxes(problems: pd.DataFrame, path: str | Path, title: str | None =
     return path
 
 
-def plot_gains(gains: pd.DataFrame, controller: str, path: str | Path,
-               title: str | None = None) -> Path | None:
+def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
+                     title: str | None = None) -> Path | None:
     """Normalized gains (and delays) of one controller per participant, one marker per trial;
     error bars: std over the starts that agree with the best. None if nothing to show.
 

@@ -122,8 +122,9 @@ def plot_swing(result: dict[str, Any], path: str | Path, swing: int = 0) -> Path
     return save_figure(fig, path)
 
 
-def plot_gains(results: list[dict[str, Any]], path: str | Path, labels: list[str] | None = None,
-               true: dict[str, float] | None = None) -> Path:
+def plot_walking_gains(results: list[dict[str, Any]], path: str | Path,
+                       labels: list[str] | None = None,
+                       true: dict[str, float] | None = None) -> Path:
     """Identified P1, P2 against the capture-point prediction P1 = P2 = 1 (Fig. 32)."""
     fig, ax = plt.subplots(figsize=(5, 4))
     labels = labels or [f"trial {i + 1}" for i in range(len(results))]
@@ -149,5 +150,5 @@ def write_figures(result: dict[str, Any], folder: str | Path, true: dict[str, fl
     out = [plot_angles(result, folder / "walking_angles.png")]
     if result.get("parameters") and result["problem"]["swings"]:
         out.append(plot_swing(result, folder / "walking_swing.png"))
-        out.append(plot_gains([result], folder / "walking_gains.png", ["identified"], true))
+        out.append(plot_walking_gains([result], folder / "walking_gains.png", ["identified"], true))
     return out

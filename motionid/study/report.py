@@ -35,7 +35,7 @@ def write_report(output: str | Path, destination: str | Path | None = None) -> d
         ``{name: path}`` of the files written.
     """
     from motionid.report.html import write_html
-    from motionid.report.study_figures import plot_fit_boxes, plot_gains
+    from motionid.report.study_figures import plot_fit_boxes, plot_study_gains
 
     output = Path(output)
     dest = Path(destination) if destination is not None else output / "report"
@@ -55,7 +55,7 @@ def write_report(output: str | Path, destination: str | Path | None = None) -> d
     for label in dict.fromkeys(problems["controller"]):
         if gains.empty:
             break
-        fig = plot_gains(gains, label, dest / f"gains_{label}.png")
+        fig = plot_study_gains(gains, label, dest / f"gains_{label}.png")
         if fig is not None:
             figures.append(fig)
     for f in figures:

@@ -33,7 +33,7 @@ HARMONICS = 8
 
 
 @lru_cache(maxsize=1)
-def winter_table() -> dict[str, np.ndarray]:
+def winter_gait_cycle() -> dict[str, np.ndarray]:
     """Winter's table: ``percent`` and ``hip``, ``knee``, ``ankle`` [deg, Winter's signs]."""
     text = resources.files("motionid").joinpath("data/models/Winter_normal.csv").read_text(
         encoding="utf-8-sig")
@@ -51,7 +51,7 @@ def winter_table() -> dict[str, np.ndarray]:
 
 @lru_cache(maxsize=1)
 def _fourier() -> dict[str, np.ndarray]:
-    tab = winter_table()
+    tab = winter_gait_cycle()
     keep = tab["percent"] < 100.0  # 100 % repeats 0 %
     phase = 2 * np.pi * tab["percent"][keep] / 100.0
     basis = _basis(phase)
