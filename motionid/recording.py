@@ -40,6 +40,7 @@ class Recording(TimeSeries):
     rates: dict[str, np.ndarray] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
 
+    noun: ClassVar[str] = "recording"
     sample_fields: ClassVar[tuple[str, ...]] = (
         "angles", "platform_acceleration", "platform_velocity", "rates")
 
@@ -64,9 +65,6 @@ class Recording(TimeSeries):
             object.__setattr__(self, "rates",
                                {k: self.column(f"{k}_rate", v) for k, v in self.rates.items()})
         object.__setattr__(self, "meta", dict(self.meta))
-
-    def label(self) -> str:
-        return "recording"
 
     # ---- basic facts -------------------------------------------------------------------------
     @property

@@ -41,6 +41,8 @@ class TimeSeries:
 
     time: np.ndarray
 
+    #: What the data are called in messages ("recording", "table" ...).
+    noun: ClassVar[str] = "time series"
     #: Fewest samples an instance may hold.
     min_samples: ClassVar[int] = 3
     #: Fields holding one value per sample (arrays, dicts of arrays, or None).
@@ -62,8 +64,8 @@ class TimeSeries:
         object.__setattr__(self, "time", t)
 
     def label(self) -> str:
-        """What error messages call this object."""
-        return "time series"
+        """What error messages call this object (:attr:`noun`, or e.g. its source file)."""
+        return self.noun
 
     # ---- basic facts -------------------------------------------------------------------------
     @property
@@ -139,8 +141,10 @@ class TimeSeries:
             raise MotionIdError(f"window start {t0} s must be before its end {t1} s")
         tol = TIME_TOLERANCE * max(1.0, abs(hi))
         if t0 < lo - tol or t1 > hi + tol:
+            where = "" if self.label() == self.noun else f"{self.label()}: "
             raise MotionIdError(
-                f"{self.label()} spans {lo:g}-{hi:g} s; window {t0}-{t1} s lies outside it"
+                f"{where}window {t0}-{t1} s lies outside the {self.noun}, which spans "
+                f"{lo:g}-{hi:g} s"
             )
         keep = (self.time >= t0 - tol) & (self.time <= t1 + tol)
         n = int(keep.sum())

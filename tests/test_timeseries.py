@@ -51,7 +51,8 @@ def test_one_base_gives_duration_rate_and_window(make):
     assert type(w) is type(ts) and w.time.size == 51 and w.duration == pytest.approx(0.5)
     assert w.meta["window"] == [0.5, 1.0] and "window" not in ts.meta
     msg = error_of(ts.window, 1.5, 2.5)
-    assert "spans 0-2 s" in msg and "window 1.5-2.5 s lies outside" in msg and ts.label() in msg
+    assert f"window 1.5-2.5 s lies outside the {ts.noun}, which spans 0-2 s" in msg
+    assert ts.label() in msg
     assert "must be before its end" in error_of(ts.window, 1.0, 1.0)
     assert f"at least {ts.min_samples}" in error_of(ts.window, 1.0, 1.001)
 

@@ -56,6 +56,7 @@ class SignalTable(TimeSeries):
     events: dict[str, list[float]] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
 
+    noun: ClassVar[str] = "table"
     min_samples: ClassVar[int] = 2
     sample_fields: ClassVar[tuple[str, ...]] = ("data",)
 
@@ -76,7 +77,7 @@ class SignalTable(TimeSeries):
         self._check_marker_units()
 
     def label(self) -> str:
-        return self.source or "table"
+        return self.source or self.noun
 
     def _check_marker_units(self) -> None:
         for name in self.markers:

@@ -53,6 +53,7 @@ class WalkingRecording(TimeSeries):
     grf: dict[str, np.ndarray] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
 
+    noun: ClassVar[str] = "walking recording"
     sample_fields: ClassVar[tuple[str, ...]] = ("angles", "belt_velocity", "stance", "grf")
     held_fields: ClassVar[tuple[str, ...]] = ("stance",)
 
@@ -82,7 +83,7 @@ class WalkingRecording(TimeSeries):
         object.__setattr__(self, "meta", dict(self.meta))
 
     def label(self) -> str:
-        return self.meta.get("source", "walking recording")
+        return self.meta.get("source", self.noun)
 
     def angle_matrix(self) -> np.ndarray:
         """The seven angles as an (n, 7) array [rad]."""
