@@ -1,5 +1,5 @@
 """Two starts side by side (``identify(..., workers=2)``) with one BLAS thread each (the
-default since ``motionid.blas_threads``) and with OpenBLAS's own thread count, interleaved.
+default since ``motionid.core.blas_threads``) and with OpenBLAS's own thread count, interleaved.
 
 Problem: NNTD on the bundled recording, 160 s + ``--length``, the FPD optimum embedded
 (``embed_fpd``) and a second start of the same weights plus uniform noise (+-0.05), both from

@@ -33,10 +33,10 @@ import scipy.sparse.linalg as spla
 
 from motionid.controllers import controller_from_dict
 from motionid.demo import bundled_recording
-from motionid.nesting import start_from
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.problem import IdentificationProblem
-from motionid.transcription.nlp import transcribe
+from motionid.standing.nesting import start_from
+from motionid.standing.nlp import transcribe
+from motionid.standing.problem import IdentificationProblem
 
 
 def main() -> None:

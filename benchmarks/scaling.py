@@ -20,8 +20,8 @@ import numpy as np  # noqa: E402
 from motionid.controllers import PD  # noqa: E402
 from motionid.demo import bundled_recording  # noqa: E402
 from motionid.plants import SegmentParameters, StandingPlant  # noqa: E402
-from motionid.problem import IdentificationProblem  # noqa: E402
-from motionid.transcription.nlp import transcribe  # noqa: E402
+from motionid.standing.nlp import transcribe  # noqa: E402
+from motionid.standing.problem import IdentificationProblem  # noqa: E402
 
 P0 = np.array([500.0, 50.0, 500.0, 50.0, 0.0, 0.0])
 

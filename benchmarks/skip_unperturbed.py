@@ -1,7 +1,7 @@
 """Time per start with and without ``SolverOptions.skip_unperturbed`` (or with two values of
 another solver option, ``--option``), per standing law.
 
-Each law is started at the optimum of the simpler law it contains (``motionid.nesting``: FPD
+Each law is started at the optimum of the simpler law it contains (``motionid.standing.nesting``: FPD
 and the table from PD, FPDTD, LSCTD and the networks from FPD), on ``wang2020_p5_t3`` from
 160 s (6 Hz low-pass, 50 nodes/s, midpoint), and solved ``--repeats`` times with each setting,
 the two settings alternating, so that a drift in the machine's load reaches both alike. The
@@ -32,8 +32,8 @@ import numpy as np
 from motionid.controllers import LookupTable, make_controller
 from motionid.demo import bundled_recording
 from motionid.identify import identify
-from motionid.nesting import NESTS_IN
 from motionid.plants import SegmentParameters, StandingPlant
+from motionid.standing.nesting import NESTS_IN
 
 LAWS = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
 

@@ -4,7 +4,7 @@ The source's Fig. 19 (SPEC §4-5): the deterministic PD is unstable and the stoc
 3 episodes practically stable; the FPD is practically stable in about half of the tests
 already deterministic, and stays so with episodes. Here each controller is identified on
 160-260 s of ``wang2020_p5_t3`` (6 Hz low-pass, 50 nodes/s, midpoint) and then evaluated with
-the full default :func:`motionid.practical_stability.evaluate_stability` (11^4 = 14,641
+the full default :func:`motionid.standing.practical_stability.evaluate_stability` (11^4 = 14,641
 operating points over the fit's data, 40 s simulations on 260-300 s).
 
 Starts, as the episode rows of BENCHMARKS.md "Every standing controller": the deterministic law
@@ -36,7 +36,7 @@ import numpy as np
 from motionid import identify
 from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.practical_stability import data_ranges, evaluate_stability
+from motionid.standing.practical_stability import data_ranges, evaluate_stability
 
 #: Source gains, Tables XIII-XIV (DET): the deterministic start.
 SOURCE = {

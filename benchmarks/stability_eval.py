@@ -23,7 +23,7 @@ import time
 from motionid.controllers import make_controller
 from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.practical_stability import data_ranges, evaluate_stability
+from motionid.standing.practical_stability import data_ranges, evaluate_stability
 
 #: Source gains, Tables XIII-XIV (DET).
 SOURCE = {

@@ -38,12 +38,12 @@ from pathlib import Path
 
 import numpy as np
 
-from motionid.batch_simulate import simulate_batch
 from motionid.controllers import FPD, LookupTable, make_controller
 from motionid.demo import bundled_recording
 from motionid.identify import identify
-from motionid.nesting import NESTS_IN, embed
 from motionid.plants import SegmentParameters, StandingPlant
+from motionid.standing.batch_simulate import simulate_batch
+from motionid.standing.nesting import NESTS_IN, embed
 
 FIT = (160.0, 260.0)
 HELD_OUT = (260.0, 300.0)
@@ -51,7 +51,7 @@ ORDER = ("pd", "fpd", "fpdtd", "lsctd", "nn", "nntd", "table")
 
 
 def nested_starts(name: str, done: dict[str, dict], ctrl, rng, small_weights: bool = True) -> list:
-    """The simpler identified law embedded (``motionid.nesting``) and, for the networks with
+    """The simpler identified law embedded (``motionid.standing.nesting``) and, for the networks with
     ``small_weights``, small random weights."""
     inner = next((i for i in NESTS_IN.get(name, ()) if i in done), None)
     nested = [] if inner is None else [embed(ctrl, inner, done[inner]["parameters"],

@@ -140,7 +140,7 @@ def fpd_states(rec, w):
     import numpy as np
 
     from motionid.controllers import FPD
-    from motionid.transcription.nlp import transcribe
+    from motionid.standing.nlp import transcribe
 
     t0, t1 = float(w.time[0]), float(w.time[-1])
     cache = FPD_CACHE / f"fpd_states_{t0:.3f}_{t1:.3f}.npy"
@@ -175,9 +175,9 @@ def w_check(length: float) -> dict:
     import numpy as np
     import sympy as sm
 
+    from motionid.core.solver import SolverOptions
     from motionid.demo import bundled_recording
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.standing.nlp import transcribe
 
     ctrl = nn_controller()
     names = ctrl.parameter_names
@@ -244,8 +244,8 @@ def w_cross(length: float) -> dict:
     """Both tools from the common start, then each restarted from the other's end point."""
     import numpy as np
 
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.core.solver import SolverOptions
+    from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     pb = nn_problem(rec, w)

@@ -87,7 +87,7 @@ def ipopt_options(warm_start: bool = False) -> dict:
     Only ``hessian_approximation`` differs: opty supplies no Hessian, so it runs with
     ``limited-memory``. ``warm_start`` adds motionid's warm-start settings (for both tools).
     """
-    from motionid.solver import SolverOptions
+    from motionid.core.solver import SolverOptions
 
     return SolverOptions(warm_start=warm_start).ipopt()
 
@@ -139,7 +139,7 @@ def motionid_problem(rec, w, controller=None):
     """The identification problem of window ``w`` (controller: PD unless given)."""
     from motionid.controllers import PD
     from motionid.plants import SegmentParameters, StandingPlant
-    from motionid.problem import IdentificationProblem
+    from motionid.standing.problem import IdentificationProblem
 
     plant = StandingPlant(SegmentParameters(**rec.meta["segments"]))
     return IdentificationProblem.from_recording(w, plant, controller or PD(),
@@ -192,7 +192,7 @@ def build_opty(pb, known_input: str = "midpoint-exact", scaling: str = "none",
     from opty import Problem
 
     from motionid.plants.derive_standing import derive
-    from motionid.transcription.nlp import state_scale
+    from motionid.standing.nlp import state_scale
 
     d = derive()
     seg = pb.plant.segments.as_array()
@@ -321,8 +321,8 @@ def _imports():
     import motionid.controllers  # noqa: F401
     import motionid.io  # noqa: F401
     import motionid.plants  # noqa: F401
-    import motionid.problem  # noqa: F401
-    import motionid.transcription.nlp  # noqa: F401
+    import motionid.standing.nlp  # noqa: F401
+    import motionid.standing.problem  # noqa: F401
     return time.perf_counter() - t0
 
 
@@ -331,8 +331,8 @@ def worker_motionid(length: float, make_problem=motionid_problem, p0=P0,
     imp = _imports()
     import numpy as np
 
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.core.solver import SolverOptions
+    from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     rss_data = peak_rss_mib()
@@ -403,8 +403,8 @@ def worker_check(length: float) -> dict:
     """Evaluate opty's constraints/objective at motionid's optimum (equivalence of the NLPs)."""
     import numpy as np
 
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.core.solver import SolverOptions
+    from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     pb = motionid_problem(rec, w)
@@ -434,8 +434,8 @@ def worker_cross(length: float) -> dict:
     """Solve both from P0, then restart each tool from the other tool's optimum."""
     import numpy as np
 
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.core.solver import SolverOptions
+    from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     pb = motionid_problem(rec, w)

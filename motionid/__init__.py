@@ -1,24 +1,29 @@
 """motionid: identify human balance and stepping controllers by closed-loop direct collocation.
 
-The one-call entry point is :func:`identify`; the pieces it uses (recording, plant, controller,
-problem, transcription, solver options, solution) are importable for reuse.
+The one-call entry point is :func:`identify` (standing or walking, by the data); the pieces it
+uses (recording, plant, law, problem, transcription, solver options, solution, identification)
+are importable for reuse: the engine in :mod:`motionid.core`, the families in
+:mod:`motionid.standing` and :mod:`motionid.walking`.
 """
 
 from motionid.controllers import FPD, PD, Controller, make_controller
+from motionid.core.solution import Solution
+from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
 from motionid.identify import Identification, identify
 from motionid.io import read_recording
 from motionid.plants import Plant, SegmentParameters, StandingPlant
-from motionid.problem import IdentificationProblem
+from motionid.plants.gait import GaitPlant
 from motionid.recording import Recording
-from motionid.solution import Solution
-from motionid.solver import SolverOptions
-from motionid.transcription.nlp import transcribe
+from motionid.standing.nlp import transcribe
+from motionid.standing.problem import IdentificationProblem
+from motionid.walking.recording import WalkingRecording, read_walking_csv
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "FPD", "PD", "Controller", "Identification", "IdentificationProblem", "MotionIdError",
-    "MotionIdWarning", "Plant", "Recording", "SegmentParameters", "Solution", "SolverOptions",
-    "StandingPlant", "identify", "make_controller", "read_recording", "transcribe",
+    "FPD", "PD", "Controller", "GaitPlant", "Identification", "IdentificationProblem",
+    "MotionIdError", "MotionIdWarning", "Plant", "Recording", "SegmentParameters", "Solution",
+    "SolverOptions", "StandingPlant", "WalkingRecording", "identify", "make_controller",
+    "read_recording", "read_walking_csv", "transcribe",
 ]

@@ -17,7 +17,7 @@ from motionid.io import read_excerpt
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.progress import start_printer
 from motionid.recording import Recording
-from motionid.simulate import synthetic_recording
+from motionid.standing.simulate import synthetic_recording
 
 #: Known controllers of the synthetic recordings: close to the source's 3-episode (stable)
 #: identifications of participant 5 (Tables XIII-XIV, STO3), in SI units.

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from motionid.solution import Solution
+from motionid.core.solution import Solution
 
 
 def start_printer(label: str):

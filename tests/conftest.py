@@ -5,8 +5,8 @@ import pytest
 from motionid.controllers import PD
 from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.problem import IdentificationProblem
-from motionid.transcription.nlp import transcribe
+from motionid.standing.nlp import transcribe
+from motionid.standing.problem import IdentificationProblem
 
 
 @pytest.fixture(scope="session")

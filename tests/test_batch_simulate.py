@@ -4,12 +4,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from motionid.batch_simulate import simulate_batch
 from motionid.controllers import make_controller
 from motionid.demo import TRUE_PARAMETERS
 from motionid.errors import MotionIdError
-from motionid.simulate import Perturbation, simulate
-from motionid.validation import TRUE_FPDTD
+from motionid.standing.batch_simulate import simulate_batch
+from motionid.standing.simulate import Perturbation, simulate
+from motionid.standing.validation import TRUE_FPDTD
 
 
 def test_numpy_dynamics_match_casadi(plant):

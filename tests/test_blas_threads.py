@@ -1,4 +1,4 @@
-"""Starts that run side by side get one BLAS thread each (motionid.blas_threads)."""
+"""Starts that run side by side get one BLAS thread each (motionid.core.blas_threads)."""
 
 import ctypes
 import dataclasses
@@ -6,9 +6,9 @@ import sys
 
 import pytest
 
-from motionid.blas_threads import limit_blas_threads, loaded_openblas
+from motionid.core.blas_threads import limit_blas_threads, loaded_openblas
+from motionid.core.multistart import run_starts, start_parameters
 from motionid.errors import MotionIdError
-from motionid.multistart import run_starts, start_parameters
 
 linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc/self/maps")
 

@@ -7,10 +7,10 @@ import pytest
 
 from motionid import identify
 from motionid.cli import main
+from motionid.core.checkpoint import checkpoint_path
+from motionid.core.solver import SolverOptions
 from motionid.demo import TRUE_PARAMETERS, bundled_recording
 from motionid.errors import MotionIdError
-from motionid.solver import SolverOptions
-from motionid.transcription.checkpoint import checkpoint_path
 
 
 @pytest.fixture(scope="module")
@@ -76,13 +76,6 @@ def test_a_checkpoint_in_a_file_is_refused_before_solving(rec, tmp_path):
     (tmp_path / "file").write_text("")
     with pytest.raises(MotionIdError, match="cannot create its folder"):
         identify(rec, "pd", starts=1, solver_options={"checkpoint": tmp_path / "file" / "x.json"})
-
-
-def test_walking_refuses_a_checkpoint_instead_of_ignoring_it():
-    from motionid.walking.identify import identify_walking
-
-    with pytest.raises(MotionIdError, match="checkpoint .* works with the standing plant only"):
-        identify_walking(None, solver_options={"checkpoint": "x.json"})
 
 
 def test_checkpoint_names_and_options():

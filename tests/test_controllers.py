@@ -8,7 +8,7 @@ from motionid.controllers import FPD, FPDTD, LSCTD, NN, NNTD, PD, LookupTable, m
 from motionid.controllers.delay import DelayLine
 from motionid.controllers.neural import activation
 from motionid.errors import MotionIdError
-from motionid.problem import IdentificationProblem
+from motionid.standing.problem import IdentificationProblem
 
 FPD_P = {"kp_ankle_ankle": 450.0, "kp_ankle_hip": 320.0, "kd_ankle_ankle": 55.0,
          "kd_ankle_hip": 50.0, "kp_hip_ankle": -75.0, "kp_hip_hip": 335.0,
@@ -193,7 +193,7 @@ def test_table_random_starts_are_smooth_stabilizing_maps_within_bounds():
 
 
 def test_random_starts_other_laws_stay_uniform():
-    from motionid.multistart import start_parameters
+    from motionid.core.multistart import start_parameters
 
     class _Pb:
         controller = PD()

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from motionid.controllers import make_controller
-from motionid.problem import IdentificationProblem
-from motionid.transcription.nlp import transcribe
+from motionid.standing.nlp import transcribe
+from motionid.standing.problem import IdentificationProblem
 
 
 def small_problem(recording, plant, controller, scheme, episodes):

@@ -12,7 +12,7 @@ import pytest
 from motionid import identify
 from motionid.controllers import FPD, LSCTD, LookupTable
 from motionid.demo import TRUE_PARAMETERS
-from motionid.simulate import synthetic_recording
+from motionid.standing.simulate import synthetic_recording
 
 NOISE = {"process_noise": 0.05, "sensor_noise": 0.0, "measurement_noise": 0.0002}
 

@@ -6,7 +6,7 @@ import pytest
 from motionid import identify
 from motionid.controllers import make_controller
 from motionid.demo import SYNTHETIC_NOISE, TRUE_PARAMETERS
-from motionid.simulate import synthetic_recording
+from motionid.standing.simulate import synthetic_recording
 
 # Torque noise 0.05 N m held for 10 ms and 0.05 deg white measurement noise on the angles.
 # (With the source's 0.25 N m the deterministic fit biases the weakly identifiable ankle damping

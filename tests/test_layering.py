@@ -24,8 +24,6 @@ KNOWN_TOP_LEVEL_CYCLES = {
     # recording.py filters with lab.signals.lowpass, lab.markers reads io.table.SignalTable and
     # io builds Recording objects.
     frozenset({"motionid.io", "motionid.lab", "motionid.recording"}),
-    # identify dispatches to standing; standing.validation calls identify.
-    frozenset({"motionid.identify", "motionid.standing"}),
 }
 
 

@@ -6,8 +6,8 @@ import time
 import numpy as np
 import pytest
 
+from motionid.core.multistart import run_starts, start_parameters
 from motionid.identify import agreement
-from motionid.multistart import run_starts, start_parameters
 
 
 def sabotage(tp, behaviour):
@@ -82,7 +82,7 @@ def test_a_forked_start_ends_when_its_parent_is_killed(tmp_path):
     script = tmp_path / "parent.py"
     script.write_text(
         "import multiprocessing as mp, os, time\n"
-        "from motionid.multistart import die_with_parent\n"
+        "from motionid.core.multistart import die_with_parent\n"
         "def child(parent):\n"
         "    die_with_parent(parent)\n"
         "    time.sleep(120)\n"
@@ -111,7 +111,7 @@ def stall_at(tmp_path, iteration, seconds, times=1, seed=None):
     """Patch the iteration callback (inherited by forked starts) so that the first ``times``
     solves (of start ``seed``, or any) sit ``seconds`` in iteration ``iteration``, as a MUMPS
     factorization that delays pivots does; returns the patch's undo."""
-    from motionid.transcription.iteration_report import IterationReporter
+    from motionid.core.iteration_report import IterationReporter
 
     real = IterationReporter.eval
     marks = tmp_path / "stalls"
@@ -129,7 +129,7 @@ def stall_at(tmp_path, iteration, seconds, times=1, seed=None):
 
 
 def test_a_stalled_start_is_resumed_from_its_last_iterate_with_mumps_scaled(small, tmp_path, capsys):
-    from motionid.solver import SolverOptions
+    from motionid.core.solver import SolverOptions
 
     pb, tp = small
     p0 = start_parameters(pb, 0, 0)
@@ -158,9 +158,9 @@ def test_a_start_that_stalls_again_is_recorded_and_its_iterate_checkpointed(reco
     import json
 
     from motionid.controllers import PD
-    from motionid.problem import IdentificationProblem
-    from motionid.solver import SolverOptions
-    from motionid.transcription.nlp import transcribe
+    from motionid.core.solver import SolverOptions
+    from motionid.standing.nlp import transcribe
+    from motionid.standing.problem import IdentificationProblem
 
     pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
                                               plant, PD())
@@ -187,7 +187,7 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     """Allowed two resumes, a start that stalls twice is resumed with scaling 8 and then 77
     and reaches the unstalled optimum, its iterations counted across the three runs; allowed
     none, its first stall ends it."""
-    from motionid.solver import SolverOptions
+    from motionid.core.solver import SolverOptions
 
     pb, tp = small
     p0 = start_parameters(pb, 0, 0)
@@ -223,15 +223,15 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     ("stall_resumes", 1.5, "stall_resumes must be an integer >= 0, got 1.5"),
     ("stall_resumes", True, "stall_resumes must be an integer >= 0, got True")])
 def test_a_stall_setting_that_cannot_work_is_refused_by_name(name, value, message):
+    from motionid.core.solver import SolverOptions
     from motionid.errors import MotionIdError
-    from motionid.solver import SolverOptions
 
     with pytest.raises(MotionIdError, match=message):
         SolverOptions(**{name: value})
 
 
 def test_the_stall_rule_waits_for_three_iterations_and_compares_with_their_mean():
-    from motionid.solver import SolverOptions
+    from motionid.core.solver import SolverOptions
 
     o = SolverOptions(stall_seconds=60.0, stall_factor=20.0)
     assert not o.is_stalled(2, 1000.0, 990.0)  # too early to know the pace

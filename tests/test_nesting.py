@@ -1,4 +1,4 @@
-"""Starting a law at the optimum of a simpler law it contains (motionid.nesting)."""
+"""Starting a law at the optimum of a simpler law it contains (motionid.standing.nesting)."""
 
 import json
 import sys
@@ -11,7 +11,7 @@ from motionid.cli import main
 from motionid.controllers import NN, LookupTable, make_controller
 from motionid.demo import TRUE_PARAMETERS, bundled_recording
 from motionid.errors import MotionIdError
-from motionid.nesting import NESTS_IN, embed, start_from
+from motionid.standing.nesting import NESTS_IN, embed, start_from
 
 # close to quiet stance, within the networks' linear region and the default table's grid
 STATES = np.random.default_rng(3).uniform(-1, 1, (200, 4)) * [0.03, 0.05, 0.1, 0.2]
@@ -117,9 +117,8 @@ def test_lsctd_from_fpd_begins_at_the_measured_states_but_resumes_its_own():
     rec = bundled_recording().window(160.0, 166.0).filtered(6.0)
     seen = []
     with pytest.MonkeyPatch.context() as mp:
-        ident = sys.modules["motionid.identify"]  # the module, not the function of that name
+        ident = sys.modules["motionid.standing.identify"]
         mp.setattr(ident, "run_starts", lambda problem, *a, **k: seen.append(problem) or [])
-        mp.setattr(ident, "agreement", lambda *a: (None, 0, {}))
         identify(rec, "lsctd", start_from=_result(160.0, 166.0), workers=1)
         identify(rec, "nn", start_from=_result(160.0, 166.0), workers=1)
     assert seen[0].start_states is None  # LSCTD: the measured states

@@ -6,15 +6,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from motionid.batch_simulate import simulate_batch
 from motionid.cli import main
 from motionid.controllers import make_controller
 from motionid.demo import TRUE_PARAMETERS
 from motionid.errors import MotionIdError
 from motionid.io import write_csv
-from motionid.practical_stability import data_ranges, evaluate_stability, held_out_window
-from motionid.simulate import synthetic_recording
-from motionid.stability import (
+from motionid.standing.batch_simulate import simulate_batch
+from motionid.standing.practical_stability import data_ranges, evaluate_stability, held_out_window
+from motionid.standing.simulate import synthetic_recording
+from motionid.standing.stability import (
     _closed_loop,
     eigenvalues_at,
     equilibrium,
@@ -24,7 +24,7 @@ from motionid.stability import (
     upright_eigenvalues,
     upright_spectrum,
 )
-from motionid.validation import TRUE_FPDTD
+from motionid.standing.validation import TRUE_FPDTD
 
 RANGES = np.radians([[-3.87, 2.41], [-9.49, 11.50], [-16.53, 18.38], [-50.74, 65.00]])
 DATA = Path(__file__).parent / "data"

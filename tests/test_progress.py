@@ -2,8 +2,8 @@
 
 import numpy as np
 
+from motionid.core.solution import Solution
 from motionid.progress import start_printer
-from motionid.solution import Solution
 
 
 def solution(status, success, rms, objective):

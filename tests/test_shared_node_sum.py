@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from motionid.transcription.assembly import SharedNodeSum
+from motionid.core.assembly import SharedNodeSum
 
 
 def naive(rows_v, cols_v, y, n_x, lags, n_nodes, n_episodes, n_states_v):

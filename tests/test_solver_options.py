@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from motionid.controllers import FPD, NN
+from motionid.core.solver import MULTI_EPISODE, WARM_START, SolverOptions
 from motionid.demo import bundled_recording
 from motionid.errors import MotionIdError
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.problem import IdentificationProblem
-from motionid.solver import MULTI_EPISODE, WARM_START, SolverOptions
-from motionid.transcription.nlp import transcribe
+from motionid.standing.nlp import transcribe
+from motionid.standing.problem import IdentificationProblem
 
 
 def test_warm_start_sets_barrier_and_bound_push_and_extra_still_wins():

@@ -3,7 +3,7 @@
 import numpy as np
 
 from motionid.controllers import FPD, PD
-from motionid.stability import equilibrium, upright_eigenvalues
+from motionid.standing.stability import equilibrium, upright_eigenvalues
 
 # Source gains (Tables XIII-XIV, DET) and the eigenvalues printed for them (XV-XVI, DET)
 PD_DET = [883.80, 18.33, 222.05, 8.99, 0.0014, -0.0005]

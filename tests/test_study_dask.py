@@ -97,7 +97,7 @@ def test_jobqueue_cluster_from_the_study_file():
 
 def test_a_local_cluster_of_several_workers_gives_each_one_blas_thread():
     """Dask's nanny starts workers with OPENBLAS_NUM_THREADS=1 (its pre-spawn-environ), which
-    motionid relies on instead of setting it itself (motionid.blas_threads)."""
+    motionid relies on instead of setting it itself (motionid.core.blas_threads)."""
     ex = make_executor(ExecutorSpec(), workers=2, scheduler="local")
     try:
         env = ex.client.run(lambda: __import__("os").environ.get("OPENBLAS_NUM_THREADS"))

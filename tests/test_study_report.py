@@ -67,11 +67,14 @@ def test_problem_table_best_start_agreement_spread_and_unexplained_motion(store)
     assert a["max_spread_percent"] == pytest.approx(100 * np.std([900, 910], ddof=1) / 905)
     assert a["rms_ankle_deg"] == pytest.approx(math.degrees(math.sqrt(0.5e-4)))
     assert a["unexplained_ankle_percent"] == pytest.approx(100 * math.sqrt(0.5e-4) / 0.02)
-    assert a["rms_total_deg"] == pytest.approx(math.degrees(1e-2))
+    # the root of the mean squared per-joint RMS (the objective of a walking start also holds
+    # its regularization, so the total fit is not read from it)
+    assert a["rms_total_deg"] == pytest.approx(math.degrees(math.sqrt(0.5e-4)))
     assert t.loc["b", "agreeing_starts"] == 4 and t.loc["b", "max_spread_percent"] == 0.0
     c = controller_table(problem_table(plan, recs)).iloc[0]
     assert (c["controller"], c["problems"], c["failed_starts"]) == ("PD", 2, 1)
-    assert c["rms_total_deg_mean"] == pytest.approx(math.degrees((1e-2 + 2e-2) / 2))
+    assert c["rms_total_deg_mean"] == pytest.approx(
+        math.degrees((math.sqrt(0.5e-4) + math.sqrt(2e-4)) / 2))
 
 
 def test_gains_table_normalizes_each_participant(store):

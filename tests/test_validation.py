@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from motionid.cli import main
-from motionid.validation import TRUE_FPDTD, markdown_table, run_standing_validation, true_bounds
+from motionid.standing.validation import TRUE_FPDTD, markdown_table, run_standing_validation, true_bounds
 
 
 def test_bounds_are_zero_to_twice_the_truth_either_sign():

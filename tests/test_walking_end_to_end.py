@@ -10,7 +10,8 @@ import pytest
 from motionid.cli.validate import register
 from motionid.errors import MotionIdError
 from motionid.walking import reference
-from motionid.walking.identify import identify_walking, r_squared
+from motionid.walking.identify import identify_walking
+from motionid.walking.problem import r_squared
 from motionid.walking.recording import WalkingRecording
 
 
@@ -71,30 +72,28 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free(capsys):
     iterations, every gain within 5 %, P1/P2 within 0.1 %, R^2 1.0000). With ``progress_every``
     it prints a line per iteration."""
     from motionid.plants.gait import NQ, GaitPlant
-    from motionid.solver import SolverOptions
-    from motionid.walking.identify import DEFAULT_SOLVER, walking_problem
+    from motionid.walking.identify import walking_solver_options
+    from motionid.walking.problem import walking_problem
     from motionid.walking.synthetic import TRUE_PARAMETERS, generate_walking
-    from motionid.walking.transcription import TranscribedWalking
+    from motionid.walking.transcription import transcribe_walking
 
     plant = GaitPlant()
     rec, info = generate_walking(speed=1.2, duration=3.0, seed=0, noise_deg=0.0, plant=plant)
     pb = walking_problem(rec, plant)
-    tw = TranscribedWalking(pb)
+    tw = transcribe_walking(pb, walking_solver_options({"max_iter": 500, "progress_every": 1e-9}))
     names = pb.controller.parameter_names
     p = np.array([TRUE_PARAMETERS[k] for k in names])
     capsys.readouterr()
-    sol = tw.solve(tw.pack(info["states"], info["torques"], info["references"], p),
-                   SolverOptions.from_mapping({**DEFAULT_SOLVER, "max_iter": 500}).ipopt(),
-                   seed=7, progress_every=1e-9)
+    sol = tw.solve(p, seed=7, states=tw.nodes(info["states"], info["torques"], info["references"]))
     assert sol.success
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == sol.iterations + 1
-    assert lines[-1].startswith(f"  [walking] seed 7: iteration {sol.iterations}, objective ")
+    assert lines[-1].startswith(f"  [foot-placement] seed 7: iteration {sol.iterations}, objective ")
     for k in names:
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.05)
     for k in ("p1_position", "p2_velocity"):
         assert sol.parameters[k] == pytest.approx(TRUE_PARAMETERS[k], rel=0.01)
-    assert r_squared(sol.states[:, 2:NQ], pb.measured)[0] > 0.999
+    assert r_squared(sol.states[0][:, 2:NQ], pb.measured)[0] > 0.999
 
 
 @pytest.mark.slow

@@ -7,13 +7,16 @@ import numpy as np
 import pytest
 
 from motionid.controllers.footplacement import inverse_kinematics, pelvis_relative_state
+from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
 from motionid.walking import reference
+from motionid.walking.problem import NTAU, NW, NX, WalkingProblem
 from motionid.walking.recording import WalkingRecording, read_walking_csv
+from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import Swing, schedule_nodes, swings_from_stance
-from motionid.walking.synthetic import belt_perturbation, make_controller
-from motionid.walking.transcription import NTAU, NW, NX, WalkingProblem, _interval_functions
+from motionid.walking.synthetic import belt_perturbation
+from motionid.walking.transcription import _interval_functions, transcribe_walking
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +101,7 @@ def test_belt_perturbation_range():
 def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
     """The IK rows are zero when the references are the closed-form IK of the swing target;
     the PD torques equal Kp e + Kd e' by hand."""
-    ctrl, y_target = make_controller(plant)
+    ctrl, y_target = foot_placement_controller(plant)
     t = np.arange(0, 1.0001, 0.02)
     st = {"right": ((t < 0.3) | (t >= 0.8)).astype(int), "left": np.ones(t.size, int)}
     sch = schedule_nodes(t, swings_from_stance(t, st))
@@ -136,24 +139,24 @@ def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
 def test_ik_references_satisfy_the_swing_ik_rows(plant):
     """``TranscribedWalking.ik_references`` puts the references on the closed-form IK of the
     swing target at every swing node (the start of the open-loop initialization)."""
-    from motionid.walking.synthetic import initial_states
-    from motionid.walking.transcription import IK_SCALE, TranscribedWalking
+    from motionid.walking.initial import initial_states
+    from motionid.walking.transcription import IK_SCALE
 
-    ctrl, y_target = make_controller(plant)
+    ctrl, y_target = foot_placement_controller(plant)
     t = np.arange(0, 1.0001, 0.02)
     st = {"right": ((t < 0.3) | (t >= 0.7)).astype(int), "left": np.ones(t.size, int)}
     sch = schedule_nodes(t, swings_from_stance(t, st))
     ang = reference.reference_angles(t, 1.2)
     p = np.array([0.9, 1.1, 800, 60, 500, 30.0])
     pb = WalkingProblem(plant, ctrl, y_target, sch, -1.2 * np.ones(t.size), ang, p, p)
-    tw = TranscribedWalking(pb)
+    tw = transcribe_walking(pb)
     x = initial_states(plant, t, ang)
     refs = tw.ik_references(x, p)
     f = _interval_functions(pb)["target_right"]
     ks = np.flatnonzero(sch.kind == 1)
     assert ks.size > 5
     from motionid.controllers.footplacement import ik_residual
-    w = tw.pack(x, None, refs, p)[:NW * t.size].reshape(t.size, NW)
+    w = tw.nodes(x, None, refs)
     for k in ks:
         ax, ay = np.asarray(f(w[k], w[sch.swing_start[k]], p / ctrl.scale(), sch.swing_time[k],
                               sch.swing_duration[k])).ravel()
@@ -164,14 +167,14 @@ def test_ik_references_satisfy_the_swing_ik_rows(plant):
 
 
 
-def _open_loop_walk(plant, seconds: float):
-    """Open-loop tracking NLP of ``seconds`` of Winter's gait at 1.2 m/s and its start."""
+def _open_loop_walk(plant, seconds: float, options: SolverOptions | None = None):
+    """Open-loop tracking NLP of ``seconds`` of Winter's gait at 1.2 m/s, its parameters and
+    its start (per-node unknowns)."""
     from dataclasses import replace
 
-    from motionid.walking.synthetic import initial_states
-    from motionid.walking.transcription import TranscribedWalking
+    from motionid.walking.initial import initial_states
 
-    ctrl, y_target = make_controller(plant)
+    ctrl, y_target = foot_placement_controller(plant)
     t = np.arange(0, seconds + 1e-4, 0.02)
     st = {"right": ((t < 0.3) | (t >= 0.7)).astype(int), "left": np.ones(t.size, int)}
     sch = schedule_nodes(t, swings_from_stance(t, st))
@@ -179,8 +182,8 @@ def _open_loop_walk(plant, seconds: float):
     p = np.array([0.9, 1.1, 800, 60, 500, 30.0])
     pb = WalkingProblem(plant, ctrl, y_target, replace(sch, kind=np.zeros_like(sch.kind)),
                         -1.2 * np.ones(t.size), ang, p, p, effort=1e-3)
-    tw = TranscribedWalking(pb)
-    return tw, tw.pack(initial_states(plant, t, ang), None, None, p)
+    tw = transcribe_walking(pb, options, fixed_parameters=True)
+    return tw, p, tw.nodes(initial_states(plant, t, ang))
 
 
 def _ipopt_rows(text: str) -> list[list[str]]:
@@ -193,24 +196,24 @@ def test_probe_unknown_regularizes_every_walking_iteration(plant, tmp_path):
     the Hessian structurally degenerate and regularizes every later iteration (lg(rg) never
     "-"), where without it some iterations go unregularized; the returned iterate has the NLP's
     own size."""
-    tw, z0 = _open_loop_walk(plant, 1.0)
     runs = {}
     for probe in (False, True):
         log = tmp_path / f"ipopt_{probe}.log"
-        opts = {"max_iter": 25, "print_level": 0, "sb": "yes", "output_file": str(log),
-                "file_print_level": 5}
-        solver, _ = tw.solver(opts, None, probe)
-        assert solver.size1_in("x0") == tw.n_unknowns + int(probe)
-        sol = tw.solve(z0, opts, fix_parameters=True, probe=probe)
+        # MUMPS's own scaling (77), as IPOPT's defaults: with motionid's 0 this 1 s open-loop
+        # problem reaches restoration by iteration 24
+        options = SolverOptions(max_iter=25, skip_unperturbed=probe, mumps_scaling=77,
+                                extra={"output_file": str(log), "file_print_level": 5})
+        tw, p, nodes = _open_loop_walk(plant, 1.0, options)
+        assert tw.solver.size1_in("x0") == tw.n_unknowns + int(probe)
+        sol = tw.solve(p, states=nodes)
         assert sol.iterations == 25 and np.all(np.isfinite(sol.states))
-        assert sol.states.shape == (tw.problem.n_nodes, NX)
+        assert sol.states.shape == (1, tw.problem.n_nodes, NX)
+        assert sol.extras["torques"].shape == (tw.problem.n_nodes, NTAU)
         runs[probe] = [r[6] != "-" for r in _ipopt_rows(log.read_text())[4:]]
     assert all(runs[True]), runs[True]
     assert not all(runs[False]), runs[False]
 
 
-
 def test_an_ipopt_option_the_walking_solve_refuses_is_raised_by_name(plant):
-    tw, z0 = _open_loop_walk(plant, 1.0)
     with pytest.raises(MotionIdError, match="No such IPOPT option: bogus_opt"):
-        tw.solve(z0, {"bogus_opt": 1}, fix_parameters=True)
+        _open_loop_walk(plant, 1.0, SolverOptions(extra={"bogus_opt": 1}))

@@ -84,20 +84,22 @@ def _deg(r: dict, j: str) -> str:
 
 
 def cmd_identify_gait(args: argparse.Namespace) -> int:
-    """``motionid identify RECORDING --plant gait --controller foot-placement``."""
-    from motionid.walking.identify import identify_walking
+    """``motionid identify RECORDING --plant gait --controller foot-placement``: the starts run
+    in ``--workers`` forked processes with the wall-time limit, stall watchdog and checkpoint
+    of standing starts; ``--start-from`` takes a foot-placement result or checkpoint."""
+    from motionid.identify import identify
     from motionid.walking.recording import read_walking_csv
 
     if getattr(args, "controller", "foot-placement") != "foot-placement":
         raise MotionIdError(f"--plant gait works with --controller foot-placement, got "
                             f"{args.controller!r}")
-    if getattr(args, "start_from", None):
-        raise MotionIdError("--start-from works with the standing plant only")
     rec = read_walking_csv(args.recording)
-    res = identify_walking(rec, starts=10 if args.starts is None else args.starts, seed=args.seed,
-                           window=tuple(args.window) if args.window else None,
-                           solver_options=solver_options_from_args(args),
-                           progress=walking_printer("foot-placement"))
+    chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
+              if v is not None}
+    res = identify(rec, "foot-placement", **chosen, seed=args.seed, workers=args.workers,
+                   window=tuple(args.window) if args.window else None,
+                   solver_options=solver_options_from_args(args),
+                   progress=walking_printer("foot-placement"))
     path = res.save(args.output)
     _gait_summary(res.to_dict(trajectories=False))
     print(f"wrote {path}")

@@ -36,7 +36,7 @@ Rules for implementers
 12. :attr:`indefinite_hessian` is True for a law whose Hessian of the Lagrangian IPOPT must
    regularize in most iterations (measured, see BENCHMARKS.md); IPOPT then begins each
    iteration's factorization from the last regularization instead of an unregularized one
-   (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
+   (:class:`~motionid.core.solver.SolverOptions` ``skip_unperturbed``).
 13. :attr:`mumps_scaling` is MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode, and
    :attr:`random_start_mumps_scaling` the same for the law's random starts (``None``: the
    same): 0 (off) unless the law's starts drive the matrix over so many orders of magnitude
@@ -57,7 +57,7 @@ Rules for implementers
    :func:`~motionid.identify.identify` then warns when it is asked for random starts without
    ``start_from``, and so does a study spec that lists the law (studies solve random starts
    only); both name the simpler law to start from
-   (:func:`motionid.nesting.nested_start_name`).
+   (:func:`motionid.standing.nesting.nested_start_name`).
 """
 
 from __future__ import annotations
@@ -76,12 +76,14 @@ from motionid.controllers.delay import DelayLine
 from motionid.errors import MotionIdError
 
 
-class Controller(ABC):
-    """Abstract feedback controller; see the module docstring for the contract."""
+class Law(ABC):
+    """What every identified law has, whatever it drives (rules 1-3, 7-9, 11-16): named
+    parameters with units, bounds, scales, random starts, and a configuration to rebuild it.
+    A state-feedback law of a plant is a :class:`Controller`; the walking family's
+    foot-placement law (:class:`~motionid.controllers.footplacement.FootPlacementController`)
+    is a law of its own shape."""
 
-    name: str = "controller"
-    n_x: int = 4
-    n_tau: int = 2
+    name: str = "law"
     #: Rule 12: IPOPT must regularize this law's Hessian in most iterations.
     indefinite_hessian: bool = False
     #: Rule 13: MUMPS scaling (ICNTL(8)) of a one-episode problem ...
@@ -121,18 +123,6 @@ class Controller(ABC):
         s = np.maximum(np.abs(lo), np.abs(hi))
         return np.where(s > 0, s, 1.0)
 
-    @abstractmethod
-    def torque(self, x: Any, p: Any, delayed: Callable[[Any], Any] | None = None) -> Any:
-        """Joint torques [N m] as a CasADi expression (rule 4)."""
-
-    def max_delay(self, upper: np.ndarray) -> float:
-        """Longest feedback delay [s] the law can request with parameters up to ``upper``."""
-        return 0.0
-
-    def penalty(self, p: Any) -> Any:
-        """Regularization of the parameters added to the objective [deg^2] (rule 10)."""
-        return 0.0
-
     def random_parameters(self, rng: np.random.Generator, lower: np.ndarray,
                           upper: np.ndarray) -> np.ndarray:
         """A random start within ``[lower, upper]`` (SI units, rule 11): uniform by default.
@@ -145,34 +135,6 @@ class Controller(ABC):
             The problem's bounds, shape ``(n_p,)``.
         """
         return rng.uniform(lower, upper)
-
-    @cached_property
-    def _compiled(self) -> ca.Function:
-        x = ca.SX.sym("x", self.n_x)
-        p = ca.SX.sym("p", self.n_p)
-        steady = DelayLine([x], 1.0)
-        return ca.Function(f"{self.name}_torque", [x, p], [self.torque(x, p, steady)])
-
-    def history_function(self, step: float, n_lags: int, p: Any) -> ca.Function:
-        """``tau = f(X)`` for fixed numeric parameters ``p``, where column ``j`` of ``X``
-        (``n_x x (n_lags + 1)``) is the state ``j * step`` seconds ago (for simulation)."""
-        pv = self.check_parameters(p)
-        hist = ca.SX.sym("X", self.n_x, n_lags + 1)
-        line = DelayLine([hist[:, j] for j in range(n_lags + 1)], step)
-        tau = self.torque(hist[:, 0], ca.DM(pv), line)
-        return ca.Function(f"{self.name}_history_torque", [hist], [tau])
-
-    def evaluate(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """Torques [N m] for states ``x`` (shape ``(n_x,)`` or ``(n, n_x)``), parameters ``p``.
-
-        Delayed states are taken equal to the present one (a state held steady), which is what
-        equilibria and gain maps need; :mod:`motionid.simulate` feeds real histories."""
-        x = np.asarray(x, dtype=float)
-        p = self.check_parameters(p)
-        if x.ndim == 1:
-            return np.asarray(self._compiled(x, p)).ravel()
-        f = self._compiled.map(x.shape[0])
-        return np.asarray(f(x.T, np.tile(p[:, None], (1, x.shape[0])))).T
 
     def check_parameters(self, p: Any) -> np.ndarray:
         """Return ``p`` as a float array, from an array or a ``{name: value}`` mapping."""
@@ -215,3 +177,53 @@ class Controller(ABC):
     @abstractmethod
     def to_dict(self) -> dict:
         """Configuration from which the controller can be rebuilt (rule 8)."""
+
+
+class Controller(Law):
+    """Abstract state-feedback controller of a plant; see the module docstring for the
+    contract (rules 4-6 and 10 are this class's)."""
+
+    name: str = "controller"
+    #: state and torque sizes of the plant the law fits; every law sets its own
+    n_x: int
+    n_tau: int
+
+    @abstractmethod
+    def torque(self, x: Any, p: Any, delayed: Callable[[Any], Any] | None = None) -> Any:
+        """Joint torques [N m] as a CasADi expression (rule 4)."""
+
+    def max_delay(self, upper: np.ndarray) -> float:
+        """Longest feedback delay [s] the law can request with parameters up to ``upper``."""
+        return 0.0
+
+    def penalty(self, p: Any) -> Any:
+        """Regularization of the parameters added to the objective [deg^2] (rule 10)."""
+        return 0.0
+
+    @cached_property
+    def _compiled(self) -> ca.Function:
+        x = ca.SX.sym("x", self.n_x)
+        p = ca.SX.sym("p", self.n_p)
+        steady = DelayLine([x], 1.0)
+        return ca.Function(f"{self.name}_torque", [x, p], [self.torque(x, p, steady)])
+
+    def history_function(self, step: float, n_lags: int, p: Any) -> ca.Function:
+        """``tau = f(X)`` for fixed numeric parameters ``p``, where column ``j`` of ``X``
+        (``n_x x (n_lags + 1)``) is the state ``j * step`` seconds ago (for simulation)."""
+        pv = self.check_parameters(p)
+        hist = ca.SX.sym("X", self.n_x, n_lags + 1)
+        line = DelayLine([hist[:, j] for j in range(n_lags + 1)], step)
+        tau = self.torque(hist[:, 0], ca.DM(pv), line)
+        return ca.Function(f"{self.name}_history_torque", [hist], [tau])
+
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Torques [N m] for states ``x`` (shape ``(n_x,)`` or ``(n, n_x)``), parameters ``p``.
+
+        Delayed states are taken equal to the present one (a state held steady), which is what
+        equilibria and gain maps need; :mod:`motionid.standing.simulate` feeds real histories."""
+        x = np.asarray(x, dtype=float)
+        p = self.check_parameters(p)
+        if x.ndim == 1:
+            return np.asarray(self._compiled(x, p)).ravel()
+        f = self._compiled.map(x.shape[0])
+        return np.asarray(f(x.T, np.tile(p[:, None], (1, x.shape[0])))).T

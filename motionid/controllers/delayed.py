@@ -44,6 +44,10 @@ class FPDTD(Controller):
         Upper bound of the identified delays [s] (default 0.3 s).
     """
 
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
+
     name = "fpdtd"
     parameter_names = ("kpass_ankle", "kpass_hip") + FPD.parameter_names[:8] + (
         "delay_ankle", "delay_hip", "ref_ankle", "ref_hip")
@@ -107,6 +111,10 @@ class LSCTD(Controller):
     delays : sequence of float
         Feedback delays [s], non-negative, distinct, increasing; default (0, 0.06, 0.12, 0.18).
     """
+
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
 
     name = "lsctd"
     #: its delayed gains times the delayed states are bilinear, as PD's are, but over four

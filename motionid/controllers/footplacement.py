@@ -20,7 +20,8 @@ Four stages, each a small function usable with NumPy numbers or CasADi expressio
    ``tau = Kp (theta_ref - theta) + Kd (theta_ref' - theta')``.
 
 Stance and swing timing (which leg swings, swing start and duration) come from gait events in
-the data; they are inputs here, not unknowns. This module is not yet wired into identification.
+the data; they are inputs here, not unknowns. The walking family
+(:mod:`motionid.walking.transcription`) imposes the four stages as collocation constraints.
 """
 
 from __future__ import annotations
@@ -32,11 +33,17 @@ from typing import Any, ClassVar
 import casadi as ca
 import numpy as np
 
+from motionid.controllers.base import Law
 from motionid.errors import MotionIdError
 from motionid.swing_path import SwingPath
 
 PARAMETER_NAMES = ("p1_position", "p2_velocity", "kp_hip", "kd_hip", "kp_knee", "kd_knee")
 PARAMETER_UNITS = ("-", "-", "N m/rad", "N m s/rad", "N m/rad", "N m s/rad")
+#: Ranges the random starts are drawn from (SI units), inside the wider bounds
+#: (:meth:`FootPlacementController.default_bounds`): around capture-point theory's P1 = P2 = 1
+#: and the exoskeleton's PD gains (source §7).
+START_RANGES = {"p1_position": (0.5, 1.5), "p2_velocity": (0.5, 1.5), "kp_hip": (200.0, 2000.0),
+                "kd_hip": (10.0, 150.0), "kp_knee": (200.0, 2000.0), "kd_knee": (10.0, 150.0)}
 SIDES = ("right", "left")
 
 
@@ -101,7 +108,7 @@ def ik_rates(thigh_angle: float, knee: float, ankle_vx: float, ankle_vy: float, 
 
 
 @dataclass(frozen=True)
-class FootPlacementController:
+class FootPlacementController(Law):
     """The swing-leg controller; geometry and swing-path shapes fixed, gains identified.
 
     Parameters
@@ -122,6 +129,7 @@ class FootPlacementController:
     #: a 9 % higher objective (BENCHMARKS.md, "One factorization fewer per iteration"), so it
     #: is off; ``skip_unperturbed=True`` turns it on.
     indefinite_hessian: ClassVar[bool] = False
+    name: ClassVar[str] = "foot-placement"
 
     path_x: SwingPath
     path_y: SwingPath
@@ -152,8 +160,21 @@ class FootPlacementController:
         return math.sqrt(self.gravity / self.leg_length)
 
     def default_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """P1, P2 in [0, 3]; PD gains up to 3000 N m/rad and 300 N m s/rad."""
-        return (np.zeros(6), np.array([3.0, 3.0, 3000.0, 300.0, 3000.0, 300.0]))
+        """P1, P2 in [0, 3]; PD gains up to 5000 N m/rad and 500 N m s/rad."""
+        return (np.zeros(6), np.array([3.0, 3.0, 5000.0, 500.0, 5000.0, 500.0]))
+
+    def random_parameters(self, rng: np.random.Generator, lower: np.ndarray,
+                          upper: np.ndarray) -> np.ndarray:
+        """Uniform within :data:`START_RANGES` (one draw per parameter in their order), then
+        within ``[lower, upper]``."""
+        p = np.array([rng.uniform(*START_RANGES[k]) for k in self.parameter_names])
+        return np.clip(p, lower, upper)
+
+    def to_dict(self) -> dict:
+        """Configuration: the swing paths, segment lengths [m] and gravity [m/s^2]."""
+        return {"controller": self.name, "path_x": self.path_x.to_dict(),
+                "path_y": self.path_y.to_dict(), "thigh": self.thigh, "shank": self.shank,
+                "leg_length": self.leg_length, "gravity": self.gravity}
 
     def scale(self) -> np.ndarray:
         """Typical magnitudes: capture-point gains 1, the exoskeleton's PD gains (source §7)."""

@@ -29,6 +29,10 @@ class PD(Controller):
     and ``ref_ankle, ref_hip`` (rad; bounds -0.5...0.5).
     """
 
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
+
     name = "pd"
     parameter_names = ("kp_ankle", "kd_ankle", "kp_hip", "kd_hip", "ref_ankle", "ref_hip")
     parameter_units = ("N m/rad", "N m s/rad", "N m/rad", "N m s/rad", "rad", "rad")
@@ -67,6 +71,10 @@ class FPD(Controller):
     out, in in {ankle, hip} (own-joint gains bounded 0...5000, cross gains -5000...5000, as in
     the source), then ``ref_ankle, ref_hip`` [rad].
     """
+
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
 
     name = "fpd"
     parameter_names = (

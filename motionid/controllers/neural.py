@@ -88,6 +88,10 @@ class NeuralNetwork(Controller):
         meaning of ``weight_bound`` change with it.
     """
 
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
+
     name = "nn"
     legacy_config = MappingProxyType({"hidden_scale": LEGACY_HIDDEN_SCALE})
     #: the output weights times the hidden units are bilinear: the unregularized KKT matrix

@@ -81,6 +81,10 @@ class LookupTable(Controller):
         Weight of the second-difference penalty [deg^2 per (N m)^2] (default 1e-4).
     """
 
+    #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
+    n_x = 4
+    n_tau = 2
+
     name = "table"
 
     def __init__(self, points: int = 6, inputs: Sequence[Sequence[str]] = DEFAULT_INPUTS,

@@ -22,7 +22,7 @@ def plot_stability(report, path: str | Path, title: str | None = None) -> Path:
     Parameters
     ----------
     report : StabilityReport
-        Output of :func:`motionid.practical_stability.evaluate_stability`.
+        Output of :func:`motionid.standing.practical_stability.evaluate_stability`.
     path : str or Path
         PNG file to write.
     """

@@ -20,7 +20,7 @@ def plot_validation(summary: dict[str, Any], path: str | Path) -> Path:
     Parameters
     ----------
     summary : dict
-        Output of :func:`motionid.validation.run_standing_validation`.
+        Output of :func:`motionid.standing.validation.run_standing_validation`.
     path : str or Path
         PNG file to write.
     """

@@ -1,7 +1,7 @@
 """Executors: who solves the starts of a study.
 
 * :class:`LocalExecutor` - worker processes on this machine (``--workers N``; with N > 1 each
-  worker's BLAS gets one thread, see :mod:`motionid.blas_threads`). Each worker keeps
+  worker's BLAS gets one thread, see :mod:`motionid.core.blas_threads`). Each worker keeps
   the NLPs it built; the executor hands a worker the starts of problems it already holds, so a
   problem is built about once. A worker that dies (or overruns the backstop timeout) is
   replaced and its start recorded as ``WorkerDied`` (``Timeout``); the others go on. Workers
@@ -25,9 +25,9 @@ from collections.abc import Callable
 from multiprocessing import connection as mp_connection
 from typing import Any
 
-from motionid.blas_threads import limit_blas_threads
+from motionid.core.blas_threads import limit_blas_threads
+from motionid.core.multistart import die_with_parent
 from motionid.errors import MotionIdError
-from motionid.multistart import die_with_parent
 from motionid.study.plan import StartTask
 from motionid.study.spec import ExecutorSpec
 from motionid.study.worker import execute, failed_record

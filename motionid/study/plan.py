@@ -4,7 +4,7 @@ A *problem* is (recording, window, body, controller + options + bounds, episodes
 seed, discretization, solver options); its ``key`` is a hash of all of that plus the recording
 files' contents, so a record in the store belongs to a problem only if nothing that changes the
 answer has changed. A *start* is (problem, start index, study seed); its initial parameters are
-:func:`motionid.multistart.start_parameters` of those, whichever process or machine solves it.
+:func:`motionid.core.multistart.start_parameters` of those, whichever process or machine solves it.
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from motionid.core.multistart import hard_timeout, start_parameters
+from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
-from motionid.multistart import hard_timeout, start_parameters
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.problem import IdentificationProblem
 from motionid.recording import Recording
-from motionid.solver import SolverOptions
+from motionid.standing.problem import IdentificationProblem
 from motionid.study.spec import ControllerSpec, RecordingSpec, StudySpec, make_study_controller
 
 

@@ -257,7 +257,7 @@ def parse_study(data: Any, base: Path, where: str = "study", output: str | Path 
     seed = top.get("seed", "int", 0)
     nps = top.get("nodes_per_second", "number>0", 50.0)
     scheme = top.get("scheme", "str", "midpoint")
-    from motionid.transcription.schemes import SCHEMES
+    from motionid.core.schemes import SCHEMES
 
     if scheme not in SCHEMES:
         raise MotionIdError(f"{where}.scheme: unknown scheme {scheme!r}; known: {', '.join(SCHEMES)}")
@@ -301,7 +301,7 @@ def parse_study(data: Any, base: Path, where: str = "study", output: str | Path 
 
 
 def _check_solver(solver: dict, where: str) -> None:
-    from motionid.solver import SolverOptions
+    from motionid.core.solver import SolverOptions
 
     try:
         SolverOptions.from_mapping(solver)
@@ -457,14 +457,14 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
                           name=name.lower() if name else None, cls=cls, options=options,
                           bounds=bounds, episodes=eps_t, starts=n_starts)
     try:  # the controller and its bounds are checked here, not in a worker hours later
-        from motionid.problem import resolve_bounds
+        from motionid.core.bounds import resolve_bounds
 
         ctrl = make_study_controller(spec)
         resolve_bounds(ctrl, bounds)
     except MotionIdError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
     if not ctrl.random_starts_converge:
-        from motionid.nesting import nested_start_name
+        from motionid.standing.nesting import nested_start_name
 
         warnings.warn(MotionIdWarning(
             f"{where}: {spec.label}'s random starts have not converged where measured "

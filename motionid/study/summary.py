@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from motionid.core.solution import Solution
 from motionid.identify import AGREEMENT, agreement
-from motionid.solution import Solution
 from motionid.study.runner import expected_starts
 from motionid.study.store import ResultStore
 

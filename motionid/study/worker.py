@@ -2,7 +2,7 @@
 
 The worker keeps the NLPs it has built (a problem's transcription costs up to seconds), tries
 each new build once in a forked child (a law that kills its process while being built kills
-only that child), solves the start in a forked child through :mod:`motionid.multistart` (so a
+only that child), solves the start in a forked child through :mod:`motionid.core.multistart` (so a
 start that crashes or hangs kills only that child and is recorded as ``WorkerDied`` or
 ``Timeout``), and returns a JSON-ready record. Where the process may not fork (a daemonic Dask
 worker) everything runs in the worker itself and the executor records a worker's death.
@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from motionid.multistart import can_fork, failed_solution, solve_start
-from motionid.problem import IdentificationProblem
-from motionid.solution import Solution
+from motionid.core.multistart import can_fork, failed_solution, solve_start
+from motionid.core.solution import Solution
+from motionid.standing.nlp import TranscribedProblem, transcribe
+from motionid.standing.problem import IdentificationProblem
 from motionid.study.plan import StartTask
-from motionid.transcription.nlp import TranscribedProblem, transcribe
 
 #: Built NLPs kept per worker process (least recently used dropped first).
 CACHE_SIZE = 8

@@ -16,10 +16,12 @@ from __future__ import annotations
 
 from functools import lru_cache
 from importlib import resources
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from motionid.controllers.footplacement import FootPlacementController
 from motionid.errors import MotionIdError
 from motionid.swing_path import SwingPath, fit_swing_path
 
@@ -128,3 +130,14 @@ def swing_paths(plant, samples: int = 41) -> tuple[SwingPath, SwingPath, float]:
     fx = fit_swing_path([rel[:, 0]], order=3).path
     fy = fit_swing_path([rel[:, 1]], order=5).path
     return fx, fy, float(rel[-1, 1])
+
+
+def foot_placement_controller(plant: Any) -> tuple[FootPlacementController, float]:
+    """Foot-placement controller of ``plant`` with swing paths from the reference gait.
+
+    Returns the controller and the touch-down height of the swing ankle relative to the stance
+    ankle [m].
+    """
+    px, py, y_target = swing_paths(plant)
+    pp = plant.parameters
+    return FootPlacementController(px, py, pp["lb"], pp["lc"], pp.leg_length, pp["g"]), y_target

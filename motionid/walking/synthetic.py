@@ -17,17 +17,18 @@ from __future__ import annotations
 import time as _time
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
-from motionid.controllers.footplacement import FootPlacementController
+from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
-from motionid.solver import SolverOptions
 from motionid.walking import reference
+from motionid.walking.initial import initial_states
+from motionid.walking.problem import WalkingProblem
 from motionid.walking.recording import WalkingRecording
+from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
-from motionid.walking.transcription import DEFAULT_SMOOTHNESS, TranscribedWalking, WalkingProblem
+from motionid.walking.transcription import DEFAULT_SMOOTHNESS, transcribe_walking
 
 #: The stated true controller of the synthetic recordings (SI units).
 TRUE_PARAMETERS = {"p1_position": 0.9, "p2_velocity": 1.1, "kp_hip": 800.0, "kd_hip": 60.0,
@@ -36,17 +37,6 @@ NODE_SPACING = 0.02  # [s]
 #: Weight of the pelvis tracking [1/m^2] that holds the synthetic walker on the belt at the
 #: height of the reference gait (x = 0, lowest foot point 1.5 cm into the belt).
 PELVIS_WEIGHT = 10.0
-
-
-def make_controller(plant: GaitPlant) -> tuple[FootPlacementController, float]:
-    """Foot-placement controller of ``plant`` with swing paths from the reference gait.
-
-    Returns the controller and the touch-down height of the swing ankle relative to the stance
-    ankle [m].
-    """
-    px, py, y_target = reference.swing_paths(plant)
-    pp = plant.parameters
-    return FootPlacementController(px, py, pp["lb"], pp["lc"], pp.leg_length, pp["g"]), y_target
 
 
 def belt_perturbation(time: np.ndarray, speed: float, seed: int = 0, amplitude: float = 0.15,
@@ -70,20 +60,6 @@ def belt_perturbation(time: np.ndarray, speed: float, seed: int = 0, amplitude: 
         level = new
         t_change += hold
     return -v
-
-
-def initial_states(plant: GaitPlant, time: np.ndarray, angles: np.ndarray, sink: float = 0.015
-                   ) -> np.ndarray:
-    """States (N x 18) from angles alone: pelvis at x = 0, height so that the lowest contact
-    point is ``sink`` [m] below the belt; rates by finite differences."""
-    qs = ca.SX.sym("q", NQ)
-    cf = ca.Function("contact_y", [qs], [plant.contact_points(qs)[1, :]])
-    q = np.zeros((len(time), NQ))
-    q[:, 2:] = angles
-    for k in range(len(time)):
-        q[k, 1] = -float(np.min(np.asarray(cf(q[k])))) - sink
-    v = np.gradient(q, np.asarray(time, dtype=float), axis=0)
-    return np.c_[q, v]
 
 
 def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
@@ -115,7 +91,7 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     amplitude : float
         Relative amplitude of the belt-speed changes.
     solver_options : dict, optional
-        :class:`~motionid.solver.SolverOptions` fields or raw IPOPT options (over ``tol``
+        :class:`~motionid.core.solver.SolverOptions` fields or raw IPOPT options (over ``tol``
         1e-7, ``acceptable_tol`` 1e-5, ``max_iter`` 3000).
     plant : GaitPlant, optional
 
@@ -131,7 +107,7 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
         raise MotionIdError(f"synthetic walking duration must be at least 1.5 s, got {duration!r}")
     plant = plant or GaitPlant()
     true = dict(TRUE_PARAMETERS if parameters is None else parameters)
-    ctrl, y_target = make_controller(plant)
+    ctrl, y_target = foot_placement_controller(plant)
     p = np.array([true[n] for n in ctrl.parameter_names], dtype=float)
     t = np.round(np.arange(0.0, duration + 1e-9, NODE_SPACING), 10)
     offset = 0.1
@@ -143,22 +119,21 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     pb = WalkingProblem(plant, ctrl, y_target, sch, belt, target, p, p, effort=effort,
                         smoothness=smoothness, pelvis_target=x0[:, 0:2],
                         pelvis_weight=pelvis_weight)
-    tw = TranscribedWalking(pb)
-    z0 = tw.pack(x0, None, None, p)
     so = SolverOptions.from_mapping({"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000,
                                      **(solver_options or {})})
+    tw = transcribe_walking(pb, so, fixed_parameters=True)
     t0 = _time.perf_counter()
-    sol = tw.solve(z0, so.ipopt(), seed=seed, progress_every=so.progress_every,
-                   probe=so.probe(ctrl.indefinite_hessian))
+    sol = tw.solve(p, seed=seed, states=tw.nodes(x0))
     seconds = _time.perf_counter() - t0
     if not sol.success:
         raise MotionIdError(f"synthetic walking at {speed} m/s, {duration} s: the tracking "
                             f"optimization did not converge (IPOPT: {sol.status})")
+    states, torques = sol.states[0], sol.extras["torques"]
     rng = np.random.default_rng([seed, 1])
-    angles = sol.states[:, 2:NQ] + np.radians(noise_deg) * rng.standard_normal((t.size, NQ - 2))
+    angles = states[:, 2:NQ] + np.radians(noise_deg) * rng.standard_normal((t.size, NQ - 2))
     grf = {"right": [], "left": []}
     for k in range(t.size):
-        g = plant.ground_reaction_forces(sol.states[k], belt[k])
+        g = plant.ground_reaction_forces(states[k], belt[k])
         for leg in grf:
             grf[leg].append(g[leg]["fy"])
     rec = WalkingRecording(
@@ -168,7 +143,7 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
          "noise_deg": noise_deg})
     info = {"true": true, "status": sol.status, "iterations": sol.iterations,
             "seconds": seconds, "build_seconds": tw.build_seconds, "nodes": int(t.size),
-            "states": sol.states, "torques": sol.torques, "references": sol.references,
-            "rms_from_winter_deg": float(np.degrees(np.sqrt(np.mean((sol.states[:, 2:NQ] - target) ** 2)))),
+            "states": states, "torques": torques, "references": sol.extras["references"],
+            "rms_from_winter_deg": float(np.degrees(np.sqrt(np.mean((states[:, 2:NQ] - target) ** 2)))),
             "speed": speed, "duration": duration, "seed": seed, "noise_deg": noise_deg}
     return rec, info

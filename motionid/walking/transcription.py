@@ -29,27 +29,26 @@ type), so the exact sparse Jacobian and Hessian come from CasADi's AD; IPOPT wit
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
 
 from motionid.controllers.footplacement import (
-    FootPlacementController,
     ik_residual,
     inverse_kinematics,
     pelvis_relative_state,
 )
-from motionid.errors import MotionIdError
-from motionid.plants.gait import NQ, GaitPlant
-from motionid.solver import ipopt_nlpsol, with_probe
-from motionid.transcription.iteration_report import IterationReporter
-from motionid.walking.schedule import NodeSchedule
+from motionid.core.families import register_family
+from motionid.core.layout import Layout
+from motionid.core.multistart import solve_start
+from motionid.core.solution import Solution
+from motionid.core.solver import SolverOptions
+from motionid.core.transcribed import IpoptRun, TranscribedNLP, build_solvers
+from motionid.plants.gait import NQ
+from motionid.walking.initial import initial_states
+from motionid.walking.problem import ANGLE_ROWS, NTAU, NW, NX, WalkingProblem
 
-NX = 2 * NQ
-NTAU = 6
-NW = NX + NTAU + 2
 TORQUE_SCALE = 100.0  # [N m]
 FORCE_SCALE = 100.0  # [N, N m]
 IK_SCALE = 10.0  # [1/m]
@@ -57,99 +56,15 @@ IK_SCALE = 10.0  # [1/m]
 #: generated walk chattered from node to node: 40 % of the accelerations changed sign every
 #: node, ankle rates up to 30 rad/s).
 DEFAULT_SMOOTHNESS = 1e-6
-ANGLE_ROWS = tuple(range(2, NQ))  # trunk, right hip/knee/ankle, left hip/knee/ankle
 LEG_JOINTS = {"right": (3, 4), "left": (6, 7)}  # hip, knee coordinate indices
 ANKLE_COLUMN = {"right": 2, "left": 4}  # landmark columns
 OTHER = {"right": "left", "left": "right"}
-
-
-@dataclass(frozen=True)
-class WalkingProblem:
-    """Everything one walking NLP needs.
-
-    Attributes
-    ----------
-    plant : GaitPlant
-    controller : FootPlacementController
-    y_target : float
-        Swing-ankle height relative to the stance ankle at touch-down [m].
-    schedule : NodeSchedule
-        Node times and swing phases (from gait events).
-    belt_velocity : ndarray, shape (N,)
-        Belt surface velocity at the nodes [m/s] (negative when walking forward).
-    measured : ndarray, shape (N, 7)
-        Tracked angles at the nodes [rad].
-    lower, upper : ndarray, shape (6,)
-        Bounds of the controller parameters (SI units).
-    effort : float
-        Weight of the open-loop torque term.
-    smoothness : float
-        Weight of the mean summed squared accelerations of the nine coordinates
-        [(rad/s^2)^2, (m/s^2)^2], from the differences of the rates: it keeps the solution free
-        of node-to-node chatter.
-    pelvis_target : ndarray, shape (N, 2), optional
-        Pelvis ``x, y`` [m] to track with weight ``pelvis_weight`` (used by the synthetic
-        generator, where nothing else holds the walker on the belt at a realistic height).
-    """
-
-    plant: GaitPlant
-    controller: FootPlacementController
-    y_target: float
-    schedule: NodeSchedule
-    belt_velocity: np.ndarray
-    measured: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    effort: float = 1e-4
-    meta: dict = field(default_factory=dict)
-    smoothness: float = 0.0
-    pelvis_target: np.ndarray | None = None
-    pelvis_weight: float = 0.0
-
-    @property
-    def time(self) -> np.ndarray:
-        """Node times [s]."""
-        return self.schedule.time
-
-    @property
-    def n_nodes(self) -> int:
-        """Number of nodes N."""
-        return int(self.schedule.time.size)
-
-    @property
-    def h(self) -> float:
-        """Node spacing [s]."""
-        return float(np.mean(np.diff(self.schedule.time)))
-
-
-@dataclass(frozen=True)
-class WalkingSolution:
-    """One IPOPT run: status, numbers and trajectories by name (see :class:`motionid.solution.Solution`)."""
-
-    status: str
-    success: bool
-    message: str
-    iterations: int
-    seconds: float
-    objective: float
-    tracking: float
-    parameters: dict[str, float]
-    initial_parameters: dict[str, float]
-    time: np.ndarray = field(repr=False)
-    states: np.ndarray = field(repr=False)  # (N, 18)
-    torques: np.ndarray = field(repr=False)  # (N, 6) applied torques [N m], PD included
-    references: np.ndarray = field(repr=False)  # (N, 2)
-    seed: int = 0
-
-    def summary(self) -> dict:
-        """JSON-ready record of the start (no trajectories)."""
-        def f(v: float) -> float | None:
-            return float(v) if np.isfinite(v) else None
-
-        return {"seed": self.seed, "status": self.status, "success": self.success,
-                "message": self.message, "objective": f(self.objective), "tracking": f(self.tracking),
-                "iterations": self.iterations, "seconds": round(self.seconds, 3),
-                "parameters": self.parameters, "initial_parameters": self.initial_parameters}
+#: Effort weight of the open-loop initialization (the synthetic generator's; with the
+#: identification's 1e-6 that solve did not converge in 500 iterations on 3 s of data).
+OPEN_LOOP_EFFORT = 1e-3
+#: Scale of the per-node unknowns in the decision vector: states 1, open-loop torques
+#: :data:`TORQUE_SCALE`, reference angles 1.
+NODE_SCALE = np.r_[np.ones(NX), np.full(NTAU, TORQUE_SCALE), np.ones(2)]
 
 
 def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
@@ -209,133 +124,64 @@ def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
     return out
 
 
-class TranscribedWalking:
-    """The NLP of a :class:`WalkingProblem`, built once and solved from many starts."""
+@dataclass
+class TranscribedWalking(TranscribedNLP):
+    """The NLP of a :class:`WalkingProblem` on the engine, built once and solved from many
+    starts (:func:`transcribe_walking`).
 
-    def __init__(self, problem: WalkingProblem) -> None:
-        t0 = _time.perf_counter()
-        self.problem = problem
-        sch = problem.schedule
-        n = problem.n_nodes
-        if problem.measured.shape != (n, len(ANGLE_ROWS)):
-            raise MotionIdError(f"measured angles must have shape ({n}, 7), got {problem.measured.shape}")
-        fns = _interval_functions(problem)
-        W = ca.MX.sym("W", NW, n)
-        P = ca.MX.sym("P", 6)
-        U = ca.DM(np.asarray(problem.belt_velocity, dtype=float).reshape(1, n))
-        rows = []
-        self._pd_calls = []
-        ks = np.arange(1, n)
-        for leg, code in (("right", 1), ("left", 2)):
-            # open nodes whose tied leg is this one
-            idx = ks[(sch.kind[ks] == 0) & (sch.tied_leg[ks] == code - 1)]
-            if idx.size:
-                f = fns[f"open_{leg}"].map(int(idx.size))
-                rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], U[:, idx.tolist()]))
-            idx = ks[sch.kind[ks] == code]
-            if idx.size:
-                f = fns[f"swing_{leg}"].map(int(idx.size))
-                k0 = sch.swing_start[idx]
-                rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], W[:, (idx - 1).tolist()],
-                              W[:, k0.tolist()], ca.repmat(P, 1, int(idx.size)), U[:, idx.tolist()],
-                              ca.DM(sch.swing_time[idx]).T, ca.DM(sch.swing_duration[idx]).T))
-        leg0 = "right" if sch.tied_leg[0] == 0 else "left"
-        rows.append(fns[f"tie_{leg0}"](W[:, 0]))
-        g = ca.veccat(*rows)
-        meas = ca.DM(problem.measured.T)
-        err = W[list(ANGLE_ROWS), :] - meas
-        tracking = ca.sumsqr(err) / n
-        effort = ca.sumsqr(W[NX:NX + NTAU, :]) / n
-        f = tracking + problem.effort * effort
-        if problem.smoothness > 0:
-            acc = (W[NQ:NX, 1:] - W[NQ:NX, :-1]) / problem.h
-            f = f + problem.smoothness * ca.sumsqr(acc) / n
-        if problem.pelvis_target is not None and problem.pelvis_weight > 0:
-            pel = ca.DM(np.asarray(problem.pelvis_target, dtype=float).T)
-            f = f + problem.pelvis_weight * ca.sumsqr(W[0:2, :] - pel) / n
-        self._fns = fns
-        self._nlp = {"x": ca.veccat(ca.vec(W), P), "f": f, "g": g}
-        self._tracking_fn = ca.Function("tracking", [W], [tracking])
-        self.n_constraints = int(g.numel())
-        self.n_unknowns = NW * n + 6
-        self.build_seconds = _time.perf_counter() - t0
+    Attributes
+    ----------
+    fns : dict
+        The per-interval CasADi functions (residual blocks, PD torques, swing targets).
+    start : ndarray, shape (N, 26), optional
+        Per-node unknowns the starts begin from (physical units), set by :meth:`prepare`.
+    fixed_parameters : bool
+        The parameters are held at each start's values (the open-loop initialization and the
+        synthetic generator).
+    open_loop : Solution, optional
+        The open-loop initialization's solve, after :meth:`prepare`.
+    options : SolverOptions, optional
+        What the NLP was built with (for the initialization's own NLP).
+    """
 
-    @cached_property
-    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        pb = self.problem
-        sch = pb.schedule
-        n = pb.n_nodes
-        lw = np.full((NW, n), -np.inf)
-        uw = np.full((NW, n), np.inf)
-        lw[0, :], uw[0, :] = -50.0, 50.0  # pelvis x [m]
-        lw[1, :], uw[1, :] = 0.5, 1.2  # pelvis y [m]
-        lw[2:NQ, :], uw[2:NQ, :] = -np.pi, np.pi
-        lw[NQ:NX, :], uw[NQ:NX, :] = -30.0, 30.0
-        lw[NX:NX + NTAU, :], uw[NX:NX + NTAU, :] = -5.0, 5.0  # 500 N m
-        lw[NX + NTAU, :], uw[NX + NTAU, :] = -np.pi, np.pi
-        lw[NX + NTAU + 1, :], uw[NX + NTAU + 1, :] = -np.pi, 0.05
-        lw[NX:NX + NTAU, 0] = uw[NX:NX + NTAU, 0] = 0.0  # node 0 has no dynamics
-        for code, leg in ((1, "right"), (2, "left")):
-            hip = LEG_JOINTS[leg][0] - 3
-            k = sch.kind == code
-            for j in (hip, hip + 1):
-                lw[NX + j, k] = uw[NX + j, k] = 0.0  # PD drives these joints
-        scale = np.asarray(pb.controller.scale(), dtype=float)
-        lower = np.r_[lw.T.ravel(), pb.lower / scale]
-        upper = np.r_[uw.T.ravel(), pb.upper / scale]
-        return lower, upper
+    fns: dict = field(default_factory=dict)
+    start: np.ndarray | None = None
+    fixed_parameters: bool = False
+    open_loop: Solution | None = None
+    options: SolverOptions | None = None
 
-    def solver(self, options: dict, progress_every: float | None = None, probe: bool = False
-               ) -> tuple[ca.Function, IterationReporter | None]:
-        """The IPOPT solver (built on first use per option set) and, with ``progress_every``
-        [s], the :class:`IterationReporter` that prints its progress lines to stderr.
-
-        With ``probe`` the unknowns end with one that enters nothing, so that IPOPT starts
-        every iteration's factorization from the last regularization
-        (:class:`~motionid.solver.SolverOptions` ``skip_unperturbed``).
-        """
-        key = repr((sorted(options.items()), progress_every, bool(probe)))
-        cache = self.__dict__.setdefault("_solvers", {})
-        if key not in cache:
-            nlp = dict(self._nlp)
-            if probe:
-                nlp["x"] = ca.vertcat(nlp["x"], ca.MX.sym("probe"))
-            opts = {"ipopt": options, "print_time": False}
-            reporter = None
-            if progress_every is not None:
-                reporter = IterationReporter("walking", nlp["x"].numel(), nlp["g"].numel(),
-                                             progress_every)
-                opts["iteration_callback"] = reporter
-            cache[key] = ipopt_nlpsol("walking", nlp, opts), reporter
-        return cache[key]
+    @property
+    def n_unknowns(self) -> int:
+        """Unknowns of the NLP (without the probe)."""
+        return self.layout.size
 
     def pack(self, states: np.ndarray, torques: np.ndarray | None, refs: np.ndarray | None,
              parameters: np.ndarray) -> np.ndarray:
         """Decision vector from trajectories (N x 18, N x 6 [N m], N x 2) and parameters (SI)."""
-        n = self.problem.n_nodes
-        w = np.zeros((n, NW))
-        w[:, 0:NX] = states
-        if torques is not None:
-            w[:, NX:NX + NTAU] = torques / TORQUE_SCALE
-        if refs is None:
-            refs = self.tied_references(states)
-        w[:, NX + NTAU:] = refs
-        return np.r_[w.ravel(), np.asarray(parameters, dtype=float) / self.problem.controller.scale()]
+        return self.layout.pack(self.nodes(states, torques, refs)[None], parameters)
+
+    def nodes(self, states: np.ndarray, torques: np.ndarray | None = None,
+              refs: np.ndarray | None = None) -> np.ndarray:
+        """Per-node unknowns (N x 26) from states (N x 18), open-loop torques (N x 6 [N m],
+        default 0) and reference angles (N x 2, default tied to the actual ones)."""
+        tau = np.zeros((self.problem.n_nodes, NTAU)) if torques is None else torques
+        refs = self.tied_references(states) if refs is None else refs
+        return np.column_stack([states, tau, refs])
 
     def tied_references(self, states: np.ndarray) -> np.ndarray:
         """Reference angles equal to each node's tied/swinging leg's actual ones (N x 2)."""
         sch = self.problem.schedule
         out = np.zeros((states.shape[0], 2))
         for k in range(states.shape[0]):
-            leg = ("right", "left")[sch.kind[k] - 1] if sch.kind[k] else ("right", "left")[sch.tied_leg[k]]
-            hip, knee = LEG_JOINTS[leg]
+            code = sch.kind[k] - 1 if sch.kind[k] else sch.tied_leg[k]
+            hip, knee = LEG_JOINTS[("right", "left")[code]]
             out[k] = states[k, 2] + states[k, hip], states[k, knee]
         return out
 
     def ik_references(self, states: np.ndarray, parameters: np.ndarray) -> np.ndarray:
         """Reference angles (N x 2) consistent with ``states`` and the controller ``parameters``
-        (SI): tied ones at nodes without a controlled swing, the closed-form IK of the swing target
-        at swing nodes (the target pulled into reach when it is not)."""
+        (SI): tied ones at nodes without a controlled swing, the closed-form IK of the swing
+        target at swing nodes (the target pulled into reach when it is not)."""
         pb = self.problem
         sch = pb.schedule
         ctrl = pb.controller
@@ -346,7 +192,7 @@ class TranscribedWalking:
         reach = 0.999 * (ctrl.thigh + ctrl.shank)
         for k in np.flatnonzero(sch.kind):
             leg = ("right", "left")[sch.kind[k] - 1]
-            ax, ay = np.asarray(self._fns[f"target_{leg}"](
+            ax, ay = np.asarray(self.fns[f"target_{leg}"](
                 w[k], w[sch.swing_start[k]], ps, sch.swing_time[k], sch.swing_duration[k])).ravel()
             d = np.hypot(ax, ay)
             if d > reach:
@@ -357,52 +203,198 @@ class TranscribedWalking:
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """States (N x 18), applied torques (N x 6, PD included) [N m], refs (N x 2), parameters."""
         pb = self.problem
-        n = pb.n_nodes
-        w = np.asarray(z[:NW * n], dtype=float).reshape(n, NW)
-        p_scaled = np.asarray(z[NW * n:], dtype=float)
-        tau = w[:, NX:NX + NTAU] * TORQUE_SCALE
-        sch = pb.schedule
+        nodes, p = self.layout.unpack(np.asarray(z, dtype=float).ravel()[: self.layout.size])
+        w = nodes[0]
+        ws = w / self.layout.state_scale  # the scaled unknowns the interval functions take
+        ps = p / self.layout.parameter_scale
+        tau = w[:, NX:NX + NTAU].copy()
         for code, leg in ((1, "right"), (2, "left")):
             j = LEG_JOINTS[leg][0] - 3
-            for k in np.flatnonzero(sch.kind == code):
-                tau[k, j:j + 2] = np.asarray(self._fns[f"pd_{leg}"](w[k], w[k - 1], p_scaled)).ravel()
-        return w[:, 0:NX], tau, w[:, NX + NTAU:], p_scaled * pb.controller.scale()
+            for k in np.flatnonzero(pb.schedule.kind == code):
+                tau[k, j:j + 2] = np.asarray(self.fns[f"pd_{leg}"](ws[k], ws[k - 1], ps)).ravel()
+        return w[:, 0:NX], tau, w[:, NX + NTAU:], p
 
-    def solve(self, z0: np.ndarray, options: dict, seed: int = 0, fix_parameters: bool = False,
-              progress_every: float | None = None, probe: bool = False) -> WalkingSolution:
-        """Run IPOPT from ``z0``; failures are returned with IPOPT's status, never raised.
+    def start_nodes(self, parameters: np.ndarray) -> np.ndarray:
+        """The per-node unknowns start ``parameters`` begins from: :attr:`start` (or the
+        data's states), with the reference angles on the closed-form IK of its swing targets
+        where the states came from the open-loop initialization."""
+        nodes = np.array(self.start if self.start is not None else self.data_nodes(), dtype=float)
+        if self.open_loop is not None and self.open_loop.success:
+            nodes[:, NX + NTAU:] = self.ik_references(nodes[:, :NX], parameters)
+        return nodes
 
-        With ``fix_parameters`` the controller parameters stay at their values in ``z0``;
-        ``progress_every`` [s] prints progress lines during the solve (``None``: silent);
-        ``probe`` skips IPOPT's unregularized factorizations (see :meth:`solver`).
+    def data_nodes(self) -> np.ndarray:
+        """States from the data (pelvis guessed, :func:`initial_states`), zero torques and
+        tied references."""
+        pb = self.problem
+        return self.nodes(initial_states(pb.plant, pb.time, pb.measured))
+
+    def prepare(self, timeout: float | None = None) -> TranscribedWalking:
+        """With ``init="open_loop"``: one tracking solve with every joint driven by open-loop
+        torques (no controller, effort weight :data:`OPEN_LOOP_EFFORT`), in a forked process
+        killed after ``timeout`` [s], turns the data-derived states into dynamically consistent
+        ones that every start begins from. Done once; a problem with ``start_nodes`` or
+        ``init="data"`` needs none."""
+        pb = self.problem
+        if self.start is not None:
+            return self
+        if pb.start_nodes is not None or pb.init == "data" or self.fixed_parameters:
+            start = pb.start_nodes if pb.start_nodes is not None else self.data_nodes()
+            return replace(self, start=np.asarray(start, dtype=float))
+        sch0 = replace(pb.schedule, kind=np.zeros_like(pb.schedule.kind))
+        pb0 = replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT))
+        options = replace(self.options or SolverOptions(), checkpoint=None)
+        tw0 = transcribe_walking(pb0, options, fixed_parameters=True)
+        sol = solve_start(tw0, 0.5 * (pb.lower + pb.upper), 0, timeout or 1e9, options)
+        start = self.data_nodes()
+        if sol.success:
+            start[:, :NX] = sol.states[0]
+            start[:, NX:NX + NTAU] = sol.extras["torques"]
+        return replace(self, start=start, open_loop=sol)
+
+    def _bounds(self, fixed: bool, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not fixed:
+            return self.z_lower, self.z_upper
+        return self.layout.fix_parameters(self.z_lower, self.z_upper, parameters)
+
+    def solve(self, parameters: np.ndarray, seed: int = 0,
+              states: np.ndarray | None = None) -> Solution:
+        """Solve from a parameter guess (SI); failures are returned as data, never raised.
+
+        ``states``, per-node unknowns (N x 26 or 1 x N x 26, physical), is where the solve
+        begins, in one stage (a resumed start); otherwise :meth:`start_nodes`, in two stages
+        with ``two_stage`` (first the states with the gains held, then everything; iterations
+        and seconds are those of both).
         """
         pb = self.problem
-        names = pb.controller.parameter_names
-        n = pb.n_nodes
-        p0 = dict(zip(names, (z0[NW * n:] * pb.controller.scale()).tolist(), strict=True))
-        lower, upper = (b.copy() for b in self._bounds)
-        if fix_parameters:
-            lower[NW * n:] = upper[NW * n:] = z0[NW * n:]
-        z0 = np.clip(z0, lower, upper)
-        solver, reporter = self.solver(options, progress_every, probe)  # bad options raise
-        t0 = _time.perf_counter()
-        try:
-            if reporter is not None:
-                reporter.begin(seed)
-            res = solver(**with_probe(z0, lower, upper, int(bool(probe))), lbg=0.0, ubg=0.0)
-            stats = solver.stats()
-        except Exception as exc:  # noqa: BLE001 - a failed start is recorded, never raised
-            return WalkingSolution("Exception", False, str(exc), 0, _time.perf_counter() - t0,
-                                   float("nan"), float("nan"), {k: float("nan") for k in names}, p0,
-                                   pb.time, np.full((n, NX), np.nan), np.full((n, NTAU), np.nan),
-                                   np.full((n, 2), np.nan), seed)
-        seconds = _time.perf_counter() - t0
-        z = np.asarray(res["x"]).ravel()[: self.n_unknowns]
-        states, tau, refs, p = self.unpack(z)
-        status = stats.get("return_status", "unknown")
-        success = bool(stats.get("success", False))
-        tracking = float(self._tracking_fn(z[:NW * n].reshape(n, NW).T))
-        return WalkingSolution(status, success, "", int(stats.get("iter_count", 0)), seconds,
-                               float(res["f"]), tracking,
-                               dict(zip(names, p.tolist(), strict=True)), p0, pb.time,
-                               states, tau, refs, seed)
+        p0 = np.clip(pb.controller.check_parameters(parameters), pb.lower, pb.upper)
+        if states is not None:
+            nodes = np.asarray(states, dtype=float).reshape(pb.n_nodes, NW)
+            stages = [self.fixed_parameters]
+        else:
+            nodes = self.start_nodes(p0)
+            stages = [True] if self.fixed_parameters else [True, False][int(not pb.two_stage):]
+        iterations, seconds = 0, 0.0
+        for i, fixed in enumerate(stages):
+            run = self.run_ipopt(self.layout.pack(nodes[None], p0), seed,
+                                 *self._bounds(fixed, p0))
+            iterations, seconds = iterations + run.iterations, seconds + run.seconds
+            if i + 1 < len(stages) and run.success:
+                nodes = self.layout.unpack(run.z)[0][0]
+        return self._solution(run, p0, seed, iterations, seconds)
+
+    def _solution(self, run: IpoptRun, p0: np.ndarray, seed: int, iterations: int,
+                  seconds: float) -> Solution:
+        pb = self.problem
+        ctrl = pb.controller
+        states, tau, refs, p = self.unpack(run.z)
+        err = pb.tracking_errors(states[None])
+        rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
+        return Solution(
+            status=run.status, success=run.success, message=run.message, iterations=iterations,
+            seconds=seconds, objective=run.objective if run.success else float("inf"),
+            parameters=ctrl.as_dict(p), initial_parameters=ctrl.as_dict(p0),
+            time=pb.time.copy(), states=states[None], state_names=pb.plant.state_names,
+            rms=rms, seed=int(seed), extras={"torques": tau, "references": refs})
+
+
+def _node_bounds(problem: WalkingProblem) -> tuple[np.ndarray, np.ndarray]:
+    """Physical bounds of the per-node unknowns (N x 26)."""
+    sch = problem.schedule
+    n = problem.n_nodes
+    lw = np.full((n, NW), -np.inf)
+    uw = np.full((n, NW), np.inf)
+    lw[:, 0], uw[:, 0] = -50.0, 50.0  # pelvis x [m]
+    lw[:, 1], uw[:, 1] = 0.5, 1.2  # pelvis y [m]
+    lw[:, 2:NQ], uw[:, 2:NQ] = -np.pi, np.pi
+    lw[:, NQ:NX], uw[:, NQ:NX] = -30.0, 30.0
+    lw[:, NX:NX + NTAU], uw[:, NX:NX + NTAU] = -500.0, 500.0  # [N m]
+    lw[:, NX + NTAU], uw[:, NX + NTAU] = -np.pi, np.pi
+    lw[:, NX + NTAU + 1], uw[:, NX + NTAU + 1] = -np.pi, 0.05
+    lw[0, NX:NX + NTAU] = uw[0, NX:NX + NTAU] = 0.0  # node 0 has no dynamics
+    for code, leg in ((1, "right"), (2, "left")):
+        hip = LEG_JOINTS[leg][0] - 3
+        k = sch.kind == code
+        for j in (hip, hip + 1):
+            lw[k, NX + j] = uw[k, NX + j] = 0.0  # PD drives these joints
+    return lw, uw
+
+
+def _constraints(problem: WalkingProblem, fns: dict, W: ca.MX, P: ca.MX) -> ca.MX:
+    """The rows of every node: the open/swing/tie blocks, each mapped over its nodes."""
+    sch = problem.schedule
+    n = problem.n_nodes
+    U = ca.DM(np.asarray(problem.belt_velocity, dtype=float).reshape(1, n))
+    rows = []
+    ks = np.arange(1, n)
+    for leg, code in (("right", 1), ("left", 2)):
+        idx = ks[(sch.kind[ks] == 0) & (sch.tied_leg[ks] == code - 1)]  # open, this leg tied
+        if idx.size:
+            f = fns[f"open_{leg}"].map(int(idx.size))
+            rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], U[:, idx.tolist()]))
+        idx = ks[sch.kind[ks] == code]
+        if idx.size:
+            f = fns[f"swing_{leg}"].map(int(idx.size))
+            k0 = sch.swing_start[idx]
+            rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], W[:, (idx - 1).tolist()],
+                          W[:, k0.tolist()], ca.repmat(P, 1, int(idx.size)), U[:, idx.tolist()],
+                          ca.DM(sch.swing_time[idx]).T, ca.DM(sch.swing_duration[idx]).T))
+    leg0 = "right" if sch.tied_leg[0] == 0 else "left"
+    rows.append(fns[f"tie_{leg0}"](W[:, 0]))
+    return ca.veccat(*rows)
+
+
+def _objective(problem: WalkingProblem, W: ca.MX) -> tuple[ca.MX, ca.MX]:
+    """The objective and its tracking term (mean summed squared angle error [rad^2])."""
+    pb = problem
+    n = pb.n_nodes
+    tracking = ca.sumsqr(W[list(ANGLE_ROWS), :] - ca.DM(pb.measured.T)) / n
+    f = tracking + pb.effort * ca.sumsqr(W[NX:NX + NTAU, :]) / n
+    if pb.smoothness > 0:
+        acc = (W[NQ:NX, 1:] - W[NQ:NX, :-1]) / pb.h
+        f = f + pb.smoothness * ca.sumsqr(acc) / n
+    if pb.pelvis_target is not None and pb.pelvis_weight > 0:
+        pel = ca.DM(np.asarray(pb.pelvis_target, dtype=float).T)
+        f = f + pb.pelvis_weight * ca.sumsqr(W[0:2, :] - pel) / n
+    return f, tracking
+
+
+def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = None, *,
+                       fixed_parameters: bool = False) -> TranscribedWalking:
+    """Build the NLP and the IPOPT solver of ``problem`` (see the module docstring).
+
+    Parameters
+    ----------
+    problem : WalkingProblem
+    options : SolverOptions, optional
+        IPOPT settings, progress lines, checkpoint and stall watchdog (default
+        ``SolverOptions()``).
+    fixed_parameters : bool
+        Hold the parameters at each start's values.
+    """
+    options = options or SolverOptions()
+    t0 = _time.perf_counter()
+    ctrl = problem.controller
+    layout = Layout(NX, problem.n_nodes, 1, ctrl.n_p, NODE_SCALE, ctrl.scale(), NW - NX)
+    fns = _interval_functions(problem)
+    z = ca.MX.sym("z", layout.size)
+    W, P = layout.scaled_nodes(z), layout.scaled_parameters(z)
+    g = _constraints(problem, fns, W, P)
+    f, tracking = _objective(problem, W)
+    functions = {"objective": ca.Function("f", [z], [f]),
+                 "constraints": ca.Function("g", [z], [g]),
+                 "tracking": ca.Function("tracking", [z], [tracking])}
+    label = "open-loop initialization" if fixed_parameters else ctrl.name
+    solvers = build_solvers(label, functions, int(g.numel()), options, problem=problem,
+                            layout=layout, indefinite_hessian=ctrl.indefinite_hessian,
+                            expressions=(z, f, g))
+    lw, uw = _node_bounds(problem)
+    z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
+    return TranscribedWalking(
+        problem=problem, layout=layout, z_lower=z_lo, z_upper=z_hi,
+        n_constraints=int(g.numel()), build_seconds=_time.perf_counter() - t0,
+        functions=functions, fns=fns, fixed_parameters=fixed_parameters, options=options,
+        **solvers)
+
+
+register_family(WalkingProblem, transcribe_walking)

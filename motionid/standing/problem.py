@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from motionid.controllers.base import Controller
+from motionid.core.bounds import resolve_bounds
+from motionid.core.schemes import Scheme, get_scheme
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
-from motionid.transcription.schemes import Scheme, get_scheme
+from motionid.standing.stability import upright_eigenvalues
 
 #: Default state bounds: angles within +-1 rad, rates within +-5 rad/s.
 ANGLE_BOUND = 1.0
@@ -23,7 +26,7 @@ class IdentificationProblem:
     """What is to be identified, on which data, with which discretization.
 
     Build it with :meth:`from_recording`; it holds only arrays and plain objects, so it can be
-    sent to worker processes. Transcribe it with :func:`motionid.transcription.nlp.transcribe`.
+    sent to worker processes. Transcribe it with :func:`motionid.standing.nlp.transcribe`.
 
     Attributes
     ----------
@@ -67,6 +70,8 @@ class IdentificationProblem:
     state_upper: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
     start_states: np.ndarray | None = None
+    #: the family whose result files this problem writes
+    family: ClassVar[str] = "standing"
 
     @property
     def n_nodes(self) -> int:
@@ -111,6 +116,38 @@ class IdentificationProblem:
                                        for i, name in enumerate(names)}
                                       for e in range(1, self.episodes)]
         return traj
+
+    def result_record(self, best: Any, trajectories: bool = True) -> dict[str, Any]:
+        """The family's entries of a result file: ``problem`` (window [s], nodes, scheme,
+        episodes, tracked joints, bounds, node rate, noise), ``recording`` (its metadata) and,
+        with ``trajectories``, the ``trajectory`` of the best start (a Solution or None)."""
+        names = self.controller.parameter_names
+        out: dict[str, Any] = {
+            "problem": {
+                "window": [float(self.time[0]), float(self.time[-1])],
+                "nodes": self.n_nodes, "scheme": self.scheme.name, "episodes": self.episodes,
+                "tracked": list(self.tracked),
+                "lower": dict(zip(names, self.lower.tolist(), strict=True)),
+                "upper": dict(zip(names, self.upper.tolist(), strict=True)),
+                **{k: v for k, v in self.meta.items() if k != "recording"},
+            },
+            "recording": _jsonable(self.meta.get("recording", {})),
+        }
+        if trajectories and best is not None:
+            out["trajectory"] = self.trajectory_record(best.states)
+        return out
+
+    def result_fields(self, best: Any) -> dict[str, Any]:
+        """``upright_eigenvalues``: [[real, imag], ...] [1/s] of the best start's closed loop
+        at its equilibrium near upright (None where it cannot be computed; nothing without
+        a best start)."""
+        if best is None:
+            return {}
+        try:
+            ev = upright_eigenvalues(self.plant, self.controller, best.parameters)
+        except (MotionIdError, np.linalg.LinAlgError):
+            return {"upright_eigenvalues": None}
+        return {"upright_eigenvalues": [[float(z.real), float(z.imag)] for z in ev]}
 
     @classmethod
     def from_recording(
@@ -195,24 +232,5 @@ class IdentificationProblem:
         )
 
 
-def resolve_bounds(controller: Controller, bounds: dict | None) -> tuple[np.ndarray, np.ndarray]:
-    """Controller default bounds, overridden by ``{name: (lower, upper)}``; validated."""
-    lower, upper = (b.astype(float).copy() for b in controller.default_bounds())
-    for name, pair in (bounds or {}).items():
-        if name not in controller.parameter_names:
-            raise MotionIdError(
-                f"bounds: {controller.name} has no parameter {name!r}; it has "
-                f"{', '.join(controller.parameter_names)}"
-            )
-        try:
-            lo, hi = (float(v) for v in pair)
-        except (TypeError, ValueError):
-            raise MotionIdError(f"bounds for {name!r} must be (lower, upper), got {pair!r}") from None
-        i = controller.parameter_names.index(name)
-        lower[i], upper[i] = lo, hi
-    for i, name in enumerate(controller.parameter_names):
-        if not (np.isfinite(lower[i]) and np.isfinite(upper[i]) and lower[i] <= upper[i]):
-            raise MotionIdError(
-                f"bounds for {name!r}: lower {lower[i]} must be finite and <= upper {upper[i]}"
-            )
-    return lower, upper
+def _jsonable(obj: Any) -> Any:
+    return json.loads(json.dumps(obj, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))

@@ -10,7 +10,7 @@ state, 11^4 = 14,641 points):
    stable* when the RMS difference between its simulated and the recorded angles is within 3
    standard deviations of the recorded angles, for every joint.
 
-The source needed a supercomputer for this; with :mod:`motionid.batch_simulate` and batched
+The source needed a supercomputer for this; with :mod:`motionid.standing.batch_simulate` and batched
 eigenvalues one PD or FPD controller takes well under two minutes on a laptop.
 """
 
@@ -22,12 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from motionid.batch_simulate import simulate_batch
 from motionid.controllers.base import Controller
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
-from motionid.stability import (
+from motionid.standing.batch_simulate import simulate_batch
+from motionid.standing.stability import (
     EIGEN_STEP,
     eigenvalues_at,
     operating_grid,
@@ -134,7 +134,7 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
         every simulation diverges and would be counted unstable).
     eigen_step : float
         Discretization step of delayed loops for the grid's eigenvalues [s]. The upright
-        eigenvalues are refined until they settle (:func:`~motionid.stability.upright_spectrum`);
+        eigenvalues are refined until they settle (:func:`~motionid.standing.stability.upright_spectrum`);
         ``grid_step_agrees`` in the report says whether this step gives the same rightmost
         upright eigenvalue. If not (laws whose delayed gains cancel), the eigen-stable
         percentage is approximate: rerun with ``eigen_step`` set to ``upright_step``.

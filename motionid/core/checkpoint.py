@@ -6,7 +6,7 @@ result file in the layout of ``motionid identify --output`` with ``status`` ``"C
 (or IPOPT's status when the solve ended without converging): the controller, its parameters
 and the state trajectory of the iterate. ``--start-from CHECKPOINT`` (or
 ``identify(..., start_from=path)``) resumes from it, because a law can start from its own
-result (:mod:`motionid.nesting`).
+result (:mod:`motionid.standing.nesting`).
 
 The iterate is not an optimum: it need not satisfy the dynamics (``constraint_violation``
 says how far it is from that).
@@ -22,11 +22,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from motionid.core.result_file import RESULT_FORMAT, RESULT_VERSION
 from motionid.errors import MotionIdError
 
 if TYPE_CHECKING:
-    from motionid.problem import IdentificationProblem
-    from motionid.transcription.layout import Layout
+    from motionid.core.layout import Layout
 
 
 def checkpoint_path(template: str | os.PathLike, seed: int) -> Path:
@@ -81,14 +81,15 @@ class Checkpoint:
         File name; ``{seed}`` in it is replaced by the start's seed.
     every : float
         Least time between two writes during a solve [s].
-    problem : IdentificationProblem
-        The problem being solved.
+    problem
+        The problem being solved (any family: it gives the tracking errors and the trajectory
+        record of an iterate).
     layout : Layout
         Where the states and parameters sit in the decision vector.
     """
 
     def __init__(self, template: str | os.PathLike, every: float,
-                 problem: IdentificationProblem, layout: Layout) -> None:
+                 problem: Any, layout: Layout) -> None:
         self.template, self.every = os.fspath(template), float(every)
         self.problem, self.layout = problem, layout
         self._warned = False
@@ -104,6 +105,7 @@ class Checkpoint:
         rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
         g = np.asarray(g, dtype=float).ravel()
         return {
+            "format": RESULT_FORMAT, "version": RESULT_VERSION, "family": pb.family,
             "controller": pb.controller.name,
             "controller_config": pb.controller.to_dict(),
             "status": status,

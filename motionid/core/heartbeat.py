@@ -1,8 +1,8 @@
 """What a forked start tells its parent after every IPOPT iteration: how far it is, and where.
 
-The parent (:mod:`motionid.multistart`) creates one :class:`Heartbeat` per start before it
+The parent (:mod:`motionid.core.multistart`) creates one :class:`Heartbeat` per start before it
 forks the start's process; the start's iteration callback
-(:class:`~motionid.transcription.iteration_report.IterationReporter`) writes the iteration
+(:class:`~motionid.core.iteration_report.IterationReporter`) writes the iteration
 count, the time and the current iterate into shared memory. From it the parent can tell a
 start that is stuck inside one iteration (a MUMPS factorization that delays pivots and
 reallocates for minutes) from one that is merely slow, and resume the stuck one from its last

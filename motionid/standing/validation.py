@@ -20,7 +20,7 @@ from motionid.controllers import make_controller
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
-from motionid.simulate import synthetic_recording
+from motionid.standing.simulate import synthetic_recording
 
 #: True parameters of the validation study [N m/rad, N m s/rad, s, rad].
 TRUE_FPDTD: dict[str, float] = {
@@ -85,7 +85,7 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
         ``problem_seconds`` (the problems' wall times, also those finished in earlier calls)
         and settings.
     """
-    from motionid.identify import identify
+    from motionid.standing.identify import identify_standing as identify
 
     out = Path(output)
     (out / "problems").mkdir(parents=True, exist_ok=True)

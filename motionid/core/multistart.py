@@ -1,7 +1,7 @@
 """Running many starts of one problem: in this process or in worker processes.
 
 Failure is data: a start whose solve raises, or whose worker process dies, is recorded as a
-:class:`~motionid.solution.Solution` with ``success=False`` and the reason; the other starts go on.
+:class:`~motionid.core.solution.Solution` with ``success=False`` and the reason; the other starts go on.
 """
 
 from __future__ import annotations
@@ -22,20 +22,21 @@ from typing import Any
 
 import numpy as np
 
-from motionid.blas_threads import limit_blas_threads
+from motionid.core.blas_threads import limit_blas_threads
+from motionid.core.families import transcribe_any
+from motionid.core.heartbeat import Heartbeat
+from motionid.core.solution import Solution
+from motionid.core.solver import SolverOptions, stall_scaling
+from motionid.core.status import Status
+from motionid.core.transcribed import TranscribedNLP
 from motionid.errors import MotionIdError
-from motionid.heartbeat import Heartbeat
-from motionid.problem import IdentificationProblem
-from motionid.solution import Solution
-from motionid.solver import SolverOptions, stall_scaling
-from motionid.transcription.nlp import TranscribedProblem, transcribe
 
 ProgressCallback = Callable[[int, int, Solution], None]
 
 _WORKER: dict = {}
 
 
-def start_parameters(problem: IdentificationProblem, seed: int, start: int) -> np.ndarray:
+def start_parameters(problem: Any, seed: int, start: int) -> np.ndarray:
     """Parameter guess of start ``start``, seeded by (seed, start): the controller's
     :meth:`~motionid.controllers.base.Controller.random_parameters` within the bounds (uniform
     for most laws)."""
@@ -43,7 +44,7 @@ def start_parameters(problem: IdentificationProblem, seed: int, start: int) -> n
     return problem.controller.random_parameters(rng, problem.lower, problem.upper)
 
 
-def failed_solution(problem: IdentificationProblem, p0: np.ndarray, seed: int,
+def failed_solution(problem: Any, p0: np.ndarray, seed: int,
                     status: str, message: str) -> Solution:
     """A record of a start that produced no result."""
     ctrl = problem.controller
@@ -56,13 +57,13 @@ def failed_solution(problem: IdentificationProblem, p0: np.ndarray, seed: int,
     )
 
 
-def _init_worker(problem: IdentificationProblem, options: SolverOptions) -> None:
+def _init_worker(problem: Any, options: SolverOptions) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    _WORKER["transcribed"] = transcribe(problem, options)
+    _WORKER["transcribed"] = transcribe_any(problem, options).prepare()
 
 
 def _solve_in_worker(p0: np.ndarray, seed: int) -> Solution:
-    tp: TranscribedProblem = _WORKER["transcribed"]
+    tp: TranscribedNLP = _WORKER["transcribed"]
     return tp.solve(p0, seed=seed)
 
 
@@ -90,7 +91,7 @@ def die_with_parent(parent: int, poll: bool = False) -> None:
         os._exit(1)
 
 
-def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
+def _solve_in_child(tp: TranscribedNLP, p0: np.ndarray, seed: int, conn,
                     parent: int, alongside: bool, heartbeat: Heartbeat | None = None,
                     states: np.ndarray | None = None, first_iteration: int = 0) -> None:
     die_with_parent(parent)
@@ -101,7 +102,7 @@ def _solve_in_child(tp: TranscribedProblem, p0: np.ndarray, seed: int, conn,
     try:
         sol = tp.solve(p0, seed=seed, states=states)
     except Exception as exc:  # noqa: BLE001 - reported to the parent
-        sol = failed_solution(tp.problem, p0, seed, "Exception", f"{type(exc).__name__}: {exc}")
+        sol = failed_solution(tp.problem, p0, seed, Status.EXCEPTION, f"{type(exc).__name__}: {exc}")
     conn.send(sol)
     conn.close()
 
@@ -121,7 +122,7 @@ class _Running:
     recv: Any
     t0: float
     seed: int
-    tp: TranscribedProblem
+    tp: TranscribedNLP
     timeout: float
     heartbeat: Heartbeat | None
     #: (iterations, seconds, notes, resumes so far) of the stalled runs this one resumes,
@@ -130,7 +131,7 @@ class _Running:
 
 
 def _resume_stalled(run: _Running, since: float, allowed: int
-                    ) -> tuple[TranscribedProblem, np.ndarray, np.ndarray, float, str,
+                    ) -> tuple[TranscribedNLP, np.ndarray, np.ndarray, float, str,
                                tuple[int, float, str, int]] | str:
     """The problem, parameters and states to resume a stalled start with, its remaining wall
     time [s], a note for its message and what the resumed run carries (its
@@ -146,7 +147,7 @@ def _resume_stalled(run: _Running, since: float, allowed: int
     if tp.reporter is not None and tp.reporter.checkpoint is not None:  # keep the iterate
         g = np.asarray(tp.functions["constraints"](z)).ravel()
         tp.reporter.checkpoint.write(z, g, first + k, run.seed, before + elapsed,
-                                     status="Stalled")
+                                     status=Status.STALLED)
     if count >= allowed:
         return (f"{where}, again after resuming ({notes})" if count else
                 f"{where}, not resumed (stall_resumes 0)")
@@ -162,11 +163,11 @@ def _resume_stalled(run: _Running, since: float, allowed: int
         left, note, carried
 
 
-def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], workers: int,
+def _run_forked(tp: TranscribedNLP, guesses: list[tuple[int, np.ndarray]], workers: int,
                 timeout: float, finish: Callable[[int, Solution], None],
                 options: SolverOptions | None = None) -> None:
     """One forked child per start (inherits the built NLP), at most ``workers`` at a time
-    (with more than one, each child's BLAS gets one thread, see :mod:`motionid.blas_threads`);
+    (with more than one, each child's BLAS gets one thread, see :mod:`motionid.core.blas_threads`);
     a child that overruns ``timeout`` is killed and a child that dies is recorded. With
     ``options.stall_seconds``, a child stuck in one iteration is stopped and its start resumed
     from its last iterate with another MUMPS scaling (:meth:`SolverOptions.is_stalled`), up to
@@ -176,7 +177,7 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
     pending = list(enumerate(guesses))
     running: dict[int, _Running] = {}
 
-    def launch(i: int, run_tp: TranscribedProblem, seed: int, p0: np.ndarray,
+    def launch(i: int, run_tp: TranscribedNLP, seed: int, p0: np.ndarray,
                run_timeout: float, states: np.ndarray | None = None,
                resumes: tuple[int, float, str, int] | None = None) -> None:
         hb = Heartbeat(run_tp.reporter.n_x, ctx) if watch else None
@@ -203,13 +204,14 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 try:
                     sol = run.recv.recv()
                 except (EOFError, OSError) as exc:
-                    sol = failed_solution(tp.problem, p0, seed, "WorkerDied", f"lost result: {exc}")
+                    sol = failed_solution(tp.problem, p0, seed, Status.WORKER_DIED,
+                                          f"lost result: {exc}")
             elif not run.proc.is_alive():
-                sol = failed_solution(tp.problem, p0, seed, "WorkerDied",
+                sol = failed_solution(tp.problem, p0, seed, Status.WORKER_DIED,
                                       f"worker process ended with exit code {run.proc.exitcode}")
             elif time.monotonic() - run.t0 > run.timeout:
                 run.proc.kill()
-                sol = failed_solution(tp.problem, p0, seed, "Timeout",
+                sol = failed_solution(tp.problem, p0, seed, Status.TIMEOUT,
                                       f"killed after {run.timeout:.0f} s (one IPOPT iteration "
                                       "overran the wall-time limit)")
             elif watch and options.is_stalled(run.heartbeat.iterations,
@@ -221,10 +223,10 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 run.recv.close()
                 del running[i]
                 if isinstance(plan, str):
-                    finish(i, failed_solution(tp.problem, p0, seed, "Stalled", plan))
+                    finish(i, failed_solution(tp.problem, p0, seed, Status.STALLED, plan))
                     continue
                 new_tp, p, states, left, note, carried = plan
-                label = tp.problem.controller.name
+                label = tp.label
                 print(f"  [{label}] seed {seed}: {note}", file=sys.stderr, flush=True)
                 launch(i, new_tp, seed, p, hard_timeout(left), states, carried)
                 continue
@@ -240,10 +242,10 @@ def _run_forked(tp: TranscribedProblem, guesses: list[tuple[int, np.ndarray]], w
                 finish(i, sol)
 
 
-def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.ndarray]],
+def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
                options: SolverOptions | None = None, workers: int | None = None,
                progress: ProgressCallback | None = None,
-               transcribed: TranscribedProblem | None = None,
+               transcribed: TranscribedNLP | None = None,
                timeout: float | None = None) -> list[Solution]:
     """Solve ``problem`` from each ``(seed, parameter guess)``; results in input order.
 
@@ -255,7 +257,7 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         per start).
     progress : callable, optional
         Called as ``progress(done, total, solution)`` when a start finishes.
-    transcribed : TranscribedProblem, optional
+    transcribed : TranscribedNLP, optional
         A ready NLP (skips construction).
     timeout : float, optional
         Seconds after which a start's worker process is killed and the start recorded as
@@ -279,13 +281,15 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         if progress is not None:
             progress(done, total, sol)
 
+    timeout = timeout or hard_timeout(options.max_wall_time)
     if (workers <= 1 or total <= 1) and not can_fork():
-        tp = transcribed or transcribe(problem, options)
+        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout)
         for i, (seed, p0) in enumerate(guesses):
             try:
                 sol = tp.solve(p0, seed=seed)
             except Exception as exc:  # noqa: BLE001 - record and go on
-                sol = failed_solution(problem, p0, seed, "Exception", f"{type(exc).__name__}: {exc}")
+                sol = failed_solution(problem, p0, seed, Status.EXCEPTION,
+                                      f"{type(exc).__name__}: {exc}")
             finish(i, sol)
         return results  # type: ignore[return-value]
 
@@ -295,9 +299,8 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
         # IPOPT checks its wall-time limit only between iterations, and a start stuck in one
         # factorization (PD with 4 episodes from an unstable 3-episode optimum on the bundled
         # recording: over 30 min, 2.3 GB, with max_wall_time 1500 s) would hold the batch.
-        tp = transcribed or transcribe(problem, options)
-        _run_forked(tp, guesses, min(workers, total),
-                    timeout or hard_timeout(options.max_wall_time), finish, options)
+        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout)
+        _run_forked(tp, guesses, min(workers, total), timeout, finish, options)
         return results  # type: ignore[return-value]
 
     ctx = mp.get_context("spawn")
@@ -311,10 +314,10 @@ def run_starts(problem: IdentificationProblem, guesses: Iterable[tuple[int, np.n
             try:
                 sol = fut.result()
             except BrokenProcessPool as exc:
-                sol = failed_solution(problem, p0, seed, "WorkerDied",
+                sol = failed_solution(problem, p0, seed, Status.WORKER_DIED,
                                       f"worker process died: {exc}")
             except Exception as exc:  # noqa: BLE001 - record and go on
-                sol = failed_solution(problem, p0, seed, "Exception",
+                sol = failed_solution(problem, p0, seed, Status.EXCEPTION,
                                       f"{type(exc).__name__}: {exc}")
             finish(i, sol)
     return results  # type: ignore[return-value]
@@ -325,7 +328,7 @@ def can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
 
 
-def solve_start(tp: TranscribedProblem, p0: np.ndarray, seed: int, timeout: float,
+def solve_start(tp: TranscribedNLP, p0: np.ndarray, seed: int, timeout: float,
                 options: SolverOptions | None = None) -> Solution:
     """Solve one start of a built NLP; failure is returned as data.
 

@@ -9,13 +9,14 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Solution:
-    """One IPOPT run of an identification problem.
+    """One start of an identification problem, of any family.
 
     Attributes
     ----------
     status : str
         IPOPT's return status (``"Solve_Succeeded"``, ``"Maximum_Iterations_Exceeded"``, ...),
-        or ``"Exception"`` when the run raised.
+        or one of motionid's own (:class:`~motionid.core.status.Status`: ``"Exception"`` when
+        the run raised, ``"Timeout"``, ``"WorkerDied"``, ``"Stalled"``).
     success : bool
         True when IPOPT reports success (optimal or acceptable point).
     message : str
@@ -25,7 +26,9 @@ class Solution:
     seconds : float
         Wall time of the solve [s] (construction excluded).
     objective : float
-        Mean squared tracking error [rad^2] over nodes, tracked angles and episodes.
+        What the starts are compared by (infinite for a start that did not succeed):
+        standing, the mean squared tracking error [rad^2] over nodes, tracked angles and
+        episodes; walking, the NLP's objective (tracking plus regularization).
     parameters : dict of str to float
         Identified controller parameters (SI units) by name.
     initial_parameters : dict of str to float
@@ -33,13 +36,17 @@ class Solution:
     time : ndarray, shape (N,)
         Node times [s].
     states : ndarray, shape (episodes, N, n_x)
-        Optimal state trajectories.
+        Optimal state trajectories (SI units).
     state_names : tuple of str
         Names of the state columns.
     rms : dict of str to float
         RMS tracking error per tracked joint [rad] over all episodes.
     seed : int
         Seed of the start.
+    extras : dict of str to ndarray
+        Trajectories a family has beside the states, by name (walking: ``"torques"``, the
+        applied joint torques (N, 6) [N m], and ``"references"``, the swing leg's IK
+        reference angles (N, 2) [rad]).
     """
 
     status: str
@@ -55,11 +62,15 @@ class Solution:
     state_names: tuple[str, ...] = ()
     rms: dict[str, float] = field(default_factory=dict)
     seed: int = 0
+    extras: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def rms_total(self) -> float:
-        """RMS tracking error over all tracked joints [rad] (``sqrt(objective)``)."""
-        return float(np.sqrt(self.objective)) if np.isfinite(self.objective) else float("nan")
+        """RMS tracking error over all tracked joints [rad] (the root of the mean of the
+        squared per-joint RMS); NaN for a start that did not succeed."""
+        if not (self.success and self.rms):
+            return float("nan")
+        return float(np.sqrt(np.mean(np.square(list(self.rms.values())))))
 
     def trajectory(self, name: str, episode: int = 0) -> np.ndarray:
         """State trajectory by name, e.g. ``"ankle"`` or ``"hip_rate"``."""

@@ -116,7 +116,7 @@ class SolverOptions:
         ``checkpoint_every`` seconds during a solve, and the last iterate when the solve ends
         without converging; ``{seed}`` in the name is replaced by the start's seed (needed
         with several starts). Resume with ``identify(..., start_from=path)``
-        (:mod:`motionid.transcription.checkpoint`). Standing problems only.
+        (:mod:`motionid.core.checkpoint`). Standing problems only.
     checkpoint_every : float
         Least time between two checkpoint writes [s] (default 60).
     skip_unperturbed : bool, optional

@@ -16,7 +16,6 @@ last episode's states are repeated for the new ones).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import FPD, Controller, controller_from_dict
+from motionid.core.result_file import read_result
 from motionid.errors import MotionIdError
 
 #: Which simpler laws each controller can start from.
@@ -99,18 +99,10 @@ def embed(controller: Controller, inner: str, parameters: Mapping[str, float],
 
 
 def load_result(source: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any], str]:
-    """A result dictionary (``motionid identify --output`` layout) and a label for messages."""
-    if isinstance(source, Mapping):
-        return dict(source), "the start-from result"
-    if hasattr(source, "to_dict"):
-        return source.to_dict(), "the start-from result"
-    path = Path(source)
-    try:
-        return json.loads(path.read_text()), str(path)
-    except FileNotFoundError:
-        raise MotionIdError(f"{path}: no such result file") from None
-    except ValueError as exc:
-        raise MotionIdError(f"{path}: not a JSON result ({exc})") from None
+    """A result dictionary (``motionid identify --output`` layout, any version) and a label for
+    messages (:func:`motionid.core.result_file.read_result`)."""
+    result, label = read_result(source)
+    return result, ("the start-from result" if label == "the given result" else label)
 
 
 def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,

@@ -4,12 +4,13 @@ IPOPT calls the reporter after every iteration (CasADi's ``iteration_callback``)
 line to stderr at most every ``every`` seconds: the iteration, the objective, the largest
 constraint violation of the scaled NLP and the elapsed time. A network law on 100 s of data
 runs for an hour; without this the user sees nothing until the start ends. With a
-:class:`~motionid.transcription.checkpoint.Checkpoint` it also writes the iterate to a file at
+:class:`~motionid.core.checkpoint.Checkpoint` it also writes the iterate to a file at
 most every ``checkpoint.every`` seconds, so a killed solve can be resumed.
 """
 
 from __future__ import annotations
 
+import re
 import sys
 import time
 from typing import TYPE_CHECKING
@@ -18,8 +19,14 @@ import casadi as ca
 import numpy as np
 
 if TYPE_CHECKING:
-    from motionid.heartbeat import Heartbeat
-    from motionid.transcription.checkpoint import Checkpoint
+    from motionid.core.checkpoint import Checkpoint
+    from motionid.core.heartbeat import Heartbeat
+
+
+def casadi_name(label: str) -> str:
+    """``label`` as a CasADi function name (letters, digits, single underscores)."""
+    name = re.sub(r"[^A-Za-z0-9]+", "_", label).strip("_")
+    return name if name[:1].isalpha() else f"nlp_{name}"
 
 
 class IterationReporter(ca.Callback):
@@ -41,7 +48,7 @@ class IterationReporter(ca.Callback):
     Attributes
     ----------
     heartbeat : Heartbeat or None
-        Set by the process that solves (:mod:`motionid.multistart`): receives the iteration
+        Set by the process that solves (:mod:`motionid.core.multistart`): receives the iteration
         count and the iterate after every iteration, for the parent's stall watchdog.
     first_iteration : int
         Number of the first iteration (a start resumed after a stall counts on).
@@ -59,7 +66,7 @@ class IterationReporter(ca.Callback):
         names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
         self._x, self._f, self._g = names.index("x"), names.index("f"), names.index("g")
         self.begin(0)
-        self.construct(f"{label}_iteration_report", {})
+        self.construct(f"{casadi_name(label)}_iteration_report", {})
 
     def begin(self, seed: int) -> None:
         """Reset the counter and clocks at the start of a solve from start ``seed``."""

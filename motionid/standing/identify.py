@@ -1,0 +1,123 @@
+"""Identification of a standing-balance law from a recording, by multi-start direct collocation
+on the engine (:mod:`motionid.core`)."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from motionid.controllers import Controller, make_controller
+from motionid.core.checkpoint import check_checkpoint_target
+from motionid.core.identification import Identification
+from motionid.core.multistart import ProgressCallback, run_starts, start_parameters
+from motionid.core.solver import SolverOptions
+from motionid.errors import MotionIdError, MotionIdWarning
+from motionid.plants import Plant, SegmentParameters, StandingPlant
+from motionid.recording import Recording
+from motionid.standing.nesting import nested_start_name, start_from
+from motionid.standing.problem import IdentificationProblem
+
+
+def standing_plant(recording: Recording, plant: Plant | None) -> Plant:
+    """``plant``, or a :class:`StandingPlant` from ``recording.meta["segments"]``."""
+    if plant is not None:
+        return plant
+    seg = recording.meta.get("segments")
+    if seg is None:
+        raise MotionIdError(
+            "no body model: pass plant=StandingPlant(...) or give segment parameters "
+            "(--segments FILE or --mass KG --height M on the command line)"
+        )
+    return StandingPlant(SegmentParameters(**seg))
+
+
+def check_starts(starts: Any) -> int:
+    """``starts`` as a count of random starts, or a :class:`MotionIdError` naming it."""
+    if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 0:
+        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    return int(starts)
+
+
+def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool) -> None:
+    if starts and not nested and not ctrl.random_starts_converge:
+        simpler = nested_start_name(ctrl)
+        warnings.warn(MotionIdWarning(
+            f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
+            f"so these {starts} may all fail; start from the {simpler} optimum instead "
+            f"(identify(..., start_from=...), motionid identify --start-from {simpler}.json)"),
+            stacklevel=4)
+
+
+def _with_start_states(problem: IdentificationProblem, states: Any) -> IdentificationProblem:
+    arr = np.asarray(states, dtype=float)
+    want = problem.initial_states.shape
+    if arr.shape not in (want, (problem.episodes, *want)) or not np.all(np.isfinite(arr)):
+        raise MotionIdError(
+            f"initial_states must be finite with shape {want} or {(problem.episodes, *want)} "
+            f"(nodes x states of this window), got shape {arr.shape}")
+    return replace(problem, start_states=arr)
+
+
+def identify_standing(
+    recording: Recording,
+    controller: str | Controller = "pd",
+    *,
+    plant: Plant | None = None,
+    starts: int | None = None,
+    seed: int = 0,
+    workers: int | None = None,
+    nodes_per_second: float = 50.0,
+    scheme: str = "midpoint",
+    episodes: int = 1,
+    process_noise: float = 0.25,
+    noise_seed: int = 0,
+    bounds: dict[str, tuple[float, float]] | None = None,
+    solver_options: SolverOptions | dict | None = None,
+    initial: list | None = None,
+    progress: ProgressCallback | None = None,
+    initial_states: np.ndarray | None = None,
+    start_from: str | Path | dict | Identification | None = None,
+) -> Identification:
+    """Identify a standing-balance law by multi-start direct collocation.
+
+    Parameters are those of :func:`motionid.identify`, whose docstring gives their meaning
+    and defaults; ``starts`` defaults to 10, or 0 with ``start_from``.
+
+    Returns
+    -------
+    Identification
+    """
+    ctrl = make_controller(controller) if isinstance(controller, str) else controller
+    plant = standing_plant(recording, plant)
+    starts = check_starts((10 if start_from is None else 0) if starts is None else starts)
+    _warn_random_network_starts(ctrl, starts, start_from is not None)
+    solver = (solver_options if isinstance(solver_options, SolverOptions)
+              else SolverOptions.from_mapping(solver_options))
+    problem = IdentificationProblem.from_recording(
+        recording, plant, ctrl, nodes_per_second=nodes_per_second, scheme=scheme,
+        episodes=episodes, process_noise=process_noise, noise_seed=noise_seed, bounds=bounds)
+    if initial_states is not None:
+        problem = _with_start_states(problem, initial_states)
+    guesses = list(initial or [])
+    if start_from is not None:
+        nested, nested_states = _start_from(start_from, ctrl, problem)
+        guesses.insert(0, nested)
+        if initial_states is None and nested_states is not None:
+            problem = replace(problem, start_states=nested_states)
+    tasks = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(guesses)]
+    tasks += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
+    if not tasks:
+        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
+    if solver.checkpoint is not None:
+        check_checkpoint_target(solver.checkpoint, len(tasks))
+    solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress)
+    return Identification.from_starts(problem, solutions)
+
+
+def _start_from(source: Any, ctrl: Controller, problem: IdentificationProblem):
+    return start_from(source, ctrl, problem.time, problem.plant.state_names,
+                      episodes=problem.episodes)

@@ -1,0 +1,140 @@
+"""Walking on the one engine: its starts run through the multistart runner like standing ones
+(forked workers side by side, a hung start killed and recorded, checkpoints and resuming), the
+result file is the common versioned layout, and files written before the change still load."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_multistart import sabotage
+
+import motionid
+from motionid.core import multistart
+from motionid.core.multistart import run_starts, start_parameters
+from motionid.core.result_file import RESULT_VERSION, read_result
+from motionid.core.status import Status
+from motionid.errors import MotionIdError
+from motionid.walking.identify import walking_solver_options, walking_start_from
+from motionid.walking.problem import NW, walking_problem
+from motionid.walking.recording import read_walking_csv
+from motionid.walking.transcription import transcribe_walking
+
+DATA = Path(__file__).parent / "data"
+WINDOW = (0.0, 2.5)  # two complete swings at 0.8 m/s
+#: few iterations, no open-loop initialization and one stage: the runner is what is tested
+QUICK = {"window": WINDOW, "init": "data", "two_stage": False}
+SOLVER = {"max_iter": 6}
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return read_walking_csv(DATA / "synthetic_walking_0.8.csv")
+
+
+@pytest.fixture(scope="module")
+def short(walk):
+    pb = walking_problem(walk, window=WINDOW, init="data", two_stage=False)
+    return pb, transcribe_walking(pb, walking_solver_options(SOLVER)).prepare()
+
+
+def test_a_hung_walking_start_is_killed_and_recorded_and_the_others_finish(short):
+    pb, tw = short
+    real = sabotage(tw, "hang")
+    try:
+        guesses = [(i, start_parameters(pb, 0, i)) for i in range(3)]
+        sols = run_starts(pb, guesses, workers=2, transcribed=tw, timeout=20.0)
+    finally:
+        tw.solve = real
+    assert [s.seed for s in sols] == [0, 1, 2]
+    assert sols[1].status == Status.TIMEOUT and "killed after 20 s" in sols[1].message
+    for s in (sols[0], sols[2]):
+        assert s.status == "Maximum_Iterations_Exceeded" and s.iterations == SOLVER["max_iter"]
+        assert s.states.shape == (1, pb.n_nodes, 18) and np.all(np.isfinite(s.states))
+        assert s.extras["torques"].shape == (pb.n_nodes, 6)
+        assert all(np.isfinite(v) and v < 0.2 for v in s.rms.values())  # [rad]
+
+
+def test_walking_starts_run_side_by_side_with_checkpoints_and_resume(walk, tmp_path,
+                                                                     monkeypatch):
+    calls = []
+    real = multistart._run_forked
+
+    def spy(tp, guesses, workers, *args, **kwargs):
+        calls.append((type(tp).__name__, len(guesses), workers))
+        return real(tp, guesses, workers, *args, **kwargs)
+
+    monkeypatch.setattr(multistart, "_run_forked", spy)
+    template = tmp_path / "fp_{seed}.json"
+    res = motionid.identify(walk, starts=2, workers=2, **QUICK,
+                            solver_options={**SOLVER, "checkpoint": str(template)})
+    assert calls == [("TranscribedWalking", 2, 2)]
+    assert [s.seed for s in res.starts] == [0, 1] and res.best is None  # 6 iterations: unconverged
+    d = res.to_dict()
+    assert (d["format"], d["version"], d["family"]) == ("motionid-identification",
+                                                        RESULT_VERSION, "walking")
+    assert d["status"] == Status.ALL_STARTS_FAILED
+    ck = json.loads((tmp_path / "fp_1.json").read_text())  # the last iterate of start 1
+    assert (ck["status"], ck["iteration"], ck["family"]) == ("Maximum_Iterations_Exceeded",
+                                                             SOLVER["max_iter"], "walking")
+    assert ck["parameters"] == res.starts[1].parameters
+    assert ck["rms_deg"]["trunk"] == pytest.approx(np.degrees(res.starts[1].rms["trunk"]))
+    # resuming: the checkpoint's parameters are the first guess, its iterate the start
+    pb = walking_problem(walk, window=WINDOW, init="data", two_stage=False)
+    p, nodes = walking_start_from(tmp_path / "fp_1.json", pb)
+    assert nodes.shape == (pb.n_nodes, NW)
+    np.testing.assert_allclose(nodes[:, 2], ck["trajectory"]["trunk"])
+    np.testing.assert_allclose(p, list(ck["parameters"].values()))
+    again = motionid.identify(walk, start_from=tmp_path / "fp_1.json", workers=1, **QUICK,
+                              solver_options=SOLVER)
+    (s,) = again.starts
+    assert s.seed == -1 and s.initial_parameters == pytest.approx(ck["parameters"])
+    np.testing.assert_allclose(again.problem.start_nodes, nodes)  # every solve begins there
+    assert s.iterations == SOLVER["max_iter"] and np.all(np.isfinite(list(s.rms.values())))
+
+
+def test_identify_names_what_does_not_fit_the_family(walk):
+    with pytest.raises(MotionIdError, match="the recording is walking, the controller is standing"):
+        motionid.identify(walk, "pd")
+    with pytest.raises(MotionIdError, match=r"identify \(walking\): unknown option\(s\) "
+                                            r"'episodes'; known: .*window"):
+        motionid.identify(walk, episodes=3)
+    with pytest.raises(MotionIdError, match="walking starts from a 'foot-placement' result"):
+        motionid.identify(walk, start_from=DATA / "result_v1_standing_pd.json", **QUICK)
+
+
+def test_results_written_before_the_change_still_load(walk):
+    old = json.loads((DATA / "result_v1_walking.json").read_text())
+    assert "format" not in old
+    d, label = read_result(DATA / "result_v1_walking.json")
+    assert (d["family"], d["version"], label) == ("walking", RESULT_VERSION,
+                                                   str(DATA / "result_v1_walking.json"))
+    pb = walking_problem(walk, window=WINDOW)
+    p, nodes = walking_start_from(DATA / "result_v1_walking.json", pb)
+    assert nodes is None  # saved without trajectories: the parameters only
+    assert p[0] == pytest.approx(old["parameters"]["p1_position"])
+    d, _ = read_result(DATA / "result_v1_standing_pd.json")
+    assert d["family"] == "standing" and d["parameters"]["kp_ankle"] > 0
+    from motionid.controllers import make_controller
+    from motionid.standing.nesting import start_from
+
+    fpd = make_controller("fpd")
+    with pytest.raises(MotionIdError, match="saved without trajectories"):  # FPD needs them
+        start_from(DATA / "result_v1_standing_pd.json", fpd, np.linspace(160, 161, 3),
+                      ("ankle", "hip", "ankle_rate", "hip_rate"))
+    assert read_result(d)[0]["parameters"] == d["parameters"]
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"format": "other"}, "format 'other' is not a motionid result"),
+    ({"version": RESULT_VERSION + 1}, f"result version {RESULT_VERSION + 1}; this motionid "
+                                      f"reads versions 1 to {RESULT_VERSION}"),
+])
+def test_a_result_of_another_format_or_a_newer_version_is_refused_by_name(tmp_path, change,
+                                                                          message):
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps({"controller": "pd", **change}))
+    with pytest.raises(MotionIdError, match=f"{path}: {message}"):
+        read_result(path)
