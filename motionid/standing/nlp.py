@@ -24,7 +24,6 @@ import numpy as np
 
 from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.core.assembly import Scatter, SharedNodeSum
-from motionid.core.families import register_family
 from motionid.core.layout import Layout
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions
@@ -291,5 +290,3 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         problem=pb, layout=layout, z_lower=z_lo, z_upper=z_hi, n_constraints=m,
         build_seconds=_time.perf_counter() - t0, functions=functions, **solvers)
 
-
-register_family(IdentificationProblem, transcribe)

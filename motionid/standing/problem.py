@@ -10,6 +10,7 @@ import numpy as np
 
 from motionid.controllers.base import Controller
 from motionid.core.bounds import resolve_bounds
+from motionid.core.families import register_family
 from motionid.core.schemes import Scheme, get_scheme
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
@@ -230,6 +231,9 @@ class IdentificationProblem:
                   "process_noise_std": float(process_noise) if episodes > 1 else 0.0,
                   "noise_seed": int(noise_seed), "recording": dict(recording.meta)},
         )
+
+
+register_family(IdentificationProblem, "motionid.standing.nlp:transcribe")
 
 
 def _jsonable(obj: Any) -> Any:

@@ -24,6 +24,9 @@ from motionid.plants import SegmentParameters, StandingPlant
 from motionid.recording import Recording
 from motionid.standing.problem import IdentificationProblem
 from motionid.study.spec import ControllerSpec, RecordingSpec, StudySpec, make_study_controller
+from motionid.walking.identify import walking_solver_options
+from motionid.walking.problem import walking_problem
+from motionid.walking.recording import WalkingRecording, read_walking_csv
 
 
 @dataclass(frozen=True)
@@ -43,8 +46,10 @@ class PlannedProblem:
         height [m], motion_rms [rad] per tracked joint (the data's RMS about its mean).
     starts : int
         Number of random starts.
-    problem : IdentificationProblem
+    problem : IdentificationProblem or WalkingProblem
         The built description (cheap; the NLP is built in the workers).
+    solver : SolverOptions
+        The options its starts are solved with (a family's defaults under the study's).
     """
 
     id: str
@@ -52,7 +57,8 @@ class PlannedProblem:
     description: dict[str, Any]
     labels: dict[str, Any]
     starts: int
-    problem: IdentificationProblem
+    problem: Any
+    solver: SolverOptions
 
 
 @dataclass(frozen=True)
@@ -73,7 +79,7 @@ class StartTask:
         IPOPT options.
     timeout : float
         Seconds after which the start's process is killed [s].
-    problem : IdentificationProblem or None
+    problem : IdentificationProblem, WalkingProblem or None
         The problem (None when the executor ships it separately).
     """
 
@@ -84,7 +90,7 @@ class StartTask:
     initial: np.ndarray
     solver: SolverOptions
     timeout: float
-    problem: IdentificationProblem | None
+    problem: Any
 
 
 def fingerprint(path: Path) -> str:
@@ -97,12 +103,13 @@ def fingerprint(path: Path) -> str:
     return h.hexdigest()
 
 
-def _read(rec: RecordingSpec, cache: dict) -> Recording:
+def _read(rec: RecordingSpec, cache: dict) -> Recording | WalkingRecording:
     from motionid.io import read_recording
 
+    reader = read_walking_csv if rec.family == "walking" else read_recording
     if rec.path not in cache:
         try:
-            cache[rec.path] = read_recording(rec.path)
+            cache[rec.path] = reader(rec.path)
         except MotionIdError as exc:
             raise MotionIdError(f"recording {rec.id!r}: {exc}") from None
     return cache[rec.path]
@@ -123,17 +130,22 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     cache: dict = {}
     prints: dict = {}
     solver = SolverOptions.from_mapping(spec.solver)
-    # the stall watchdog changes how a start is run, not its problem: not part of the key,
-    # so that stores written before it existed still resume
-    solver_desc = {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__
-                   if k not in ("stall_seconds", "stall_factor", "stall_resumes")}
     problems: list[PlannedProblem] = []
     for rec in spec.recordings:
         data = _read(rec, cache)
-        seg = _segments(rec, data)
-        plant = StandingPlant(SegmentParameters(**seg))
         if rec.path not in prints:
             prints[rec.path] = fingerprint(rec.path)
+        laws = [c for c in spec.controllers if c.family == rec.family]
+        if not laws:
+            raise MotionIdError(f"recording {rec.id!r} is {rec.family} and the study has no "
+                                f"{rec.family} law (controllers: "
+                                f"{', '.join(c.label for c in spec.controllers)})")
+        if rec.family == "walking":
+            problems += [_walking_problem(spec, rec, data, win, law, prints[rec.path])
+                         for win in rec.windows for law in laws]
+            continue
+        seg = _segments(rec, data)
+        plant = StandingPlant(SegmentParameters(**seg))
         for win in rec.windows:
             try:
                 part = data if win is None else data.window(*win)
@@ -141,13 +153,13 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
                     part = part.filtered(rec.filter_hz)
             except MotionIdError as exc:
                 raise MotionIdError(f"recording {rec.id!r}: {exc}") from None
-            for ctrl_spec in spec.controllers:
+            for ctrl_spec in laws:
                 for episodes in ctrl_spec.episodes:
                     seeds = spec.noise_seeds if episodes > 1 else spec.noise_seeds[:1]
                     for noise_seed in seeds:
                         problems.append(_problem(spec, rec, part, plant, seg, win, ctrl_spec,
                                                  episodes, noise_seed, prints[rec.path],
-                                                 solver_desc, len(seeds) > 1))
+                                                 solver, len(seeds) > 1))
     ids = [p.id for p in problems]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
@@ -156,9 +168,21 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     return problems
 
 
+def _solver_description(solver: SolverOptions) -> dict[str, Any]:
+    """The solver options that change a problem's answer. The stall watchdog changes how a
+    start is run, not its problem: not part of the key, so that stores written before it
+    existed still resume."""
+    return {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__
+            if k not in ("stall_seconds", "stall_factor", "stall_resumes")}
+
+
+def _key(description: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(description, sort_keys=True, default=str).encode()).hexdigest()
+
+
 def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: StandingPlant,
              seg: dict, win, ctrl_spec: ControllerSpec, episodes: int, noise_seed: int,
-             data_print: str, solver_desc: dict, several_seeds: bool) -> PlannedProblem:
+             data_print: str, solver: SolverOptions, several_seeds: bool) -> PlannedProblem:
     ctrl = make_study_controller(ctrl_spec)
     try:
         pb = IdentificationProblem.from_recording(
@@ -177,9 +201,10 @@ def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: Standi
                        "bounds": {k: list(v) for k, v in ctrl_spec.bounds.items()}},
         "episodes": episodes, "noise_seed": noise_seed if episodes > 1 else None,
         "process_noise": spec.process_noise if episodes > 1 else None,
-        "nodes_per_second": spec.nodes_per_second, "scheme": spec.scheme, "solver": solver_desc,
+        "nodes_per_second": spec.nodes_per_second, "scheme": spec.scheme,
+        "solver": _solver_description(solver),
     }
-    key = hashlib.sha256(json.dumps(description, sort_keys=True, default=str).encode()).hexdigest()
+    key = _key(description)
     parts = [rec.id]
     if win is not None and len(rec.windows) > 1:
         parts.append(f"w{win[0]:g}-{win[1]:g}")
@@ -194,13 +219,43 @@ def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: Standi
               "parameter_units": list(ctrl.parameter_units)}
     pid = "__".join(parts).replace("/", "_")
     return PlannedProblem(id=pid, key=key, description=description, labels=labels,
-                          starts=ctrl_spec.starts, problem=pb)
+                          starts=ctrl_spec.starts, problem=pb, solver=solver)
+
+
+def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording, win,
+                     law: ControllerSpec, data_print: str) -> PlannedProblem:
+    """One walking problem: the foot-placement law on a window of a walking recording, with
+    the walking solver defaults under the study's solver options."""
+    solver = walking_solver_options(spec.solver)
+    try:
+        pb = walking_problem(data, window=win, bounds=law.bounds or None, **law.options)
+    except MotionIdError as exc:
+        raise MotionIdError(f"recording {rec.id!r}, controller {law.label!r}: {exc}") from None
+    window = None if win is None else [float(win[0]), float(win[1])]
+    description = {
+        "family": "walking",
+        "recording": {"path": str(rec.path), "sha256": data_print, "window": window},
+        "controller": {"name": law.name, "options": law.options,
+                       "bounds": {k: list(v) for k, v in law.bounds.items()}},
+        "plant": pb.plant.to_dict(), "solver": _solver_description(solver),
+    }
+    parts = [rec.id, *([f"w{win[0]:g}-{win[1]:g}"] if win is not None and len(rec.windows) > 1
+                       else []), law.label, "e1"]
+    labels = {"recording": rec.id, "participant": rec.participant, "trial": rec.trial,
+              "window": window, "controller": law.label, "episodes": 1, "noise_seed": 0,
+              "mass": rec.mass, "height": rec.height,
+              "motion_rms": {j: float(np.std(pb.measured[:, i])) for i, j in enumerate(pb.tracked)},
+              "parameter_names": list(pb.controller.parameter_names),
+              "parameter_units": list(pb.controller.parameter_units)}
+    return PlannedProblem(id="__".join(parts).replace("/", "_"), key=_key(description),
+                          description=description, labels=labels, starts=law.starts,
+                          problem=pb, solver=solver)
 
 
 def start_tasks(spec: StudySpec, problem: PlannedProblem, starts: list[int] | None = None
                 ) -> list[StartTask]:
     """The :class:`StartTask` of each wanted start of ``problem`` (default: all)."""
-    solver = SolverOptions.from_mapping(spec.solver)
+    solver = problem.solver
     timeout = spec.timeout or hard_timeout(solver.max_wall_time)
     wanted = range(problem.starts) if starts is None else starts
     return [StartTask(problem.id, problem.key, i, spec.seed,

@@ -26,6 +26,12 @@ Example (``examples/study.toml``)::
     name = "pd"
     episodes = [1, 3]
 
+A walking recording (``family = "walking"``, a walking CSV,
+:func:`motionid.walking.recording.read_walking_csv`) is identified with the walking laws of
+the study (``name = "foot-placement"``, whose ``options`` are the walking identification's
+``init``, ``two_stage``, ``effort`` and ``smoothness``), a standing recording with the standing
+laws; one study may hold both.
+
 Every error names the file, the entry and the offending key with its value.
 """
 
@@ -68,6 +74,8 @@ class RecordingSpec:
         Body mass [kg] and height [m] (Winter's table; gain normalization).
     segments : dict or None
         Explicit segment parameters (``SegmentParameters`` fields, SI units).
+    family : {"standing", "walking"}
+        Which family's laws identify it (default standing).
     """
 
     id: str
@@ -79,6 +87,12 @@ class RecordingSpec:
     mass: float | None
     height: float | None
     segments: dict[str, float] | None
+    family: str = "standing"
+
+
+#: The walking laws of a study, and the walking identification settings their ``options`` take.
+WALKING_LAWS = {"foot-placement": ("init", "two_stage", "effort", "smoothness")}
+FAMILIES = ("standing", "walking")
 
 
 @dataclass(frozen=True)
@@ -110,6 +124,11 @@ class ControllerSpec:
     bounds: dict[str, tuple[float, float]]
     episodes: tuple[int, ...]
     starts: int
+
+    @property
+    def family(self) -> str:
+        """The family of recordings this law identifies."""
+        return "walking" if self.name in WALKING_LAWS else "standing"
 
 
 @dataclass(frozen=True)
@@ -347,9 +366,15 @@ def _recordings(data: Any, base: Path, where: str, filter_hz: float) -> list[Rec
     fhz = t.get("filter_hz", "number>=0", filter_hz)
     mass = t.get("mass", "number>0", None)
     height = t.get("height", "number>0", None)
+    family = t.get("family", "str", "standing")
     seg = t.data.get("segments")
     t.used.add("segments")
     t.finish()
+    if family not in FAMILIES:
+        raise MotionIdError(f"{where}.family: expected one of {', '.join(FAMILIES)}, got {family!r}")
+    if family == "walking" and seg is not None:
+        raise MotionIdError(f"{where}.segments: segment parameters are for standing recordings; "
+                            "walking uses the gait model")
     if window is not None and windows is not None:
         raise MotionIdError(f"{where}: give `window` or `windows`, not both")
     wins: tuple = (None,)
@@ -362,7 +387,7 @@ def _recordings(data: Any, base: Path, where: str, filter_hz: float) -> list[Rec
     segments = _segments(seg, base, f"{where}.segments")
     if segments is None and (mass is None) != (height is None):
         raise MotionIdError(f"{where}: give both `mass` (kg) and `height` (m), or `segments`")
-    if segments is None and mass is not None:
+    if segments is None and mass is not None and family == "standing":
         from motionid.plants import SegmentParameters
 
         try:
@@ -398,7 +423,8 @@ def _recordings(data: Any, base: Path, where: str, filter_hz: float) -> list[Rec
             id=_ID.sub("_", name), path=p.resolve(),
             participant=str(labels.get("participant", participant if participant is not None else name)),
             trial=str(labels.get("trial", trial if trial is not None else "1")),
-            windows=wins, filter_hz=fhz or None, mass=mass, height=height, segments=segments,
+            windows=wins, filter_hz=(fhz or None) if family == "standing" else None, mass=mass,
+            height=height, segments=segments, family=family,
         ))
     return out
 
@@ -439,8 +465,9 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
     if (name is None) == (cls is None):
         raise MotionIdError(f"{where}: give exactly one of `name` (one of {', '.join(CONTROLLERS)}) "
                             "or `class` ('package.module:ClassName')")
-    if name is not None and name.lower() not in CONTROLLERS:
-        raise MotionIdError(f"{where}.name: unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
+    known = [*CONTROLLERS, *WALKING_LAWS]
+    if name is not None and name.lower() not in known:
+        raise MotionIdError(f"{where}.name: unknown controller {name!r}; known: {', '.join(known)}")
     if cls is not None and not re.fullmatch(r"[\w.]+:\w+", cls):
         raise MotionIdError(f"{where}.class: expected 'package.module:ClassName', got {cls!r}")
     eps_list = eps if isinstance(eps, list) else [eps]
@@ -456,6 +483,8 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
     spec = ControllerSpec(label=label or (name or cls.rsplit(":", 1)[1]).lower(),
                           name=name.lower() if name else None, cls=cls, options=options,
                           bounds=bounds, episodes=eps_t, starts=n_starts)
+    if spec.family == "walking":
+        _check_walking_law(spec, where)
     try:  # the controller and its bounds are checked here, not in a worker hours later
         from motionid.core.bounds import resolve_bounds
 
@@ -474,12 +503,30 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
     return spec
 
 
+def _check_walking_law(spec: ControllerSpec, where: str) -> None:
+    """A walking law identifies one deterministic episode and takes only the walking
+    identification's settings as options."""
+    if spec.episodes != (1,):
+        raise MotionIdError(f"{where}.episodes: {spec.name} identifies one deterministic episode, "
+                            f"got {list(spec.episodes)}")
+    allowed = WALKING_LAWS[spec.name]
+    extra = sorted(set(spec.options) - set(allowed))
+    if extra:
+        raise MotionIdError(f"{where}.options: {spec.name} takes {', '.join(allowed)}; unknown "
+                            f"{', '.join(map(repr, extra))}")
+
+
 def make_study_controller(spec: ControllerSpec):
-    """Instantiate the controller of a :class:`ControllerSpec`."""
+    """Instantiate the law of a :class:`ControllerSpec` (a walking law: the gait model's)."""
     import importlib
 
     from motionid.controllers import Controller, make_controller
 
+    if spec.family == "walking":
+        from motionid.plants.gait import GaitPlant
+        from motionid.walking.reference import foot_placement_controller
+
+        return foot_placement_controller(GaitPlant())[0]
     if spec.name is not None:
         try:
             return make_controller(spec.name, **spec.options)

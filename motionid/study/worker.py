@@ -21,27 +21,27 @@ from typing import Any
 
 import numpy as np
 
+from motionid.core.families import transcribe_any
 from motionid.core.multistart import can_fork, failed_solution, solve_start
 from motionid.core.solution import Solution
-from motionid.standing.nlp import TranscribedProblem, transcribe
-from motionid.standing.problem import IdentificationProblem
+from motionid.core.transcribed import TranscribedNLP
 from motionid.study.plan import StartTask
 
 #: Built NLPs kept per worker process (least recently used dropped first).
 CACHE_SIZE = 8
-_CACHE: OrderedDict[str, TranscribedProblem] = OrderedDict()
+_CACHE: OrderedDict[str, TranscribedNLP] = OrderedDict()
 
 
-def _build_in_child(problem: IdentificationProblem, task: StartTask, conn) -> None:
+def _build_in_child(problem: Any, task: StartTask, conn) -> None:
     try:
-        transcribe(problem, task.solver)
+        transcribe_any(problem, task.solver)
         conn.send(None)
     except Exception as exc:  # noqa: BLE001 - reported to the parent
         conn.send(f"{type(exc).__name__}: {exc}")
     conn.close()
 
 
-def probe_build(problem: IdentificationProblem, task: StartTask) -> tuple[str, str] | None:
+def probe_build(problem: Any, task: StartTask) -> tuple[str, str] | None:
     """Build the NLP once in a forked child first, so that a controller or plant that kills
     its process while being built kills only that child: ``(status, message)`` of the failure,
     or None when the build works (then it is repeated here, deterministically, and cached)."""
@@ -64,12 +64,14 @@ def probe_build(problem: IdentificationProblem, task: StartTask) -> tuple[str, s
     return None if error is None else ("Exception", f"building the NLP: {error}")
 
 
-def transcribed(key: str, problem: IdentificationProblem, task: StartTask) -> TranscribedProblem:
-    """The NLP of ``problem``, built once per process and key."""
+def transcribed(key: str, problem: Any, task: StartTask) -> TranscribedNLP:
+    """The NLP of ``problem``, built and prepared once per process and key (a walking
+    problem's open-loop initialization runs here, once per worker, in a forked child killed
+    after the task's timeout)."""
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return _CACHE[key]
-    tp = transcribe(problem, task.solver)
+    tp = transcribe_any(problem, task.solver).prepare(task.timeout)
     _CACHE[key] = tp
     while len(_CACHE) > CACHE_SIZE:
         _CACHE.popitem(last=False)
@@ -104,14 +106,14 @@ def failed_record(task: StartTask, status: str, message: str) -> dict[str, Any]:
     return record(task, failed_solution(problem, task.initial, task.start, status, message))
 
 
-def execute(task: StartTask, problem: IdentificationProblem | None = None) -> dict[str, Any]:
+def execute(task: StartTask, problem: Any = None) -> dict[str, Any]:
     """Solve one start; always returns a record (never raises for a failing start).
 
     Parameters
     ----------
     task : StartTask
         The start.
-    problem : IdentificationProblem, optional
+    problem : IdentificationProblem or WalkingProblem, optional
         The problem when it is not in ``task`` (a Dask executor ships it once per worker).
     """
     os.environ.setdefault("OMP_NUM_THREADS", "1")

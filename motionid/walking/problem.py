@@ -13,6 +13,7 @@ import numpy as np
 
 from motionid.controllers.footplacement import FootPlacementController
 from motionid.core.bounds import resolve_bounds
+from motionid.core.families import register_family
 from motionid.core.schemes import BACKWARD_EULER, Scheme
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
@@ -209,6 +210,9 @@ class WalkingProblem:
             return {"r2": None, "r2_per_angle": None}
         r2, per = r_squared(best.states[0][:, 2:NQ], self.measured)
         return {"r2": r2, "r2_per_angle": per}
+
+
+register_family(WalkingProblem, "motionid.walking.transcription:transcribe_walking")
 
 
 def walking_problem(recording: WalkingRecording, plant: GaitPlant | None = None,

@@ -39,7 +39,6 @@ from motionid.controllers.footplacement import (
     inverse_kinematics,
     pelvis_relative_state,
 )
-from motionid.core.families import register_family
 from motionid.core.layout import Layout
 from motionid.core.multistart import solve_start
 from motionid.core.solution import Solution
@@ -396,5 +395,3 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
         functions=functions, fns=fns, fixed_parameters=fixed_parameters, options=options,
         **solvers)
 
-
-register_family(WalkingProblem, transcribe_walking)
