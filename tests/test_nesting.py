@@ -206,4 +206,7 @@ def test_random_starts_of_a_network_warn_and_name_the_law_to_start_from(recordin
     # anything is solved
     with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; start from the FPD optimum"):
         identify(rec, make_controller("nntd"), plant=plant, starts=3)
-    assert make_controller("fpd").random_starts_converge and not NN.random_starts_converge
+    from motionid.core.hints import hints_for
+
+    assert hints_for(make_controller("fpd")).random_starts_converge
+    assert not hints_for(NN()).random_starts_converge

@@ -33,9 +33,11 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
 
 def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypatch):
     from motionid.controllers import LSCTD, PD
+    from motionid.core.hints import hints_for
 
-    assert PD.mumps_scaling == 0 and PD.random_start_mumps_scaling is None
-    assert LSCTD.mumps_scaling == 0 and LSCTD.random_start_mumps_scaling == 8
+    assert hints_for(PD()).mumps_scaling == 0 and hints_for(PD()).random_start_mumps_scaling is None
+    lsctd = hints_for(LSCTD())
+    assert lsctd.mumps_scaling == 0 and lsctd.random_start_mumps_scaling == 8
     assert SolverOptions().ipopt(1, 8)["mumps_scaling"] == 8
     assert SolverOptions().ipopt(3, 8)["mumps_scaling"] == MULTI_EPISODE["mumps_scaling"]
     assert SolverOptions(mumps_scaling=0).ipopt(1, 8)["mumps_scaling"] == 0
@@ -45,7 +47,7 @@ def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypa
                         lambda self, *a: seen.append(a) or original(self, *a))
     pb, _ = small
     assert transcribe(pb).random_solver is None
-    assert seen == [(pb.episodes, pb.controller.mumps_scaling)]
+    assert seen == [(pb.episodes, 0)]
 
 
 def test_lsctd_random_starts_get_their_own_scaled_solver_and_given_guesses_the_plain_one():
@@ -181,7 +183,9 @@ def test_the_probe_makes_ipopt_start_every_factorization_regularized(small):
 
 def test_by_default_only_laws_with_an_indefinite_hessian_get_the_probe(small, recording, plant):
     pb, tp = small
-    assert tp.n_probe == 0 and not pb.controller.indefinite_hessian
+    from motionid.core.hints import hints_for
+
+    assert tp.n_probe == 0 and not hints_for(pb.controller).indefinite_hessian
     nn = IdentificationProblem.from_recording(recording.window(170.0, 172.0).filtered(6.0),
                                               plant, NN())
     assert transcribe(nn).n_probe == 1
@@ -197,9 +201,9 @@ def test_probe_follows_the_law_unless_set_and_never_with_lbfgs(skip, hessian, la
 
 def test_walking_law_gets_the_probe_only_when_asked():
     """Measured on the gait NLP (BENCHMARKS.md, "One factorization fewer per iteration")."""
-    from motionid.controllers.footplacement import FootPlacementController
+    from motionid.core.hints import HINTS
 
-    law = FootPlacementController.indefinite_hessian
+    law = HINTS["foot-placement"].indefinite_hessian
     assert not SolverOptions().probe(law)
     assert SolverOptions(skip_unperturbed=True).probe(law)
 

@@ -33,41 +33,23 @@ Rules for implementers
 11. :meth:`random_parameters` (optional) draws a random start within the bounds. The default
    is uniform; a law whose uniform draws are not a sensible law overrides it (the lookup
    table draws smooth maps, not independent grid values).
-12. :attr:`indefinite_hessian` is True for a law whose Hessian of the Lagrangian IPOPT must
-   regularize in most iterations (measured, see BENCHMARKS.md); IPOPT then begins each
-   iteration's factorization from the last regularization instead of an unregularized one
-   (:class:`~motionid.core.solver.SolverOptions` ``skip_unperturbed``).
-13. :attr:`mumps_scaling` is MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode, and
-   :attr:`random_start_mumps_scaling` the same for the law's random starts (``None``: the
-   same): 0 (off) unless the law's starts drive the matrix over so many orders of magnitude
-   that MUMPS delays most pivots (measured, see BENCHMARKS.md); ``SolverOptions.mumps_scaling``
-   overrides both.
-14. :attr:`nested_states` says whether a start at a simpler law's optimum (``identify(...,
-   start_from=...)``) begins from that optimum's state trajectory (True, the default: the
-   networks need it to be feasible) or from the measured states (False; measured, see
-   BENCHMARKS.md).
-15. :attr:`legacy_config` holds the value each setting had before it was added, where today's
-   default differs; a saved configuration that lacks the setting is read with it, so saved
-   parameters keep their meaning (the networks' ``hidden_scale``). :meth:`parameters_from`
-   reads a result of the same law saved with another configuration: unchanged where the
-   configurations agree; a law overrides it where a setting only reparameterizes the law (the
-   networks convert their weights between hidden scales).
-16. :attr:`random_starts_converge` is False for a law whose random starts were measured not to
-   converge (the networks, see BENCHMARKS.md "NN from random starts");
-   :func:`~motionid.identify.identify` then warns when it is asked for random starts without
-   ``start_from``, and so does a study spec that lists the law (studies solve random starts
-   only); both name the simpler law to start from
-   (:func:`motionid.standing.nesting.nested_start_name`).
+12. :meth:`parameters_from` reads a result of the same law saved with another configuration:
+   unchanged where the configurations agree; a law overrides it where a setting only
+   reparameterizes the law (the networks convert their weights between hidden scales).
+
+What the solver does with a law's NLP (regularization, MUMPS scaling, whether its random starts
+converge) is measured per law and kept next to the solver (:mod:`motionid.core.hints`); how a
+start at a simpler law's optimum begins is the nesting's (:mod:`motionid.standing.nesting`);
+how an old saved configuration is read is the reader's (:mod:`motionid.controllers.saved`).
 """
 
 from __future__ import annotations
 
 import json
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from functools import cached_property
-from types import MappingProxyType
-from typing import Any, ClassVar
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -81,22 +63,11 @@ class Law(ABC):
     parameters with units, bounds, scales, random starts, and a configuration to rebuild it.
     A state-feedback law of a plant is a :class:`Controller`; the walking family's
     foot-placement law (:class:`~motionid.controllers.footplacement.FootPlacementController`)
-    is a law of its own shape."""
+    is a law of its own shape.
+
+    Rules 1-3 and 7-9, 11 and 12 of the module docstring are its contract."""
 
     name: str = "law"
-    #: Rule 12: IPOPT must regularize this law's Hessian in most iterations.
-    indefinite_hessian: bool = False
-    #: Rule 13: MUMPS scaling (ICNTL(8)) of a one-episode problem ...
-    mumps_scaling: int = 0
-    #: ... and of its random starts (None: ``mumps_scaling``).
-    random_start_mumps_scaling: int | None = None
-    #: Rule 14: a start at a simpler law's optimum takes that optimum's states.
-    nested_states: bool = True
-    #: Rule 15: settings that a configuration (:meth:`to_dict`) written before they existed
-    #: had, where they differ from today's defaults (:func:`controller_from_dict`).
-    legacy_config: ClassVar[Mapping[str, Any]] = MappingProxyType({})
-    #: Rule 16: random starts of this law converge (measured).
-    random_starts_converge: ClassVar[bool] = True
 
     @property
     @abstractmethod
@@ -160,14 +131,14 @@ class Law(ABC):
         """``{name: value}`` for a parameter vector."""
         return dict(zip(self.parameter_names, map(float, self.check_parameters(p)), strict=True))
 
-    def config_differences(self, other: Controller) -> set[str]:
+    def config_differences(self, other: Law) -> set[str]:
         """Settings of :meth:`to_dict` whose values differ between this law and ``other``."""
         mine, theirs = (json.loads(json.dumps(c.to_dict())) for c in (self, other))
         return {k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k)}
 
-    def parameters_from(self, saved: Controller, parameters: Any) -> np.ndarray | None:
+    def parameters_from(self, saved: Law, parameters: Any) -> np.ndarray | None:
         """This law's parameters for ``parameters`` of the same law configured as ``saved``
-        (rule 15): unchanged where the configurations agree, else None."""
+        (rule 12): unchanged where the configurations agree, else None."""
         return None if self.config_differences(saved) else self.check_parameters(parameters)
 
     def summary(self, p: Any) -> dict[str, float]:

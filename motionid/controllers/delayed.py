@@ -117,21 +117,6 @@ class LSCTD(Controller):
     n_tau = 2
 
     name = "lsctd"
-    #: its delayed gains times the delayed states are bilinear, as PD's are, but over four
-    #: times and 34 parameters: skipping IPOPT's unregularized factorization made a start on
-    #: 100 s 3.7x faster (BENCHMARKS.md, "One factorization fewer per iteration")
-    indefinite_hessian = True
-    #: from uniform random starts the dual infeasibility reaches 1e10 and the regularization
-    #: 1e7 within ten iterations; unscaled, MUMPS then delays so many pivots that one
-    #: factorization holds 20x the entries and takes minutes. Scaled (8), none did: 10 random
-    #: starts on 100 s, 3 converged and none stalled, against 1 of 8 and 2 stalls unscaled.
-    #: The start at the FPD optimum converges only unscaled (174 iterations, against 1000
-    #: without converging scaled; BENCHMARKS.md, "MUMPS stalls")
-    random_start_mumps_scaling = 8
-    #: from the FPD optimum's embedded gains and the *measured* states the start on 100 s
-    #: converged in 174 iterations; from the FPD optimum's states it did not in 1000, scaled or
-    #: not (BENCHMARKS.md, "MUMPS stalls")
-    nested_states = False
 
     def __init__(self, delays: Sequence[float] = (0.0, 0.06, 0.12, 0.18)) -> None:
         try:

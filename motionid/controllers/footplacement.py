@@ -123,12 +123,6 @@ class FootPlacementController(Law):
         [m/s^2].
     """
 
-    #: Whether the gait NLP skips IPOPT's unregularized factorizations by default
-    #: (``SolverOptions.skip_unperturbed``). IPOPT regularizes its Hessian in most iterations,
-    #: but on the 10 s acceptance problem skipping saved 3 % of the time and ended the start at
-    #: a 9 % higher objective (BENCHMARKS.md, "One factorization fewer per iteration"), so it
-    #: is off; ``skip_unperturbed=True`` turns it on.
-    indefinite_hessian: ClassVar[bool] = False
     name: ClassVar[str] = "foot-placement"
 
     path_x: SwingPath

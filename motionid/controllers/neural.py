@@ -28,7 +28,6 @@ Parameter order: ``w1_<h>_<i>`` (hidden unit h, input i), ``b1_<h>``, ``w2_<o>_<
 from __future__ import annotations
 
 from collections.abc import Sequence
-from types import MappingProxyType
 from typing import Any
 
 import casadi as ca
@@ -93,13 +92,6 @@ class NeuralNetwork(Controller):
     n_tau = 2
 
     name = "nn"
-    legacy_config = MappingProxyType({"hidden_scale": LEGACY_HIDDEN_SCALE})
-    #: the output weights times the hidden units are bilinear: the unregularized KKT matrix
-    #: has the wrong inertia from the first iteration on (see BENCHMARKS.md)
-    indefinite_hessian = True
-    #: Rule 16: 0 of 5 uniform and 0 of 3 small-weight random NN starts converged on 30 s
-    #: (BENCHMARKS.md "NN from random starts"); the FPD-nested start does.
-    random_starts_converge = False
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,

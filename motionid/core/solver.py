@@ -14,17 +14,10 @@ from motionid.errors import MotionIdError
 #: IPOPT settings of a start near an optimum (``SolverOptions.warm_start``).
 WARM_START = {"mu_init": 1e-5, "bound_push": 1e-8, "bound_frac": 1e-8}
 
-#: MUMPS settings of a problem with several episodes (unless overridden). The episodes share
-#: their initial state, so while the controller is unstable (the deterministic PD optimum on
-#: the bundled recording is) the KKT matrix spans many orders of magnitude, the dual
-#: infeasibility jumps to 1e10-1e11 in the first iteration, and MUMPS delays so many pivots
-#: that it reallocates memory and takes minutes per factorization. Scaling the matrix and
-#: accepting small pivots (IPOPT raises the pivot tolerance again when a solve is inaccurate)
-#: avoids that. PD from the deterministic optimum, bundled recording: 2 episodes on 100 s from
-#: the measured states, 27 iterations in 27 s (unscaled: 3 iterations, then the 120 s limit;
-#: scaled with the default pivot tolerance: the same); 3 episodes on 30 s, 123 iterations in
-#: 19 s (unscaled: 2 iterations in 182 s; scaled only: 4 iterations in 124 s). FPD with 2-4
-#: episodes on 30 s took 12-38 iterations in 1.2-7.7 s with every setting.
+#: MUMPS settings of a problem with several episodes (unless overridden): the episodes share
+#: their initial state, so while the law is unstable the KKT matrix spans many orders of
+#: magnitude and, unscaled, MUMPS delays pivots for minutes per factorization; scaling and
+#: accepting small pivots avoids that (BENCHMARKS.md, "Practical stability evaluation").
 MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 
 #: The values IPOPT accepts for ``mumps_scaling`` (MUMPS ICNTL(8)).
@@ -89,24 +82,17 @@ class SolverOptions:
     print_level : int
         IPOPT verbosity 0-12.
     warm_start : bool
-        The start is already near an optimum, e.g. a network set equal to a nested law's
-        optimum (``NN().embed_fpd``) with that optimum's states: IPOPT begins with the
-        barrier parameter at 1e-5 instead of 0.1 and moves the start only 1e-8 into its
-        bounds instead of 1e-2 (``mu_init``, ``bound_push``, ``bound_frac``). Off by default:
-        measured on the bundled recording from the FPD optimum's weights and states, NN on
-        10 / 20 / 30 s took 93 / 81 / 114 iterations against 132 / 116 / 128 without it, but on
-        20 s it ended in a worse local optimum (0.590 vs 0.546 deg), NNTD on 20 s took 396
-        against 369, and from the *measured* states it made NN on 30 s far slower.
+        The start is already near an optimum (e.g. a network embedding a nested law's optimum,
+        with its states): IPOPT begins with the barrier parameter at 1e-5 instead of 0.1 and
+        moves the start only 1e-8 into its bounds (``mu_init``, ``bound_push``,
+        ``bound_frac``). Off by default: fewer iterations, but worse local optima where
+        measured (BENCHMARKS.md, "NN identification: motionid vs opty").
     mumps_scaling : int, optional
         MUMPS's scaling of the KKT matrix (IPOPT's ``mumps_scaling``). ``None`` (default)
         chooses by the problem: with one episode the law's
-        (:attr:`~motionid.controllers.base.Controller.mumps_scaling`): 0 (off) for most,
-        whose unknowns and rows are already scaled to order one (MUMPS's automatic scaling 77
-        made FPD solves on the bundled recording about 7 times slower, 119 s vs 17 s for one
-        start, same optimum; PD unchanged), and 8 for LSCTD's random starts, which otherwise
-        stall MUMPS (:attr:`~motionid.controllers.base.Controller.random_start_mumps_scaling`;
-        its nested start converged only unscaled). Set, it applies to every start. With
-        several episodes see ``MULTI_EPISODE``.
+        (:class:`~motionid.core.hints.SolverHints`: 0, off, for most laws, whose unknowns and
+        rows are already scaled to order one; 8 for LSCTD's random starts); with several
+        episodes ``MULTI_EPISODE``. Set, it applies to every start.
     progress_every : float, optional
         Print a progress line (iteration, objective, constraint violation, elapsed time) to
         stderr at most every this many seconds during one solve [s]; ``None`` (default):
@@ -116,37 +102,24 @@ class SolverOptions:
         ``checkpoint_every`` seconds during a solve, and the last iterate when the solve ends
         without converging; ``{seed}`` in the name is replaced by the start's seed (needed
         with several starts). Resume with ``identify(..., start_from=path)``
-        (:mod:`motionid.core.checkpoint`). Standing problems only.
+        (:mod:`motionid.core.checkpoint`). Every family.
     checkpoint_every : float
         Least time between two checkpoint writes [s] (default 60).
     skip_unperturbed : bool, optional
         Start every iteration's factorization from the last Hessian regularization instead of
-        an unregularized one. ``None`` (default) leaves it to the law: on where its Hessian of
-        the Lagrangian is indefinite in most iterations
-        (:attr:`~motionid.controllers.base.Controller.indefinite_hessian`: the networks and
-        LSCTD; the walking identification follows it too, off by default).
-        IPOPT factorizes the KKT matrix unregularized first in every iteration and, when the
-        inertia is wrong (a Hessian that is not convex), factorizes it again with a
-        regularization, so with an indefinite Hessian that first factorization is always
-        wasted. No IPOPT option skips it; IPOPT does so by itself only once it has found the
-        Hessian *structurally* singular in three tests. ``transcribe`` (and the walking
-        transcription) therefore adds one unbounded unknown that enters nothing (an empty
-        row of the KKT matrix): the first iterations pay a few extra factorizations, every
-        later one starts from a third of the last regularization, and the unknown never
-        moves. Where the unregularized
-        factorization would have been accepted (PD's Hessian), the regularization added
-        instead decays by 3 per iteration; it changes the last iterations' path. Measured
-        per law in BENCHMARKS.md ("One factorization fewer per iteration").
+        an unregularized one. ``None`` (default) leaves it to the law
+        (:attr:`~motionid.core.hints.SolverHints.indefinite_hessian`: on for the networks and
+        LSCTD). With a Hessian that is indefinite in most iterations IPOPT's first,
+        unregularized factorization is always thrown away; no IPOPT option skips it, so the
+        NLP gets one unbounded unknown that enters nothing, which IPOPT takes for a
+        structurally singular Hessian (:func:`motionid.core.transcribed.build_solvers`).
+        BENCHMARKS.md, "One factorization fewer per iteration".
     stall_seconds : float, optional
         Watchdog on MUMPS stalls [s]; ``None`` turns it off. A forked start whose current
         iteration has lasted longer than ``stall_seconds`` and ``stall_factor`` times its
         mean iteration so far (after at least 3 iterations) is stopped and resumed from
         its last iterate with another MUMPS scaling (:func:`stall_scaling`), up to
-        ``stall_resumes`` times. On the bundled
-        recording an unscaled NNTD start on 100 s ran 861 iterations at about 5 s each, then
-        sat in one factorization for over 350 s at 5.6 GB; resumed from its iterate with
-        scaling 8 it ran 903 more iterations without a stall (BENCHMARKS.md, "MUMPS stalls").
-        Default 120.
+        ``stall_resumes`` times (BENCHMARKS.md, "MUMPS stalls"). Default 120.
     stall_factor : float
         See ``stall_seconds`` (default 20).
     stall_resumes : int
@@ -228,7 +201,7 @@ class SolverOptions:
             Episodes of the problem; above 1 the ``MULTI_EPISODE`` MUMPS settings apply.
         law_scaling : int
             MUMPS scaling of a one-episode problem unless ``mumps_scaling`` is set: the law's
-            (:attr:`~motionid.controllers.base.Controller.mumps_scaling`).
+            (:attr:`~motionid.core.hints.SolverHints.mumps_scaling`).
         """
         opts = {
             "tol": self.tol,

@@ -12,6 +12,7 @@ import numpy as np
 
 from motionid.controllers import Controller, make_controller
 from motionid.core.checkpoint import check_checkpoint_target
+from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
 from motionid.core.multistart import ProgressCallback, run_starts, start_parameters
 from motionid.core.solver import SolverOptions
@@ -43,7 +44,7 @@ def check_starts(starts: Any) -> int:
 
 
 def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool) -> None:
-    if starts and not nested and not ctrl.random_starts_converge:
+    if starts and not nested and not hints_for(ctrl).random_starts_converge:
         simpler = nested_start_name(ctrl)
         warnings.warn(MotionIdWarning(
             f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "

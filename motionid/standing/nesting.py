@@ -30,6 +30,12 @@ from motionid.errors import MotionIdError
 NESTS_IN: dict[str, tuple[str, ...]] = {"fpd": ("pd",), "table": ("pd",), "fpdtd": ("fpd",),
                                         "lsctd": ("fpd",), "nn": ("fpd",),
                                         "nntd": ("fpd", "nn")}
+#: Laws whose start at a simpler law's optimum begins from the *measured* states, not the
+#: optimum's state trajectory (the others: the networks need the optimum's states to be
+#: feasible). LSCTD from the FPD optimum's embedded gains and the measured states converged
+#: on 100 s in 174 iterations; from the FPD optimum's states it did not in 1000, scaled or
+#: not (BENCHMARKS.md, "MUMPS stalls").
+MEASURED_STATES = frozenset({"lsctd"})
 
 
 def nested_start_name(controller: Controller) -> str:
@@ -146,7 +152,7 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
 
     The states are the result's trajectory, or ``None`` (start from the measured states) where
     the law to identify is another one and does not take a simpler law's states
-    (:attr:`~motionid.controllers.base.Controller.nested_states`, rule 14).
+    (:data:`MEASURED_STATES`).
 
     Parameters
     ----------
@@ -168,7 +174,7 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
         raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
     parameters = embed(controller, str(inner), result["parameters"],
                        result.get("controller_config"))
-    if inner != controller.name and not controller.nested_states:
+    if inner != controller.name and controller.name in MEASURED_STATES:
         return parameters, None
     return parameters, states_on(result, label, np.asarray(time, dtype=float), state_names,
                                  episodes)

@@ -24,6 +24,7 @@ import numpy as np
 
 from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.core.assembly import Scatter, SharedNodeSum
+from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions
@@ -280,10 +281,11 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
+    hints = hints_for(ctrl)
     solvers = build_solvers(ctrl.name, functions, m, options, problem=pb, layout=layout,
-                            indefinite_hessian=ctrl.indefinite_hessian, episodes=M,
-                            law_scaling=ctrl.mumps_scaling,
-                            random_scaling=ctrl.random_start_mumps_scaling,
+                            indefinite_hessian=hints.indefinite_hessian, episodes=M,
+                            law_scaling=hints.mumps_scaling,
+                            random_scaling=hints.random_start_mumps_scaling,
                             objective_unit="deg²")
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(

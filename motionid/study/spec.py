@@ -492,7 +492,9 @@ def _controller(data: Any, where: str, starts: int, episodes: Any) -> Controller
         resolve_bounds(ctrl, bounds)
     except MotionIdError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
-    if not ctrl.random_starts_converge:
+    from motionid.core.hints import hints_for
+
+    if not hints_for(ctrl).random_starts_converge:
         from motionid.standing.nesting import nested_start_name
 
         warnings.warn(MotionIdWarning(

@@ -39,6 +39,7 @@ from motionid.controllers.footplacement import (
     inverse_kinematics,
     pelvis_relative_state,
 )
+from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.multistart import solve_start
 from motionid.core.solution import Solution
@@ -385,7 +386,7 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
                  "tracking": ca.Function("tracking", [z], [tracking])}
     label = "open-loop initialization" if fixed_parameters else ctrl.name
     solvers = build_solvers(label, functions, int(g.numel()), options, problem=problem,
-                            layout=layout, indefinite_hessian=ctrl.indefinite_hessian,
+                            layout=layout, indefinite_hessian=hints_for(ctrl).indefinite_hessian,
                             expressions=(z, f, g))
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)

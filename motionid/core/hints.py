@@ -1,0 +1,71 @@
+"""How the solver treats each law's NLP: settings measured per law, by the law's name.
+
+These are facts about IPOPT and MUMPS on a law's problems, not about the law, so they live next
+to the solver (not in the law contract, :mod:`motionid.controllers.base`). A law that is not in
+:data:`HINTS` gets :data:`DEFAULT`; add an entry (``HINTS["mylaw"] = SolverHints(...)``) for a
+law of your own once measured. The measurements are in BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class SolverHints:
+    """Per-law solver settings.
+
+    Attributes
+    ----------
+    indefinite_hessian : bool
+        IPOPT must regularize the law's Hessian of the Lagrangian in most iterations, so each
+        iteration's factorization begins from the last regularization
+        (:class:`~motionid.core.solver.SolverOptions` ``skip_unperturbed``).
+    mumps_scaling : int
+        MUMPS's scaling of the KKT matrix (ICNTL(8)) for one episode: 0 (off) unless the
+        law's starts drive the matrix over so many orders of magnitude that MUMPS delays most
+        pivots; ``SolverOptions.mumps_scaling`` overrides it.
+    random_start_mumps_scaling : int or None
+        The same for the law's random starts (None: ``mumps_scaling``).
+    random_starts_converge : bool
+        False where the law's random starts were measured not to converge:
+        :func:`motionid.identify` and a study file that lists the law then warn, naming the
+        simpler law to start from (:func:`motionid.standing.nesting.nested_start_name`).
+    """
+
+    indefinite_hessian: bool = False
+    mumps_scaling: int = 0
+    random_start_mumps_scaling: int | None = None
+    random_starts_converge: bool = True
+
+
+DEFAULT = SolverHints()
+
+#: The networks: output weights times hidden units are bilinear, so the unregularized KKT
+#: matrix has the wrong inertia from the first iteration on; 0 of 5 uniform and 0 of 3
+#: small-weight random NN starts converged on 30 s, the FPD-nested start does (BENCHMARKS.md,
+#: "NN from random starts").
+_NETWORK = SolverHints(indefinite_hessian=True, random_starts_converge=False)
+
+HINTS: dict[str, SolverHints] = {
+    "nn": _NETWORK,
+    "nntd": _NETWORK,
+    # delayed gains times delayed states are bilinear over four times and 34 parameters:
+    # skipping the unregularized factorization made a start on 100 s 3.7x faster (BENCHMARKS.md,
+    # "One factorization fewer per iteration"). From uniform random starts the dual
+    # infeasibility reaches 1e10 within ten iterations and, unscaled, MUMPS delays so many
+    # pivots that one factorization takes minutes; scaled (8), 10 random starts on 100 s
+    # stalled none, against 2 of 8 unscaled. The start at the FPD optimum converges only
+    # unscaled (BENCHMARKS.md, "MUMPS stalls").
+    "lsctd": SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8),
+    # the gait NLP is regularized in most iterations too, but on the 10 s acceptance problem
+    # skipping saved 3 % of the time and ended 9 % higher (BENCHMARKS.md, "One factorization
+    # fewer per iteration"), so it is off
+    "foot-placement": SolverHints(indefinite_hessian=False),
+}
+
+
+def hints_for(law: Any) -> SolverHints:
+    """The :class:`SolverHints` of ``law`` (by its ``name``), else :data:`DEFAULT`."""
+    return HINTS.get(str(getattr(law, "name", "")), DEFAULT)
