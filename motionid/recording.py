@@ -8,7 +8,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from motionid.errors import MotionIdError
-from motionid.lab.signals import lowpass
+from motionid.filters import lowpass
 from motionid.timeseries import TimeSeries
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from motionid.errors import MotionIdError
+from motionid.filters import lowpass
 from motionid.lab.inertial import artefact_variance_removed, fit_artefact_model
-from motionid.lab.signals import lowpass
 
 CHANNELS = ("FP1.ForX", "FP1.ForY", "FP1.MomZ")
 REGRESSORS = ("acc_x", "acc_y", "pitch_acc")

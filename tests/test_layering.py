@@ -20,11 +20,7 @@ ROOT = Path(motionid.__file__).parent
 
 #: Cycles between top-level parts of the package (``motionid.X``, a module or a package taken
 #: whole) that are known and still to be resolved; a new one fails the test.
-KNOWN_TOP_LEVEL_CYCLES = {
-    # recording.py filters with lab.signals.lowpass, lab.markers reads io.table.SignalTable and
-    # io builds Recording objects.
-    frozenset({"motionid.io", "motionid.lab", "motionid.recording"}),
-}
+KNOWN_TOP_LEVEL_CYCLES: set[frozenset[str]] = set()
 
 
 def _modules() -> dict[str, Path]:
@@ -182,3 +178,37 @@ def test_no_subcommand_module_imports_another():
         if m.startswith("motionid.cli.") and m not in gatherers | shared:
             wrong = {x for x in imported if x.startswith("motionid.cli") and x not in shared}
             assert not wrong, f"{m} imports {sorted(wrong)}"
+
+
+#: The layers of the package, lowest first: a part imports only from its own layer or below.
+LAYERS = [
+    {"motionid.errors", "motionid.filters", "motionid.timeseries", "motionid.swing_path"},
+    {"motionid.recording", "motionid.plants", "motionid.controllers", "motionid.core"},
+    {"motionid.io"},
+    {"motionid.lab"},
+    {"motionid.standing", "motionid.walking"},
+    {"motionid.identify", "motionid.progress"},
+    {"motionid.report"},
+    {"motionid.study", "motionid.demo"},
+    {"motionid.cli"},
+]
+
+
+def _layer(part: str) -> int:
+    return next(i for i, layer in enumerate(LAYERS) if part in layer)
+
+
+def test_every_top_level_part_has_a_layer():
+    parts = {_top(m) for m in MODULES} - {"motionid"}
+    assert parts == set().union(*LAYERS)
+
+
+def test_parts_import_only_downward_and_the_engine_knows_no_family():
+    upward = sorted((m, d) for m, deps in GRAPH.items() for d in deps
+                    if _top(m) != "motionid" and _top(d) != "motionid"
+                    and _layer(_top(d)) > _layer(_top(m)))
+    assert upward == []
+    core = {d for m, deps in GRAPH.items() if _top(m) == "motionid.core" for d in deps}
+    assert {_top(d) for d in core} <= {"motionid.core", "motionid.errors"}
+    for a, b in (("motionid.standing", "motionid.walking"), ("motionid.walking", "motionid.standing")):
+        assert not any(_top(d) == b for m, deps in GRAPH.items() if _top(m) == a for d in deps)

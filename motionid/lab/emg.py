@@ -15,7 +15,7 @@ import numpy as np
 from scipy import signal, stats
 
 from motionid.errors import MotionIdError
-from motionid.lab.signals import lowpass
+from motionid.filters import lowpass
 
 
 def envelope(x: np.ndarray, rate_hz: float, highpass_hz: float = 25.0, lowpass_hz: float = 6.0,

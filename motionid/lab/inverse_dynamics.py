@@ -6,7 +6,7 @@ his Table 4.1, ``motionid/data/BSP_DempsterWinter.txt``); the same model as the 
 greater trochanter, lateral knee epicondyle, lateral malleolus, heel, 5th metatarsal head), x
 forwards, y up, [m]; the ground reaction load on the foot (Fx, Fy [N], free moment Mz [N*m] about
 the global origin). Markers and loads are low-passed with the same zero-lag Butterworth filter
-(default 6 Hz, 2nd order, forward-backward as :func:`motionid.lab.signals.lowpass`), then
+(default 6 Hz, 2nd order, forward-backward as :func:`motionid.filters.lowpass`), then
 differentiated; Newton-Euler equations run from the foot up.
 
 Segments: thigh (trochanter to knee), shank (knee to malleolus), foot (heel to 5th metatarsal,
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from motionid.errors import MotionIdError
-from motionid.lab.signals import lowpass
+from motionid.filters import lowpass
 from motionid.plants.anthropometry import winter_segment_table
 
 #: Written into output headers and docs.

@@ -264,7 +264,7 @@ def platform_motion(table: SignalTable, names: tuple[str, ...] | list[str],
     used : list of str
         The markers averaged.
     """
-    from motionid.lab.signals import lowpass
+    from motionid.filters import lowpass
 
     used = [m for m in names if m in table.markers]
     if not used:
