@@ -21,8 +21,8 @@ import sys
 import numpy as np
 
 from motionid import multistart
+from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, NNTD
-from motionid.demo import bundled_recording
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from motionid.demo import bundled_recording
+from motionid.bundled import bundled_recording
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
 

@@ -31,8 +31,8 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import controller_from_dict
-from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.nesting import start_from
 from motionid.standing.nlp import transcribe

@@ -17,8 +17,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from motionid.bundled import bundled_recording  # noqa: E402
 from motionid.controllers import PD  # noqa: E402
-from motionid.demo import bundled_recording  # noqa: E402
 from motionid.plants import SegmentParameters, StandingPlant  # noqa: E402
 from motionid.standing.nlp import transcribe  # noqa: E402
 from motionid.standing.problem import IdentificationProblem  # noqa: E402

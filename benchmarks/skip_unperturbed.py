@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import LookupTable, make_controller
-from motionid.demo import bundled_recording
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.nesting import NESTS_IN

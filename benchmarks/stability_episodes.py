@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from motionid import identify
-from motionid.demo import bundled_recording
+from motionid.bundled import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.practical_stability import data_ranges, evaluate_stability
 

@@ -20,8 +20,8 @@ import statistics
 import sys
 import time
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import make_controller
-from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.practical_stability import data_ranges, evaluate_stability
 

@@ -38,8 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, LookupTable, make_controller
-from motionid.demo import bundled_recording
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.batch_simulate import simulate_batch

@@ -27,9 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from standing_controllers import held_out_rms  # noqa: E402
 
+from motionid.bundled import bundled_recording  # noqa: E402
 from motionid.controllers import FPD, NN, NNTD  # noqa: E402
 from motionid.core.solver import SolverOptions  # noqa: E402
-from motionid.demo import bundled_recording  # noqa: E402
 from motionid.identify import identify  # noqa: E402
 from motionid.plants import SegmentParameters, StandingPlant  # noqa: E402
 from motionid.standing.nesting import embed  # noqa: E402

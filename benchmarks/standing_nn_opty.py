@@ -175,8 +175,8 @@ def w_check(length: float) -> dict:
     import numpy as np
     import sympy as sm
 
+    from motionid.bundled import bundled_recording
     from motionid.core.solver import SolverOptions
-    from motionid.demo import bundled_recording
     from motionid.standing.nlp import transcribe
 
     ctrl = nn_controller()

@@ -15,38 +15,33 @@ from_truth=True, fast_init=True, solver_options={"tol": 1e-3, "acceptable_tol": 
 
 from __future__ import annotations
 
-import json
-from importlib import resources
 from typing import Any
 
-from motionid.walking.recording import WalkingRecording, read_walking_csv
+import motionid
+from motionid.bundled import bundled_walk
 
 
 def prepare(window: tuple[float, float] | None = None
-            ) -> tuple[WalkingRecording, dict[str, float]]:
+            ) -> tuple[motionid.WalkingRecording, dict[str, float]]:
     """The bundled walk (cut to ``window`` [s] when given) and its true parameters (SI units)."""
-    folder = resources.files("motionid") / "data" / "synthetic_walking_0.8"
-    with resources.as_file(folder) as path:
-        recording = read_walking_csv(path / "walking.csv")
-        truth = json.loads((path / "truth.json").read_text())["true"]
+    recording, truth = bundled_walk()
     return (recording if window is None else recording.window(*window)), truth
 
 
-def identify_foot_placement(recording: WalkingRecording, *, starts: int, seed: int,
+def identify_foot_placement(recording: motionid.WalkingRecording, *, starts: int, seed: int,
                             initial: list[dict[str, float]], fast_init: bool,
-                            solver_options: dict[str, Any]) -> Any:
-    """The one call of the walking identification (to become ``motionid.identify(recording,
-    "foot-placement", plant=GaitPlant(), ...)`` once that dispatches on the plant).
+                            solver_options: dict[str, Any]) -> motionid.Identification:
+    """The walking identification: :func:`motionid.identify` takes a walking recording to the
+    foot-placement law on the gait model, its starts in worker processes like standing ones.
 
     ``fast_init`` begins every start from the data-derived states in one solve, instead of from
-    an open-loop tracking solve and a first stage with the gains held (the default of
-    :func:`motionid.walking.identify.identify_walking`, slower but more robust).
+    an open-loop tracking solve and a first stage with the gains held (the default, slower but
+    more robust).
     """
-    from motionid.walking.identify import identify_walking
-
-    return identify_walking(recording, starts=starts, seed=seed, initial=initial,
-                            solver_options=solver_options,
-                            init="data" if fast_init else "open_loop", two_stage=not fast_init)
+    return motionid.identify(recording, "foot-placement", plant=motionid.GaitPlant(),
+                             starts=starts, seed=seed, initial=initial,
+                             solver_options=solver_options,
+                             init="data" if fast_init else "open_loop", two_stage=not fast_init)
 
 
 def main(window: tuple[float, float] | None = None, starts: int = 2, seed: int = 0,

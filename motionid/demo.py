@@ -8,12 +8,11 @@ from __future__ import annotations
 import json
 import sys
 import time
-from importlib import resources
 from pathlib import Path
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, make_controller
 from motionid.identify import Identification, identify
-from motionid.io import read_excerpt
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.progress import start_printer
 from motionid.recording import Recording
@@ -44,13 +43,6 @@ SOURCE_DET = {
             "kd_ankle_ankle": 68.84, "kd_ankle_hip": 47.65, "kp_hip_ankle": -105.74,
             "kp_hip_hip": 364.04, "kd_hip_ankle": 19.93, "kd_hip_hip": 23.44},
 }
-
-
-def bundled_recording() -> Recording:
-    """The bundled participant-5, trial-3 recording (50 Hz), 0-310 s."""
-    folder = resources.files("motionid").joinpath("data/wang2020_p5_t3")
-    with resources.as_file(folder) as path:
-        return read_excerpt(Path(path))
 
 
 def run_demo(output: Path, starts: int = 10, workers: int | None = None,

@@ -2,8 +2,8 @@
 
 import pytest
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import PD
-from motionid.demo import bundled_recording
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.nlp import transcribe
 from motionid.standing.problem import IdentificationProblem

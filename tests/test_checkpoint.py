@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from motionid import identify
+from motionid.bundled import bundled_recording
 from motionid.cli import main
 from motionid.core.checkpoint import checkpoint_path
 from motionid.core.solver import SolverOptions
-from motionid.demo import TRUE_PARAMETERS, bundled_recording
+from motionid.demo import TRUE_PARAMETERS
 from motionid.errors import MotionIdError
 
 

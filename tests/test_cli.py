@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from motionid.bundled import bundled_recording
 from motionid.cli import main
-from motionid.demo import bundled_recording
 
 
 def run(args, capsys):

@@ -187,7 +187,7 @@ LAYERS = [
     {"motionid.io"},
     {"motionid.lab"},
     {"motionid.standing", "motionid.walking"},
-    {"motionid.identify", "motionid.progress"},
+    {"motionid.identify", "motionid.progress", "motionid.bundled"},
     {"motionid.report"},
     {"motionid.study", "motionid.demo"},
     {"motionid.cli"},

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from motionid import identify
+from motionid.bundled import bundled_recording
 from motionid.cli import main
 from motionid.controllers import NN, LookupTable, make_controller
-from motionid.demo import TRUE_PARAMETERS, bundled_recording
+from motionid.demo import TRUE_PARAMETERS
 from motionid.errors import MotionIdError
 from motionid.standing.nesting import NESTS_IN, embed, start_from
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, NN
 from motionid.core.solver import MULTI_EPISODE, WARM_START, SolverOptions
-from motionid.demo import bundled_recording
 from motionid.errors import MotionIdError
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.nlp import transcribe

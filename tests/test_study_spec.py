@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from motionid.demo import bundled_recording
+from motionid.bundled import bundled_recording
 from motionid.errors import MotionIdError
 from motionid.io import write_csv
 from motionid.study import load_study, parse_study

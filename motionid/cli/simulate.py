@@ -32,8 +32,8 @@ def _parameters(name: str, ctrl, items: list[str] | None) -> dict[str, float]:
 
 def cmd_simulate(args) -> int:
     """``motionid simulate``: write the CSV, its comment carrying the truth, seed and segments."""
+    from motionid.bundled import bundled_recording
     from motionid.controllers import make_controller
-    from motionid.demo import bundled_recording
     from motionid.io import write_csv
     from motionid.standing.simulate import synthetic_recording
 

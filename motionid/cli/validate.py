@@ -20,7 +20,7 @@ from motionid.progress import start_printer
 
 def cmd_validate_standing(args) -> int:
     """``motionid validate standing``: print the table, write it and the figure to OUTPUT."""
-    from motionid.demo import bundled_recording
+    from motionid.bundled import bundled_recording
     from motionid.report.validation_plots import plot_validation
     from motionid.standing.validation import run_standing_validation
 
