@@ -75,31 +75,10 @@ LANDMARKS: tuple[str, ...] = ("hip", "right_knee", "right_ankle", "left_knee", "
 last_derivation_seconds: float | None = None
 
 
-@lru_cache(maxsize=1)
-def derive() -> dict:
-    """Derive the gait model's mass matrix, forcing, energies and point kinematics.
-
-    Returns
-    -------
-    dict
-        ``q``, ``u``: plain symbols of coordinates and speeds (9 each); ``params``: symbols in
-        :data:`PARAMETER_SYMBOLS` order; ``mass_matrix`` (9x9) and ``forcing`` (9x1) with
-        ``M(q) u' = forcing(q, u) + B tau + sum_p J_p^T F_p`` (forcing holds gravity and the
-        velocity-product terms); ``contact_positions`` (list of 2x1 [x, y] of
-        :data:`CONTACT_POINTS`) and ``contact_jacobians`` (2x9 each, velocity = J u);
-        ``landmarks``: dict of 2x1 positions of :data:`LANDMARKS`; ``com``: 2x1 whole-body
-        centre of mass; ``total_mass``; ``kinetic`` and ``gravity_potential`` energy [J]
-        (potential zero at y = 0); ``seconds``: derivation time.
-    """
-    global last_derivation_seconds
-    start = time.perf_counter()
-    t = me.dynamicsymbols._t
-    qs = me.dynamicsymbols(" ".join(f"q_{n}" for n in COORDINATES))
-    us = me.dynamicsymbols(" ".join(f"u_{n}" for n in COORDINATES))
-    p = dict(zip(PARAMETER_SYMBOLS, sm.symbols(" ".join(PARAMETER_SYMBOLS), real=True),
-                 strict=True))
+def _linkage(qs, us, p: dict) -> tuple:
+    """The seven segments on a floating hip: ground frame and origin, rigid bodies, gravity
+    loads and the named points (hip, knees, ankles, heels, toes)."""
     g = p["g"]
-
     ground = me.ReferenceFrame("N")
     origin = me.Point("O")
     origin.set_vel(ground, 0)
@@ -142,7 +121,35 @@ def derive() -> dict:
         body(lf, foot, ankle)
         points.update({f"{side}_knee": knee, f"{side}_ankle": ankle,
                        f"{side}_heel": heel, f"{side}_toe": toe})
+    return ground, origin, bodies, loads, points
 
+
+@lru_cache(maxsize=1)
+def derive() -> dict:
+    """Derive the gait model's mass matrix, forcing, energies and point kinematics.
+
+    Returns
+    -------
+    dict
+        ``q``, ``u``: plain symbols of coordinates and speeds (9 each); ``params``: symbols in
+        :data:`PARAMETER_SYMBOLS` order; ``mass_matrix`` (9x9) and ``forcing`` (9x1) with
+        ``M(q) u' = forcing(q, u) + B tau + sum_p J_p^T F_p`` (forcing holds gravity and the
+        velocity-product terms); ``contact_positions`` (list of 2x1 [x, y] of
+        :data:`CONTACT_POINTS`) and ``contact_jacobians`` (2x9 each, velocity = J u);
+        ``landmarks``: dict of 2x1 positions of :data:`LANDMARKS`; ``com``: 2x1 whole-body
+        centre of mass; ``total_mass``; ``kinetic`` and ``gravity_potential`` energy [J]
+        (potential zero at y = 0); ``seconds``: derivation time.
+    """
+    global last_derivation_seconds
+    start = time.perf_counter()
+    t = me.dynamicsymbols._t
+    qs = me.dynamicsymbols(" ".join(f"q_{n}" for n in COORDINATES))
+    us = me.dynamicsymbols(" ".join(f"u_{n}" for n in COORDINATES))
+    p = dict(zip(PARAMETER_SYMBOLS, sm.symbols(" ".join(PARAMETER_SYMBOLS), real=True),
+                 strict=True))
+    g = p["g"]
+
+    ground, origin, bodies, loads, points = _linkage(qs, us, p)
     kane = me.KanesMethod(ground, q_ind=list(qs), u_ind=list(us),
                           kd_eqs=[qi.diff(t) - ui for qi, ui in zip(qs, us, strict=True)])
     kane.kanes_equations(bodies, loads)
