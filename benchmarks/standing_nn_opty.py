@@ -43,18 +43,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import argparse  # noqa: E402
 import json  # noqa: E402
 import os  # noqa: E402
-import platform  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
-import standing_pd as spd  # noqa: E402  (sets the single-thread environment first)
 from standing_pd import (  # noqa: E402
     build_opty,
+    cross_check,
     git_state,
     ipopt_options,
     load_window,
     motionid_problem,
     peak_rss_mib,
+    run_header,
     run_worker,
     summarize,
     window_start,
@@ -242,41 +242,14 @@ def w_check(length: float) -> dict:
 
 def w_cross(length: float) -> dict:
     """Both tools from the common start, then each restarted from the other's end point."""
-    import numpy as np
-
     from motionid.core.solver import SolverOptions
     from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     pb = nn_problem(rec, w)
-    names = pb.controller.parameter_names
-    tp = transcribe(pb, SolverOptions())
     prob, hp = build_opty(pb, scaling="motionid", torque_law=nn_torque)
-
-    def m_entry(sol):
-        return {"objective_rad2": sol.objective, "iterations": sol.iterations,
-                "status": sol.status, "seconds": sol.seconds,
-                "parameters": dict(sol.parameters)}
-
-    def o_solve(free0):
-        t0 = time.perf_counter()
-        free, info = prob.solve(free0)
-        x, p = hp["unpack"](free)
-        return x, {"objective_rad2": float(np.mean((x[:, :2] - pb.measured) ** 2)),
-                   "iterations": hp["iterations"](), "ipopt_status": int(info["status"]),
-                   "seconds": time.perf_counter() - t0, "parameters": p}
-
-    p0 = nn_p0(length)
-    sol_m = tp.solve(np.array(p0))
-    x_o, o = o_solve(hp["pack"](np.clip(pb.initial_states, pb.state_lower, pb.state_upper),
-                                dict(zip(names, p0, strict=True))))
-    p_o = np.array([o["parameters"][n] for n in names])
-    sol_m_from_o = tp.solve(p_o, states=x_o[None])
-    _, o_from_m = o_solve(hp["pack"](sol_m.states[0], sol_m.parameters))
-    return {"tool": "cross", "length_s": length,
-            "motionid_from_P0": m_entry(sol_m), "opty_from_P0": o,
-            "motionid_from_opty_end_point": m_entry(sol_m_from_o),
-            "opty_from_motionid_optimum": o_from_m}
+    return cross_check(transcribe(pb, SolverOptions()), prob, hp, nn_p0(length), length,
+                       restarted="motionid_from_opty_end_point")
 
 
 WORKERS = {"motionid": w_motionid, "opty": w_opty, "check": w_check, "cross": w_cross}
@@ -429,19 +402,11 @@ def main(argv=None) -> int:
     if code_after != code_before:
         print("\nWARNING: motionid's code changed during the run.")
     if args.output:
-        import casadi
-        import opty
-
         doc = {
-            "benchmark": "benchmarks/standing_nn_opty.py",
-            "command": " ".join(["python", *sys.argv]),
-            "started_unix": started, "elapsed_s": time.time() - started,
-            "machine": {"platform": platform.platform(), "python": platform.python_version(),
-                        "cpu": spd._cpu_model(), "cpus": os.cpu_count(),
-                        "loadavg_at_end": list(os.getloadavg()),
-                        "loadavg_1min_after_runs": {"median": statistics.median(loads),
-                                                    "min": min(loads), "max": max(loads)}},
-            "versions": {"casadi": casadi.__version__, "opty": opty.__version__},
+            **run_header("benchmarks/standing_nn_opty.py", started,
+                         loadavg_at_end=list(os.getloadavg()),
+                         loadavg_1min_after_runs={"median": statistics.median(loads),
+                                                  "min": min(loads), "max": max(loads)}),
             "settings": {"controller": nn_controller().to_dict(), "start": args.start,
                          "P0": {L: nn_p0(L) for L in args.lengths},
                          "P0_rule": (f"numpy.random.default_rng({SEED}).uniform(-{HALF_RANGE}, "

@@ -430,39 +430,47 @@ def worker_check(length: float) -> dict:
     return out
 
 
-def worker_cross(length: float) -> dict:
-    """Solve both from P0, then restart each tool from the other tool's optimum."""
+def cross_check(tp, prob, hp, p0, length: float, restarted: str = "motionid_from_opty_optimum"
+                ) -> dict:
+    """Both tools from the parameter guess ``p0``, then each restarted from the other's end
+    point (``tp``: motionid's transcribed problem; ``prob``, ``hp``: opty's and its helpers)."""
     import numpy as np
 
+    pb = tp.problem
+    names = pb.controller.parameter_names
+
+    def m_entry(sol):
+        return {"objective_rad2": sol.objective, "iterations": sol.iterations,
+                "status": sol.status, "seconds": sol.seconds, "parameters": dict(sol.parameters)}
+
+    def o_solve(free0):
+        t0 = time.perf_counter()
+        free, info = prob.solve(free0)
+        x, p = hp["unpack"](free)
+        return x, {"objective_rad2": float(np.mean((x[:, :2] - pb.measured) ** 2)),
+                   "iterations": hp["iterations"](), "ipopt_status": int(info["status"]),
+                   "seconds": time.perf_counter() - t0, "parameters": p}
+
+    sol_m = tp.solve(np.array(p0))
+    x_o, o = o_solve(hp["pack"](np.clip(pb.initial_states, pb.state_lower, pb.state_upper),
+                                dict(zip(names, p0, strict=True))))
+    p_o = np.array([o["parameters"][n] for n in names])
+    sol_m_from_o = tp.solve(p_o, states=x_o[None])
+    _, o_from_m = o_solve(hp["pack"](sol_m.states[0], sol_m.parameters))
+    return {"tool": "cross", "length_s": length,
+            "motionid_from_P0": m_entry(sol_m), "opty_from_P0": o,
+            restarted: m_entry(sol_m_from_o), "opty_from_motionid_optimum": o_from_m}
+
+
+def worker_cross(length: float) -> dict:
+    """Solve both from P0, then restart each tool from the other tool's optimum."""
     from motionid.core.solver import SolverOptions
     from motionid.standing.nlp import transcribe
 
     rec, w = load_window(length)
     pb = motionid_problem(rec, w)
-    tp = transcribe(pb, SolverOptions())
     prob, hp = build_opty(pb, scaling="motionid")
-
-    def m_entry(sol):
-        return {"objective_rad2": sol.objective, "iterations": sol.iterations,
-                "status": sol.status, "parameters": dict(sol.parameters)}
-
-    def o_solve(free0):
-        free, info = prob.solve(free0)
-        x, p = hp["unpack"](free)
-        return x, {"objective_rad2": float(np.mean((x[:, :2] - pb.measured) ** 2)),
-                   "iterations": hp["iterations"](), "ipopt_status": int(info["status"]),
-                   "parameters": p}
-
-    sol_m = tp.solve(np.array(P0))
-    x_o, o = o_solve(hp["pack"](np.clip(pb.initial_states, pb.state_lower, pb.state_upper),
-                                dict(zip(PARAMETER_NAMES, P0, strict=True))))
-    p_o = np.array([o["parameters"][n] for n in PARAMETER_NAMES])
-    sol_m_from_o = tp.solve(p_o, states=x_o[None])
-    _, o_from_m = o_solve(hp["pack"](sol_m.states[0], sol_m.parameters))
-    return {"tool": "cross", "length_s": length,
-            "motionid_from_P0": m_entry(sol_m), "opty_from_P0": o,
-            "motionid_from_opty_optimum": m_entry(sol_m_from_o),
-            "opty_from_motionid_optimum": o_from_m}
+    return cross_check(transcribe(pb, SolverOptions()), prob, hp, P0, length)
 
 
 WORKERS = {"motionid": worker_motionid, "opty": lambda L: worker_opty(L, scaling="motionid"),
@@ -642,16 +650,8 @@ def main(argv=None) -> int:
         print("\nWARNING: motionid's code changed during the run (git HEAD or working tree); "
               "the measurements may mix versions.")
     if args.output:
-        import casadi
-        import opty
-
         doc = {
-            "benchmark": "benchmarks/standing_pd.py",
-            "command": " ".join(["python", *sys.argv]),
-            "started_unix": started, "elapsed_s": time.time() - started,
-            "machine": {"platform": platform.platform(), "python": platform.python_version(),
-                        "cpu": _cpu_model(), "cpus": os.cpu_count()},
-            "versions": {"casadi": casadi.__version__, "opty": opty.__version__},
+            **run_header("benchmarks/standing_pd.py", started),
             "settings": {"P0": P0, "ipopt_motionid": ipopt_options(),
                          "ipopt_opty": {**ipopt_options(),
                                         "hessian_approximation": "limited-memory"},
@@ -667,6 +667,19 @@ def main(argv=None) -> int:
         args.output.write_text(json.dumps(doc, indent=2))
         print(f"\nwrote {args.output}")
     return 0
+
+
+def run_header(script: str, started: float, **machine) -> dict:
+    """The common head of a result file: script, command, start [unix s] and elapsed time
+    [s], the machine (and ``machine`` extras) and the casadi and opty versions."""
+    import casadi
+    import opty
+
+    return {"benchmark": script, "command": " ".join(["python", *sys.argv]),
+            "started_unix": started, "elapsed_s": time.time() - started,
+            "machine": {"platform": platform.platform(), "python": platform.python_version(),
+                        "cpu": _cpu_model(), "cpus": os.cpu_count(), **machine},
+            "versions": {"casadi": casadi.__version__, "opty": opty.__version__}}
 
 
 def _cpu_model() -> str:
