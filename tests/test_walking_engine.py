@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_multistart import sabotage
+from test_multistart import sabotage, stall_at
 
 import motionid
 from motionid.core import multistart
@@ -55,6 +55,26 @@ def test_a_hung_walking_start_is_killed_and_recorded_and_the_others_finish(short
         assert s.states.shape == (1, pb.n_nodes, 18) and np.all(np.isfinite(s.states))
         assert s.extras["torques"].shape == (pb.n_nodes, 6)
         assert all(np.isfinite(v) and v < 0.2 for v in s.rms.values())  # [rad]
+
+
+def test_a_stalled_walking_start_is_resumed_from_its_last_iterate(short, tmp_path, capsys):
+    """The stall watchdog works on walking starts: a start stuck in iteration 5 (as in a MUMPS
+    factorization that delays pivots) is stopped and resumed from its last iterate with MUMPS
+    scaling 8, and its iterations count on."""
+    from motionid.core.solver import SolverOptions
+
+    pb, tw = short
+    undo = stall_at(tmp_path, 5, 120.0)  # in the callback of iteration 5: 4 are recorded
+    try:
+        opts = SolverOptions(stall_seconds=1.0, stall_factor=3.0)
+        (sol,) = run_starts(pb, [(0, start_parameters(pb, 0, 0))], opts, workers=1,
+                            transcribed=tw)
+    finally:
+        undo()
+    assert "resumed at iteration 4 with mumps_scaling 8 after iteration 5 ran" in sol.message
+    assert "MUMPS stall" in capsys.readouterr().err
+    assert sol.status == "Maximum_Iterations_Exceeded"
+    assert sol.iterations == 4 + SOLVER["max_iter"] and np.all(np.isfinite(sol.states))
 
 
 def test_walking_starts_run_side_by_side_with_checkpoints_and_resume(walk, tmp_path,
