@@ -47,6 +47,7 @@ import statistics  # noqa: E402
 import time  # noqa: E402
 
 from standing_pd import (  # noqa: E402
+    answer_as_worker,
     build_opty,
     cross_check,
     git_state,
@@ -326,9 +327,7 @@ def main(argv=None) -> int:
     if not args.worker:
         os.environ[WARM_ENV] = "1" if args.warm_start else "0"
     if args.worker:
-        tool, length = args.worker
-        print(json.dumps(WORKERS[tool](float(length))))
-        return 0
+        return answer_as_worker(args.worker, WORKERS)
 
     started = time.time()
     code_before = git_state()

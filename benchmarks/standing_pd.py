@@ -560,9 +560,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     if args.worker:
-        tool, length = args.worker
-        print(json.dumps(WORKERS[tool](float(length))))
-        return 0
+        return answer_as_worker(args.worker, WORKERS)
 
     started = time.time()
     code_before = git_state()
@@ -666,6 +664,14 @@ def main(argv=None) -> int:
         args.output.parent.mkdir(parents=True, exist_ok=True)
         args.output.write_text(json.dumps(doc, indent=2))
         print(f"\nwrote {args.output}")
+    return 0
+
+
+def answer_as_worker(worker: list[str], workers: dict) -> int:
+    """In a worker process (``--worker TOOL LENGTH``): run that tool's measurement and print
+    it as one JSON line for the driver."""
+    tool, length = worker
+    print(json.dumps(workers[tool](float(length))))
     return 0
 
 
