@@ -158,3 +158,11 @@ def test_a_result_of_another_format_or_a_newer_version_is_refused_by_name(tmp_pa
     path.write_text(json.dumps({"controller": "pd", **change}))
     with pytest.raises(MotionIdError, match=f"{path}: {message}"):
         read_result(path)
+
+
+def test_stability_refuses_a_walking_result_by_name(capsys):
+    from motionid.cli import main
+
+    assert main(["stability", str(DATA / "result_v1_walking.json")]) == 2
+    err = capsys.readouterr().err
+    assert "result_v1_walking.json: a walking result; motionid stability evaluates standing" in err

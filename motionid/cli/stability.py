@@ -12,11 +12,14 @@ from motionid.errors import MotionIdError
 
 
 def _read_result(path: Path) -> dict:
-    """The result JSON of ``motionid identify`` at ``path``, checked to have what is evaluated."""
-    try:
-        result = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise MotionIdError(f"{path}: cannot read an identification result ({exc})") from None
+    """The result JSON of ``motionid identify`` at ``path`` (any format version), checked to
+    be a standing result that has what is evaluated."""
+    from motionid.core.result_file import read_result
+
+    result, _ = read_result(path)
+    if result["family"] != "standing":
+        raise MotionIdError(f"{path}: a {result['family']} result; motionid stability evaluates "
+                            "standing controllers")
     for key in ("controller_config", "plant", "parameters", "problem"):
         if key not in result:
             raise MotionIdError(f"{path}: no {key!r}: not a 'motionid identify' result")
