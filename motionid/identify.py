@@ -82,8 +82,11 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     bounds : dict, optional
         ``{parameter: (lower, upper)}`` overriding the law's default bounds (SI units).
     solver_options : SolverOptions or dict, optional
-        IPOPT settings, progress lines, checkpoint, stall watchdog
-        (:class:`~motionid.core.solver.SolverOptions`).
+        IPOPT settings (:class:`~motionid.core.solver.SolverOptions`); a dict may also hold
+        the run's monitors (progress lines, checkpoint, stall watchdog:
+        :class:`~motionid.core.monitors.Monitors` fields).
+    monitors : Monitors, optional
+        The run's monitors, when not among ``solver_options``.
     initial : list of array or dict, optional
         Parameter guesses tried before the random starts (seeds -1, -2, ...).
     progress : callable, optional

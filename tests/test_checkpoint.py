@@ -9,7 +9,6 @@ from motionid import identify
 from motionid.bundled import bundled_recording
 from motionid.cli import main
 from motionid.core.checkpoint import checkpoint_path
-from motionid.core.solver import SolverOptions
 from motionid.demo import TRUE_PARAMETERS
 from motionid.errors import MotionIdError
 
@@ -82,7 +81,9 @@ def test_a_checkpoint_in_a_file_is_refused_before_solving(rec, tmp_path):
 def test_checkpoint_names_and_options():
     assert checkpoint_path("a/nntd_{seed}.json", -1).name == "nntd_-1.json"
     assert checkpoint_path("a/nntd.json", 4).name == "nntd.json"
-    assert SolverOptions(checkpoint="x.json").checkpoint_every == 60.0
+    from motionid.core.monitors import Monitors
+
+    assert Monitors(checkpoint="x.json").checkpoint_every == 60.0
 
 
 def test_cli_checkpoint_and_resume(tmp_path, capsys):

@@ -6,6 +6,7 @@ import time
 import numpy as np
 import pytest
 
+from motionid.core.monitors import Monitors
 from motionid.core.multistart import run_starts, start_parameters
 from motionid.identify import agreement
 
@@ -129,7 +130,6 @@ def stall_at(tmp_path, iteration, seconds, times=1, seed=None):
 
 
 def test_a_stalled_start_is_resumed_from_its_last_iterate_with_mumps_scaled(small, tmp_path, capsys):
-    from motionid.core.solver import SolverOptions
 
     pb, tp = small
     p0 = start_parameters(pb, 0, 0)
@@ -137,9 +137,9 @@ def test_a_stalled_start_is_resumed_from_its_last_iterate_with_mumps_scaled(smal
     assert plain.success and plain.iterations > 6
     undo = stall_at(tmp_path, 5, 30.0)  # in the callback of iteration 5: 4 are recorded
     try:
-        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0)
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0)
         t = time.monotonic()
-        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+        sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
         took = time.monotonic() - t
     finally:
         undo()
@@ -158,19 +158,18 @@ def test_a_start_that_stalls_again_is_recorded_and_its_iterate_checkpointed(reco
     import json
 
     from motionid.controllers import PD
-    from motionid.core.solver import SolverOptions
     from motionid.standing.nlp import transcribe
     from motionid.standing.problem import IdentificationProblem
 
     pb = IdentificationProblem.from_recording(recording.window(170.0, 175.0).filtered(6.0),
                                               plant, PD())
-    opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0,
-                         checkpoint=tmp_path / "cp_{seed}.json", checkpoint_every=1e6)
-    tp = transcribe(pb, opts)
+    opts = Monitors(stall_seconds=1.0, stall_factor=5.0,
+                    checkpoint=tmp_path / "cp_{seed}.json", checkpoint_every=1e6)
+    tp = transcribe(pb)
     undo = stall_at(tmp_path, 4, 30.0, times=2, seed=1)
     try:
         guesses = [(0, start_parameters(pb, 0, 0)), (1, start_parameters(pb, 0, 1))]
-        sols = run_starts(pb, guesses, opts, workers=2, transcribed=tp)
+        sols = run_starts(pb, guesses, monitors=opts, workers=2, transcribed=tp)
     finally:
         undo()
     assert sols[0].success and "resumed" not in sols[0].message  # the other start finished
@@ -187,15 +186,14 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     """Allowed two resumes, a start that stalls twice is resumed with scaling 8 and then 77
     and reaches the unstalled optimum, its iterations counted across the three runs; allowed
     none, its first stall ends it."""
-    from motionid.core.solver import SolverOptions
 
     pb, tp = small
     p0 = start_parameters(pb, 0, 0)
     plain = run_starts(pb, [(0, p0)], workers=1, transcribed=tp)[0]
     undo = stall_at(tmp_path, 4, 30.0, times=2)
     try:
-        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0, stall_resumes=2)
-        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=2)
+        sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
     finally:
         undo()
     assert sol.success, sol.message
@@ -208,8 +206,8 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     (tmp_path / "none").mkdir()
     undo = stall_at(tmp_path / "none", 4, 30.0)
     try:
-        opts = SolverOptions(stall_seconds=1.0, stall_factor=5.0, stall_resumes=0)
-        sol = run_starts(pb, [(0, p0)], opts, workers=1, transcribed=tp)[0]
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=0)
+        sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
     finally:
         undo()
     assert sol.status == "Stalled" and "not resumed (stall_resumes 0)" in sol.message
@@ -223,20 +221,18 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     ("stall_resumes", 1.5, "stall_resumes must be an integer >= 0, got 1.5"),
     ("stall_resumes", True, "stall_resumes must be an integer >= 0, got True")])
 def test_a_stall_setting_that_cannot_work_is_refused_by_name(name, value, message):
-    from motionid.core.solver import SolverOptions
     from motionid.errors import MotionIdError
 
     with pytest.raises(MotionIdError, match=message):
-        SolverOptions(**{name: value})
+        Monitors(**{name: value})
 
 
 def test_the_stall_rule_waits_for_three_iterations_and_compares_with_their_mean():
-    from motionid.core.solver import SolverOptions
 
-    o = SolverOptions(stall_seconds=60.0, stall_factor=20.0)
+    o = Monitors(stall_seconds=60.0, stall_factor=20.0)
     assert not o.is_stalled(2, 1000.0, 990.0)  # too early to know the pace
     assert not o.is_stalled(10, 150.0, 100.0)  # 100 s < 60 s and 20 x 5 s? 100 is not > 100
     assert o.is_stalled(10, 151.0, 101.0)
     assert not o.is_stalled(100, 1050.0, 90.0)  # 90 s against 20 x 9.6 s: slow, not stalled
     assert o.is_stalled(100, 100.0 + 61.0, 61.0)  # 61 s against 1 s iterations
-    assert not SolverOptions(stall_seconds=None).is_stalled(100, 1e6, 1e5)
+    assert not Monitors(stall_seconds=None).is_stalled(100, 1e6, 1e5)

@@ -80,15 +80,38 @@ def test_lsctd_random_starts_get_their_own_scaled_solver_and_given_guesses_the_p
     ({"skip_unperturbed": 1}, "skip_unperturbed must be True, False or None, got 1"),
     ({"hessian": "newton"}, "hessian must be 'exact' or 'limited-memory', got 'newton'"),
     ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
-    ({"progress_every": 0}, "progress_every must be a positive number of seconds or None, got 0"),
-    ({"progress_every": "1"}, "progress_every must be a positive number .* got '1'"),
-    ({"progress_every": True}, "progress_every must be a positive number .* got True"),
     ({"max_iter": True}, "max_iter must be a positive integer, got True"),
     ({"max_wall_time": True}, "max_wall_time must be positive, got True"),
 ])
 def test_bad_solver_options_name_the_setting(kwargs, message):
     with pytest.raises(MotionIdError, match=message):
         SolverOptions(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"progress_every": 0}, "progress_every must be a positive number of seconds or None, got 0"),
+    ({"progress_every": "1"}, "progress_every must be a positive number .* got '1'"),
+    ({"progress_every": True}, "progress_every must be a positive number .* got True"),
+])
+def test_bad_monitor_settings_name_the_setting(kwargs, message):
+    from motionid.core.monitors import Monitors, split_settings
+
+    with pytest.raises(MotionIdError, match=message):
+        Monitors(**kwargs)
+    with pytest.raises(MotionIdError, match=message):  # in one mapping with the IPOPT options
+        split_settings({"tol": 1e-6, **kwargs})
+
+
+def test_one_mapping_splits_into_ipopt_options_and_monitors():
+    from motionid.core.monitors import Monitors, split_settings
+
+    solver, monitors = split_settings({"tol": 1e-6, "stall_seconds": 30.0, "mu_init": 0.1,
+                                       "checkpoint": "c.json"}, defaults={"max_iter": 5})
+    assert (solver.tol, solver.max_iter, solver.extra) == (1e-6, 5, {"mu_init": 0.1})
+    assert monitors == Monitors(stall_seconds=30.0, checkpoint="c.json")
+    assert not hasattr(solver, "stall_seconds")
+    with pytest.raises(MotionIdError, match=r"monitor settings \['checkpoint'\] given both"):
+        split_settings({"checkpoint": "c.json"}, Monitors())
 
 
 def test_nn_started_from_the_fpd_optimum_fits_at_least_as_well_with_either_setting():
@@ -146,7 +169,9 @@ def test_progress_lines_during_a_solve_and_the_same_result_without_them(capsys):
     p0 = np.array([800, 40, 20, 5, 60, 200, 3, 8, 0, 0], float)
     quiet = transcribe(pb).solve(p0)
     assert capsys.readouterr().err == ""
-    tp = transcribe(pb, SolverOptions(progress_every=1e-9))
+    from motionid.core.monitors import Monitors
+
+    tp = transcribe(pb).monitored(Monitors(progress_every=1e-9))
     for seed in (4, 5):
         loud = tp.solve(p0, seed=seed)
         lines = capsys.readouterr().err.splitlines()

@@ -80,7 +80,8 @@ def test_truth_states_and_gains_are_a_local_optimum_noise_free(capsys):
     plant = GaitPlant()
     rec, info = generate_walking(speed=1.2, duration=3.0, seed=0, noise_deg=0.0, plant=plant)
     pb = walking_problem(rec, plant)
-    tw = transcribe_walking(pb, walking_solver_options({"max_iter": 500, "progress_every": 1e-9}))
+    solver, monitors = walking_solver_options({"max_iter": 500, "progress_every": 1e-9})
+    tw = transcribe_walking(pb, solver).monitored(monitors)
     names = pb.controller.parameter_names
     p = np.array([TRUE_PARAMETERS[k] for k in names])
     capsys.readouterr()

@@ -37,7 +37,7 @@ def walk():
 @pytest.fixture(scope="module")
 def short(walk):
     pb = walking_problem(walk, window=WINDOW, init="data", two_stage=False)
-    return pb, transcribe_walking(pb, walking_solver_options(SOLVER)).prepare()
+    return pb, transcribe_walking(pb, walking_solver_options(SOLVER)[0]).prepare()
 
 
 def test_a_hung_walking_start_is_killed_and_recorded_and_the_others_finish(short):
@@ -61,13 +61,13 @@ def test_a_stalled_walking_start_is_resumed_from_its_last_iterate(short, tmp_pat
     """The stall watchdog works on walking starts: a start stuck in iteration 5 (as in a MUMPS
     factorization that delays pivots) is stopped and resumed from its last iterate with MUMPS
     scaling 8, and its iterations count on."""
-    from motionid.core.solver import SolverOptions
+    from motionid.core.monitors import Monitors
 
     pb, tw = short
     undo = stall_at(tmp_path, 5, 120.0)  # in the callback of iteration 5: 4 are recorded
     try:
-        opts = SolverOptions(stall_seconds=1.0, stall_factor=3.0)
-        (sol,) = run_starts(pb, [(0, start_parameters(pb, 0, 0))], opts, workers=1,
+        opts = Monitors(stall_seconds=1.0, stall_factor=3.0)
+        (sol,) = run_starts(pb, [(0, start_parameters(pb, 0, 0))], monitors=opts, workers=1,
                             transcribed=tw)
     finally:
         undo()

@@ -25,6 +25,7 @@ import numpy as np
 from motionid.core.blas_threads import limit_blas_threads
 from motionid.core.families import transcribe_any
 from motionid.core.heartbeat import Heartbeat
+from motionid.core.monitors import Monitors
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions, stall_scaling
 from motionid.core.status import Status
@@ -57,9 +58,10 @@ def failed_solution(problem: Any, p0: np.ndarray, seed: int,
     )
 
 
-def _init_worker(problem: Any, options: SolverOptions) -> None:
+def _init_worker(problem: Any, options: SolverOptions, monitors: Monitors) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    _WORKER["transcribed"] = transcribe_any(problem, options).prepare()
+    _WORKER["transcribed"] = transcribe_any(problem, options).prepare(
+        monitors=monitors).monitored(monitors)
 
 
 def _solve_in_worker(p0: np.ndarray, seed: int) -> Solution:
@@ -165,15 +167,15 @@ def _resume_stalled(run: _Running, since: float, allowed: int
 
 def _run_forked(tp: TranscribedNLP, guesses: list[tuple[int, np.ndarray]], workers: int,
                 timeout: float, finish: Callable[[int, Solution], None],
-                options: SolverOptions | None = None) -> None:
+                monitors: Monitors) -> None:
     """One forked child per start (inherits the built NLP), at most ``workers`` at a time
     (with more than one, each child's BLAS gets one thread, see :mod:`motionid.core.blas_threads`);
     a child that overruns ``timeout`` is killed and a child that dies is recorded. With
-    ``options.stall_seconds``, a child stuck in one iteration is stopped and its start resumed
-    from its last iterate with another MUMPS scaling (:meth:`SolverOptions.is_stalled`), up to
-    ``options.stall_resumes`` times."""
+    ``monitors.stall_seconds``, a child stuck in one iteration is stopped and its start
+    resumed from its last iterate with another MUMPS scaling (:meth:`Monitors.is_stalled`), up
+    to ``monitors.stall_resumes`` times."""
     ctx = mp.get_context("fork")
-    watch = options is not None and options.stall_seconds is not None and tp.reporter is not None
+    watch = monitors.stall_seconds is not None and tp.reporter is not None
     pending = list(enumerate(guesses))
     running: dict[int, _Running] = {}
 
@@ -214,11 +216,11 @@ def _run_forked(tp: TranscribedNLP, guesses: list[tuple[int, np.ndarray]], worke
                 sol = failed_solution(tp.problem, p0, seed, Status.TIMEOUT,
                                       f"killed after {run.timeout:.0f} s (one IPOPT iteration "
                                       "overran the wall-time limit)")
-            elif watch and options.is_stalled(run.heartbeat.iterations,
+            elif watch and monitors.is_stalled(run.heartbeat.iterations,
                                               *(clock := run.heartbeat.seconds())):
                 since = clock[1]
                 run.proc.kill()
-                plan = _resume_stalled(run, since, options.stall_resumes)
+                plan = _resume_stalled(run, since, monitors.stall_resumes)
                 run.proc.join()
                 run.recv.close()
                 del running[i]
@@ -246,7 +248,8 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
                options: SolverOptions | None = None, workers: int | None = None,
                progress: ProgressCallback | None = None,
                transcribed: TranscribedNLP | None = None,
-               timeout: float | None = None) -> list[Solution]:
+               timeout: float | None = None, monitors: Monitors | None = None
+               ) -> list[Solution]:
     """Solve ``problem`` from each ``(seed, parameter guess)``; results in input order.
 
     Parameters
@@ -259,12 +262,16 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
         Called as ``progress(done, total, solution)`` when a start finishes.
     transcribed : TranscribedNLP, optional
         A ready NLP (skips construction).
+    monitors : Monitors, optional
+        Progress lines, checkpoint and stall watchdog of the starts (default ``Monitors()``:
+        the watchdog only).
     timeout : float, optional
         Seconds after which a start's worker process is killed and the start recorded as
         ``"Timeout"`` (default :func:`hard_timeout` of ``options.max_wall_time``; where this
         process may fork, with any number of workers).
     """
     options = options or SolverOptions()
+    monitors = monitors or Monitors()
     guesses = list(guesses)
     total = len(guesses)
     if workers is None:
@@ -283,7 +290,8 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
 
     timeout = timeout or hard_timeout(options.max_wall_time)
     if (workers <= 1 or total <= 1) and not can_fork():
-        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout)
+        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout, monitors)
+        tp.monitored(monitors)
         for i, (seed, p0) in enumerate(guesses):
             try:
                 sol = tp.solve(p0, seed=seed)
@@ -299,13 +307,14 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
         # IPOPT checks its wall-time limit only between iterations, and a start stuck in one
         # factorization (PD with 4 episodes from an unstable 3-episode optimum on the bundled
         # recording: over 30 min, 2.3 GB, with max_wall_time 1500 s) would hold the batch.
-        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout)
-        _run_forked(tp, guesses, min(workers, total), timeout, finish, options)
+        tp = (transcribed or transcribe_any(problem, options)).prepare(timeout, monitors)
+        _run_forked(tp.monitored(monitors), guesses, min(workers, total), timeout, finish,
+                    monitors)
         return results  # type: ignore[return-value]
 
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                             initargs=(problem, options)) as pool:
+                             initargs=(problem, options, monitors)) as pool:
         futures = {pool.submit(_solve_in_worker, p0, seed): i
                    for i, (seed, p0) in enumerate(guesses)}
         for fut in as_completed(futures):
@@ -329,11 +338,13 @@ def can_fork() -> bool:
 
 
 def solve_start(tp: TranscribedNLP, p0: np.ndarray, seed: int, timeout: float,
-                options: SolverOptions | None = None) -> Solution:
+                monitors: Monitors | None = None, options: SolverOptions | None = None
+                ) -> Solution:
     """Solve one start of a built NLP; failure is returned as data.
 
-    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here;
-    ``options`` (those ``tp`` was built with) set the stall watchdog.
+    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here,
+    watched by ``monitors`` (progress lines, checkpoint, stall watchdog); ``options`` are those
+    ``tp`` was built with (used where this process may not fork and a worker rebuilds it).
     """
     return run_starts(tp.problem, [(seed, p0)], options, workers=1, transcribed=tp,
-                      timeout=timeout)[0]
+                      monitors=monitors, timeout=timeout)[0]

@@ -1,8 +1,8 @@
-"""IPOPT options as a small validated object."""
+"""IPOPT and MUMPS options as a small validated object (what watches a run is
+:class:`motionid.core.monitors.Monitors`)."""
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,7 +56,7 @@ def with_probe(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, n_probe: in
             "ubx": np.r_[upper, free]}
 
 
-def _is_positive_number(v: Any) -> bool:
+def is_positive_number(v: Any) -> bool:
     """A positive int or float; ``True`` is not a number of seconds or iterations."""
     return isinstance(v, int | float) and not isinstance(v, bool) and v > 0
 
@@ -93,18 +93,6 @@ class SolverOptions:
         (:class:`~motionid.core.hints.SolverHints`: 0, off, for most laws, whose unknowns and
         rows are already scaled to order one; 8 for LSCTD's random starts); with several
         episodes ``MULTI_EPISODE``. Set, it applies to every start.
-    progress_every : float, optional
-        Print a progress line (iteration, objective, constraint violation, elapsed time) to
-        stderr at most every this many seconds during one solve [s]; ``None`` (default):
-        silent. Not an IPOPT option: CasADi's ``iteration_callback`` carries it.
-    checkpoint : str or path, optional
-        Write the current iterate (parameters and states) to this result file at most every
-        ``checkpoint_every`` seconds during a solve, and the last iterate when the solve ends
-        without converging; ``{seed}`` in the name is replaced by the start's seed (needed
-        with several starts). Resume with ``identify(..., start_from=path)``
-        (:mod:`motionid.core.checkpoint`). Every family.
-    checkpoint_every : float
-        Least time between two checkpoint writes [s] (default 60).
     skip_unperturbed : bool, optional
         Start every iteration's factorization from the last Hessian regularization instead of
         an unregularized one. ``None`` (default) leaves it to the law
@@ -114,19 +102,6 @@ class SolverOptions:
         NLP gets one unbounded unknown that enters nothing, which IPOPT takes for a
         structurally singular Hessian (:func:`motionid.core.transcribed.build_solvers`).
         BENCHMARKS.md, "One factorization fewer per iteration".
-    stall_seconds : float, optional
-        Watchdog on MUMPS stalls [s]; ``None`` turns it off. A forked start whose current
-        iteration has lasted longer than ``stall_seconds`` and ``stall_factor`` times its
-        mean iteration so far (after at least 3 iterations) is stopped and resumed from
-        its last iterate with another MUMPS scaling (:func:`stall_scaling`), up to
-        ``stall_resumes`` times (BENCHMARKS.md, "MUMPS stalls"). Default 120.
-    stall_factor : float
-        See ``stall_seconds`` (default 20).
-    stall_resumes : int
-        How many times one start is resumed after a stall (default 1), each time from its
-        last iterate with the other of MUMPS's scalings 8 and 77 (:func:`stall_scaling`);
-        the next stall ends it with status ``Stalled`` (and its iterate in the checkpoint,
-        where one is set). 0 records the first stall.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -140,13 +115,7 @@ class SolverOptions:
     print_level: int = 0
     warm_start: bool = False
     mumps_scaling: int | None = None
-    progress_every: float | None = None
-    checkpoint: str | os.PathLike | None = None
-    checkpoint_every: float = 60.0
     skip_unperturbed: bool | None = None
-    stall_seconds: float | None = 120.0
-    stall_factor: float = 20.0
-    stall_resumes: int = 1
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -155,7 +124,7 @@ class SolverOptions:
                 f"solver option hessian must be 'exact' or 'limited-memory', got {self.hessian!r}"
             )
         for name in ("tol", "acceptable_tol", "max_wall_time"):
-            if not _is_positive_number(getattr(self, name)):
+            if not is_positive_number(getattr(self, name)):
                 raise MotionIdError(f"solver option {name} must be positive, got {getattr(self, name)!r}")
         if not isinstance(self.warm_start, bool):
             raise MotionIdError(f"solver option warm_start must be True or False, got {self.warm_start!r}")
@@ -167,29 +136,7 @@ class SolverOptions:
                 f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "
                 f"got {self.mumps_scaling!r}"
             )
-        if self.progress_every is not None and not _is_positive_number(self.progress_every):
-            raise MotionIdError(
-                f"solver option progress_every must be a positive number of seconds or None, "
-                f"got {self.progress_every!r}"
-            )
-        if self.checkpoint is not None and not (isinstance(self.checkpoint, str | os.PathLike)
-                                                and os.fspath(self.checkpoint)):
-            raise MotionIdError(f"solver option checkpoint must be a file name or None, "
-                                f"got {self.checkpoint!r}")
-        if not _is_positive_number(self.checkpoint_every):
-            raise MotionIdError(f"solver option checkpoint_every must be a positive number of "
-                                f"seconds, got {self.checkpoint_every!r}")
-        if self.stall_seconds is not None and not _is_positive_number(self.stall_seconds):
-            raise MotionIdError(f"solver option stall_seconds must be a positive number of "
-                                f"seconds or None, got {self.stall_seconds!r}")
-        if not (_is_positive_number(self.stall_factor) and self.stall_factor >= 1):
-            raise MotionIdError(f"solver option stall_factor must be a number >= 1, "
-                                f"got {self.stall_factor!r}")
-        if not (isinstance(self.stall_resumes, int) and not isinstance(self.stall_resumes, bool)
-                and self.stall_resumes >= 0):
-            raise MotionIdError(f"solver option stall_resumes must be an integer >= 0, "
-                                f"got {self.stall_resumes!r}")
-        if not (_is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
+        if not (is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
     def ipopt(self, episodes: int = 1, law_scaling: int = 0) -> dict[str, Any]:
@@ -222,14 +169,6 @@ class SolverOptions:
             opts.update(WARM_START)
         opts.update(self.extra)
         return opts
-
-    def is_stalled(self, iterations: int, seconds: float, since_last: float) -> bool:
-        """Whether a start that has made ``iterations`` iterations in ``seconds`` [s] and has
-        spent ``since_last`` [s] in the current one is stalled (see ``stall_seconds``)."""
-        if self.stall_seconds is None or iterations < 3:
-            return False
-        mean = (seconds - since_last) / iterations
-        return since_last > max(self.stall_seconds, self.stall_factor * mean)
 
     def probe(self, indefinite_hessian: bool) -> bool:
         """Whether the NLP gets the unknown that makes IPOPT skip the unregularized

@@ -21,6 +21,7 @@ import numpy as np
 from motionid.core.checkpoint import Checkpoint
 from motionid.core.iteration_report import IterationReporter, casadi_name
 from motionid.core.layout import Layout
+from motionid.core.monitors import Monitors
 from motionid.core.solver import SolverOptions, ipopt_nlpsol, with_probe
 from motionid.core.status import Status
 from motionid.errors import MotionIdError
@@ -129,9 +130,25 @@ class TranscribedNLP:
         return replace(self, solver=solver, random_solver=None, ipopt_options=ipopt,
                        random_ipopt_options=None)
 
-    def prepare(self, timeout: float | None = None) -> TranscribedNLP:
+    def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
+                ) -> TranscribedNLP:
         """A copy ready for its starts: work shared by all starts of the problem that is
-        done once, before they run (default: none). ``timeout`` [s] bounds that work."""
+        done once, before they run (default: none). ``timeout`` [s] bounds that work;
+        ``monitors`` watch it (their checkpoint excepted)."""
+        return self
+
+    def monitored(self, monitors: Monitors) -> TranscribedNLP:
+        """This NLP with its iteration callback set to ``monitors`` for the next solves:
+        progress lines every ``monitors.progress_every`` seconds and the iterate written to
+        ``monitors.checkpoint`` (the stall watchdog's heartbeat is handed to it by the
+        forked start). Returns this object."""
+        if self.reporter is not None:
+            self.reporter.every = (None if monitors.progress_every is None
+                                   else float(monitors.progress_every))
+            self.reporter.checkpoint = (
+                None if monitors.checkpoint is None else
+                Checkpoint(monitors.checkpoint, monitors.checkpoint_every, self.problem,
+                           self.layout))
         return self
 
     def run_ipopt(self, z0: np.ndarray, seed: int, lower: np.ndarray | None = None,
@@ -198,8 +215,8 @@ def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int,
 
 
 def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: int,
-                  options: SolverOptions, *, problem: Any, layout: Layout,
-                  indefinite_hessian: bool = False, episodes: int = 1, law_scaling: int = 0,
+                  options: SolverOptions, *, indefinite_hessian: bool = False,
+                  episodes: int = 1, law_scaling: int = 0,
                   random_scaling: int | None = None, objective_unit: str = "",
                   expressions: tuple[ca.MX, ca.MX, ca.MX] | None = None) -> dict[str, Any]:
     """The solver fields of a :class:`TranscribedNLP` (``solver``, ``reporter``, ``n_probe``,
@@ -216,9 +233,8 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
     n_constraints : int
         Rows of the constraints.
     options : SolverOptions
-        IPOPT settings, progress lines, checkpoint and watchdog.
-    problem, layout
-        Where the checkpoint finds the trajectories and parameters of an iterate.
+        IPOPT settings. The solvers get one iteration callback, silent until a run sets its
+        monitors (:meth:`TranscribedNLP.monitored`).
     indefinite_hessian : bool
         The law's Hessian needs regularizing in most iterations (``SolverOptions.probe``).
     episodes, law_scaling, random_scaling
@@ -237,14 +253,10 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
         solver_opts["jac_g"] = derivatives["jac_g"]
         if options.hessian == "exact":
             solver_opts["hess_lag"] = derivatives["hess_lag"]
-    reporter = None
-    checkpoint = (None if options.checkpoint is None else
-                  Checkpoint(options.checkpoint, options.checkpoint_every, problem, layout))
-    if (options.progress_every is not None or checkpoint is not None
-            or options.stall_seconds is not None):  # the watchdog's heartbeat rides on it
-        reporter = IterationReporter(label, x.numel(), n_constraints, options.progress_every,
-                                     objective_unit=objective_unit, checkpoint=checkpoint)
-        solver_opts["iteration_callback"] = reporter
+    # progress lines, checkpoints and the watchdog's heartbeat ride on it, set per run
+    reporter = IterationReporter(label, x.numel(), n_constraints, None,
+                                 objective_unit=objective_unit)
+    solver_opts["iteration_callback"] = reporter
     ipopt = options.ipopt(episodes, law_scaling)
     name = casadi_name(label)
     solver = ipopt_nlpsol(name, nlp, {**solver_opts, "ipopt": ipopt})

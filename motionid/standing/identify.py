@@ -14,6 +14,7 @@ from motionid.controllers import Controller, make_controller
 from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
+from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import ProgressCallback, run_starts, start_parameters
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
@@ -78,6 +79,7 @@ def identify_standing(
     noise_seed: int = 0,
     bounds: dict[str, tuple[float, float]] | None = None,
     solver_options: SolverOptions | dict | None = None,
+    monitors: Monitors | None = None,
     initial: list | None = None,
     progress: ProgressCallback | None = None,
     initial_states: np.ndarray | None = None,
@@ -96,8 +98,7 @@ def identify_standing(
     plant = standing_plant(recording, plant)
     starts = check_starts((10 if start_from is None else 0) if starts is None else starts)
     _warn_random_network_starts(ctrl, starts, start_from is not None)
-    solver = (solver_options if isinstance(solver_options, SolverOptions)
-              else SolverOptions.from_mapping(solver_options))
+    solver, watch = split_settings(solver_options, monitors)
     problem = IdentificationProblem.from_recording(
         recording, plant, ctrl, nodes_per_second=nodes_per_second, scheme=scheme,
         episodes=episodes, process_noise=process_noise, noise_seed=noise_seed, bounds=bounds)
@@ -113,9 +114,10 @@ def identify_standing(
     tasks += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
     if not tasks:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")
-    if solver.checkpoint is not None:
-        check_checkpoint_target(solver.checkpoint, len(tasks))
-    solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress)
+    if watch.checkpoint is not None:
+        check_checkpoint_target(watch.checkpoint, len(tasks))
+    solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress,
+                           monitors=watch)
     return Identification.from_starts(problem, solutions)
 
 

@@ -282,7 +282,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
     hints = hints_for(ctrl)
-    solvers = build_solvers(ctrl.name, functions, m, options, problem=pb, layout=layout,
+    solvers = build_solvers(ctrl.name, functions, m, options,
                             indefinite_hessian=hints.indefinite_hessian, episodes=M,
                             law_scaling=hints.mumps_scaling,
                             random_scaling=hints.random_start_mumps_scaling,

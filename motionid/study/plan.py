@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import hard_timeout, start_parameters
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
@@ -50,6 +51,8 @@ class PlannedProblem:
         The built description (cheap; the NLP is built in the workers).
     solver : SolverOptions
         The options its starts are solved with (a family's defaults under the study's).
+    monitors : Monitors
+        What watches its starts (the study's progress, checkpoint and watchdog settings).
     """
 
     id: str
@@ -59,6 +62,7 @@ class PlannedProblem:
     starts: int
     problem: Any
     solver: SolverOptions
+    monitors: Monitors
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,8 @@ class StartTask:
         That parameter guess (SI units).
     solver : SolverOptions
         IPOPT options.
+    monitors : Monitors
+        Progress lines, checkpoint and stall watchdog.
     timeout : float
         Seconds after which the start's process is killed [s].
     problem : IdentificationProblem, WalkingProblem or None
@@ -89,6 +95,7 @@ class StartTask:
     seed: int
     initial: np.ndarray
     solver: SolverOptions
+    monitors: Monitors
     timeout: float
     problem: Any
 
@@ -129,7 +136,7 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     noise seeds); raises :class:`MotionIdError` for data that cannot make a problem."""
     cache: dict = {}
     prints: dict = {}
-    solver = SolverOptions.from_mapping(spec.solver)
+    solver, monitors = split_settings(spec.solver)
     problems: list[PlannedProblem] = []
     for rec in spec.recordings:
         data = _read(rec, cache)
@@ -159,7 +166,7 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
                     for noise_seed in seeds:
                         problems.append(_problem(spec, rec, part, plant, seg, win, ctrl_spec,
                                                  episodes, noise_seed, prints[rec.path],
-                                                 solver, len(seeds) > 1))
+                                                 solver, monitors, len(seeds) > 1))
     ids = [p.id for p in problems]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
@@ -168,12 +175,14 @@ def plan_study(spec: StudySpec) -> list[PlannedProblem]:
     return problems
 
 
-def _solver_description(solver: SolverOptions) -> dict[str, Any]:
-    """The solver options that change a problem's answer. The stall watchdog changes how a
-    start is run, not its problem: not part of the key, so that stores written before it
-    existed still resume."""
-    return {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__
-            if k not in ("stall_seconds", "stall_factor", "stall_resumes")}
+def _solver_description(solver: SolverOptions, monitors: Monitors) -> dict[str, Any]:
+    """The solver settings in a problem's key: the IPOPT options and, as in stores written
+    before the monitors had their own object (so that those still resume), the progress and
+    checkpoint settings. The stall watchdog changes how a start is run, not its problem."""
+    out = {k: getattr(solver, k) for k in SolverOptions.__dataclass_fields__}
+    out.update(progress_every=monitors.progress_every, checkpoint=monitors.checkpoint,
+               checkpoint_every=monitors.checkpoint_every)
+    return out
 
 
 def _key(description: dict[str, Any]) -> str:
@@ -182,7 +191,8 @@ def _key(description: dict[str, Any]) -> str:
 
 def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: StandingPlant,
              seg: dict, win, ctrl_spec: ControllerSpec, episodes: int, noise_seed: int,
-             data_print: str, solver: SolverOptions, several_seeds: bool) -> PlannedProblem:
+             data_print: str, solver: SolverOptions, monitors: Monitors, several_seeds: bool
+             ) -> PlannedProblem:
     ctrl = make_study_controller(ctrl_spec)
     try:
         pb = IdentificationProblem.from_recording(
@@ -202,7 +212,7 @@ def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: Standi
         "episodes": episodes, "noise_seed": noise_seed if episodes > 1 else None,
         "process_noise": spec.process_noise if episodes > 1 else None,
         "nodes_per_second": spec.nodes_per_second, "scheme": spec.scheme,
-        "solver": _solver_description(solver),
+        "solver": _solver_description(solver, monitors),
     }
     key = _key(description)
     parts = [rec.id]
@@ -219,14 +229,15 @@ def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: Standi
               "parameter_units": list(ctrl.parameter_units)}
     pid = "__".join(parts).replace("/", "_")
     return PlannedProblem(id=pid, key=key, description=description, labels=labels,
-                          starts=ctrl_spec.starts, problem=pb, solver=solver)
+                          starts=ctrl_spec.starts, problem=pb, solver=solver,
+                          monitors=monitors)
 
 
 def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording, win,
                      law: ControllerSpec, data_print: str) -> PlannedProblem:
     """One walking problem: the foot-placement law on a window of a walking recording, with
     the walking solver defaults under the study's solver options."""
-    solver = walking_solver_options(spec.solver)
+    solver, monitors = walking_solver_options(spec.solver)
     try:
         pb = walking_problem(data, window=win, bounds=law.bounds or None, **law.options)
     except MotionIdError as exc:
@@ -237,7 +248,7 @@ def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording
         "recording": {"path": str(rec.path), "sha256": data_print, "window": window},
         "controller": {"name": law.name, "options": law.options,
                        "bounds": {k: list(v) for k, v in law.bounds.items()}},
-        "plant": pb.plant.to_dict(), "solver": _solver_description(solver),
+        "plant": pb.plant.to_dict(), "solver": _solver_description(solver, monitors),
     }
     parts = [rec.id, *([f"w{win[0]:g}-{win[1]:g}"] if win is not None and len(rec.windows) > 1
                        else []), law.label, "e1"]
@@ -249,7 +260,7 @@ def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording
               "parameter_units": list(pb.controller.parameter_units)}
     return PlannedProblem(id="__".join(parts).replace("/", "_"), key=_key(description),
                           description=description, labels=labels, starts=law.starts,
-                          problem=pb, solver=solver)
+                          problem=pb, solver=solver, monitors=monitors)
 
 
 def start_tasks(spec: StudySpec, problem: PlannedProblem, starts: list[int] | None = None
@@ -259,5 +270,6 @@ def start_tasks(spec: StudySpec, problem: PlannedProblem, starts: list[int] | No
     timeout = spec.timeout or hard_timeout(solver.max_wall_time)
     wanted = range(problem.starts) if starts is None else starts
     return [StartTask(problem.id, problem.key, i, spec.seed,
-                      start_parameters(problem.problem, spec.seed, i), solver, timeout,
+                      start_parameters(problem.problem, spec.seed, i), solver,
+                      problem.monitors, timeout,
                       problem.problem) for i in wanted]

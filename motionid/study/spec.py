@@ -320,10 +320,10 @@ def parse_study(data: Any, base: Path, where: str = "study", output: str | Path 
 
 
 def _check_solver(solver: dict, where: str) -> None:
-    from motionid.core.solver import SolverOptions
+    from motionid.core.monitors import split_settings
 
     try:
-        SolverOptions.from_mapping(solver)
+        split_settings(solver)
     except TypeError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
     except MotionIdError as exc:

@@ -71,7 +71,7 @@ def transcribed(key: str, problem: Any, task: StartTask) -> TranscribedNLP:
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return _CACHE[key]
-    tp = transcribe_any(problem, task.solver).prepare(task.timeout)
+    tp = transcribe_any(problem, task.solver).prepare(task.timeout, task.monitors)
     _CACHE[key] = tp
     while len(_CACHE) > CACHE_SIZE:
         _CACHE.popitem(last=False)
@@ -132,4 +132,5 @@ def execute(task: StartTask, problem: Any = None) -> dict[str, Any]:
     except Exception as exc:  # noqa: BLE001 - a problem that cannot be built fails its starts
         return failed_record(task, "Exception", f"building the NLP: {type(exc).__name__}: {exc}")
     build = time.perf_counter() - t0
-    return record(task, solve_start(tp, task.initial, task.start, task.timeout, task.solver), build)
+    sol = solve_start(tp, task.initial, task.start, task.timeout, task.monitors, task.solver)
+    return record(task, sol, build)

@@ -23,6 +23,7 @@ import numpy as np
 from motionid.controllers.footplacement import FootPlacementController
 from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.identification import Identification
+from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_parameters
 from motionid.core.result_file import read_result
 from motionid.core.solver import SolverOptions
@@ -37,11 +38,11 @@ from motionid.walking.transcription import transcribe_walking
 DEFAULT_SOLVER = {"tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 1500, "max_wall_time": 1800.0}
 
 
-def walking_solver_options(solver_options: SolverOptions | dict | None) -> SolverOptions:
-    """:data:`DEFAULT_SOLVER` under the given fields (a ``SolverOptions`` is taken as is)."""
-    if isinstance(solver_options, SolverOptions):
-        return solver_options
-    return SolverOptions.from_mapping({**DEFAULT_SOLVER, **(solver_options or {})})
+def walking_solver_options(solver_options: SolverOptions | dict | None = None,
+                           monitors: Monitors | None = None) -> tuple[SolverOptions, Monitors]:
+    """IPOPT settings (:data:`DEFAULT_SOLVER` under the given fields; a ``SolverOptions`` is
+    taken as is) and run monitors (:func:`~motionid.core.monitors.split_settings`)."""
+    return split_settings(solver_options, monitors, DEFAULT_SOLVER)
 
 
 def walking_start_from(source: Any, problem: WalkingProblem
@@ -80,6 +81,7 @@ def identify_walking(
     window: tuple[float, float] | None = None,
     bounds: dict[str, tuple[float, float]] | None = None,
     solver_options: SolverOptions | dict | None = None,
+    monitors: Monitors | None = None,
     initial: list | None = None,
     progress: ProgressCallback | None = None,
     start_from: str | Path | dict | Identification | None = None,
@@ -111,6 +113,9 @@ def identify_walking(
         :class:`~motionid.core.solver.SolverOptions` fields (``tol``, ``max_iter``,
         ``checkpoint``, ``progress_every``, ...) or raw IPOPT options by name, over
         :data:`DEFAULT_SOLVER`; invalid values are rejected by name.
+    monitors : Monitors, optional
+        Progress lines, checkpoint and stall watchdog, when not given among
+        ``solver_options``.
     initial : list of dict, optional
         Extra parameter guesses tried first (seeds -1, -2, ...).
     progress : callable, optional
@@ -146,7 +151,7 @@ def identify_walking(
     starts = (10 if start_from is None else 0) if starts is None else starts
     if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 0:
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
-    solver = walking_solver_options(solver_options)
+    solver, watch = walking_solver_options(solver_options, monitors)
     pb = walking_problem(recording, plant, law, window=window, bounds=bounds, effort=effort,
                          smoothness=smoothness, init=init, two_stage=two_stage)
     ctrl = pb.controller
@@ -160,10 +165,10 @@ def identify_walking(
     tasks += [(i, start_parameters(pb, seed, i)) for i in range(starts)]
     if not tasks:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")
-    if solver.checkpoint is not None:
-        check_checkpoint_target(solver.checkpoint, len(tasks))
-    tw = transcribe_walking(pb, solver).prepare(hard_timeout(solver.max_wall_time))
+    if watch.checkpoint is not None:
+        check_checkpoint_target(watch.checkpoint, len(tasks))
+    tw = transcribe_walking(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,
-                           transcribed=tw)
+                           transcribed=tw, monitors=watch)
     extras = {} if tw.open_loop is None else {"open_loop_initialization": tw.open_loop}
     return Identification.from_starts(pb, solutions, **extras)

@@ -41,6 +41,7 @@ from motionid.controllers.footplacement import (
 )
 from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
+from motionid.core.monitors import Monitors
 from motionid.core.multistart import solve_start
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions
@@ -229,12 +230,13 @@ class TranscribedWalking(TranscribedNLP):
         pb = self.problem
         return self.nodes(initial_states(pb.plant, pb.time, pb.measured))
 
-    def prepare(self, timeout: float | None = None) -> TranscribedWalking:
+    def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
+                ) -> TranscribedWalking:
         """With ``init="open_loop"``: one tracking solve with every joint driven by open-loop
         torques (no controller, effort weight :data:`OPEN_LOOP_EFFORT`), in a forked process
-        killed after ``timeout`` [s], turns the data-derived states into dynamically consistent
-        ones that every start begins from. Done once; a problem with ``start_nodes`` or
-        ``init="data"`` needs none."""
+        killed after ``timeout`` [s] and watched by ``monitors`` (without their checkpoint),
+        turns the data-derived states into dynamically consistent ones that every start begins
+        from. Done once; a problem with ``start_nodes`` or ``init="data"`` needs none."""
         pb = self.problem
         if self.start is not None:
             return self
@@ -243,9 +245,10 @@ class TranscribedWalking(TranscribedNLP):
             return replace(self, start=np.asarray(start, dtype=float))
         sch0 = replace(pb.schedule, kind=np.zeros_like(pb.schedule.kind))
         pb0 = replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT))
-        options = replace(self.options or SolverOptions(), checkpoint=None)
+        options = self.options or SolverOptions()
         tw0 = transcribe_walking(pb0, options, fixed_parameters=True)
-        sol = solve_start(tw0, 0.5 * (pb.lower + pb.upper), 0, timeout or 1e9, options)
+        watch = replace(monitors or Monitors(), checkpoint=None)
+        sol = solve_start(tw0, 0.5 * (pb.lower + pb.upper), 0, timeout or 1e9, watch, options)
         start = self.data_nodes()
         if sol.success:
             start[:, :NX] = sol.states[0]
@@ -385,8 +388,8 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
                  "constraints": ca.Function("g", [z], [g]),
                  "tracking": ca.Function("tracking", [z], [tracking])}
     label = "open-loop initialization" if fixed_parameters else ctrl.name
-    solvers = build_solvers(label, functions, int(g.numel()), options, problem=problem,
-                            layout=layout, indefinite_hessian=hints_for(ctrl).indefinite_hessian,
+    solvers = build_solvers(label, functions, int(g.numel()), options,
+                            indefinite_hessian=hints_for(ctrl).indefinite_hessian,
                             expressions=(z, f, g))
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
