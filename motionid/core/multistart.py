@@ -138,7 +138,7 @@ def _resume_stalled(run: _Running, since: float, allowed: int
     """The problem, parameters and states to resume a stalled start with, its remaining wall
     time [s], a note for its message and what the resumed run carries (its
     :attr:`_Running.resumes`); or why it cannot be resumed (``allowed``: resumes per start,
-    ``SolverOptions.stall_resumes``)."""
+    ``Monitors.stall_resumes``)."""
     tp, hb = run.tp, run.heartbeat
     k = hb.iterations
     elapsed = time.monotonic() - run.t0
