@@ -107,8 +107,9 @@ def test_walking_starts_run_side_by_side_with_checkpoints_and_resume(walk, tmp_p
     assert nodes.shape == (pb.n_nodes, NW)
     np.testing.assert_allclose(nodes[:, 2], ck["trajectory"]["trunk"])
     np.testing.assert_allclose(p, list(ck["parameters"].values()))
-    again = motionid.identify(walk, start_from=tmp_path / "fp_1.json", workers=1, **QUICK,
-                              solver_options=SOLVER)
+    again = motionid.identify(walk, start_from=tmp_path / "fp_1.json", workers=1,
+                              window=WINDOW, init="data", solver_options=SOLVER)
+    assert again.problem.two_stage is False  # a resumed start goes on in one stage
     (s,) = again.starts
     assert s.seed == -1 and s.initial_parameters == pytest.approx(ck["parameters"])
     np.testing.assert_allclose(again.problem.start_nodes, nodes)  # every solve begins there

@@ -88,7 +88,7 @@ def identify_walking(
     effort: float = 1e-6,
     smoothness: float = 0.0,
     init: str = "open_loop",
-    two_stage: bool = True,
+    two_stage: bool | None = None,
 ) -> Identification:
     """Identify the foot-placement controller by multi-start direct collocation.
 
@@ -135,9 +135,10 @@ def identify_walking(
         dynamically consistent ones; each start then begins from those states and torques,
         with the reference angles on the closed-form IK of its swing targets. ``"data"``: each
         start begins from the data-derived states, zero torques and tied references.
-    two_stage : bool
-        Default True: each start first solves for the states with its gains held fixed, then
-        frees the gains from there.
+    two_stage : bool, optional
+        Each start first solves for the states with its gains held fixed, then frees the
+        gains from there. Default: yes, except when ``start_from`` gives a trajectory (a
+        resumed start goes on from its iterate in one stage).
 
     Returns
     -------
@@ -153,14 +154,14 @@ def identify_walking(
         raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
     solver, watch = walking_solver_options(solver_options, monitors)
     pb = walking_problem(recording, plant, law, window=window, bounds=bounds, effort=effort,
-                         smoothness=smoothness, init=init, two_stage=two_stage)
+                         smoothness=smoothness, init=init, two_stage=two_stage is not False)
     ctrl = pb.controller
     guesses = [ctrl.check_parameters(g) for g in (initial or [])]
     if start_from is not None:
         p, nodes = walking_start_from(start_from, pb)
         guesses.insert(0, p)
         if nodes is not None:
-            pb = replace(pb, start_nodes=nodes)
+            pb = replace(pb, start_nodes=nodes, two_stage=bool(two_stage))
     tasks = [(-(i + 1), g) for i, g in enumerate(guesses)]
     tasks += [(i, start_parameters(pb, seed, i)) for i in range(starts)]
     if not tasks:
