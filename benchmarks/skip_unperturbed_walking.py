@@ -20,8 +20,8 @@ import platform
 import time
 from pathlib import Path
 
+from motionid.io.walking_csv import read_walking_csv
 from motionid.walking.identify import identify_walking
-from motionid.walking.recording import read_walking_csv
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
 

@@ -12,12 +12,13 @@ from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
 from motionid.identify import Identification, identify
 from motionid.io import read_recording
+from motionid.io.walking_csv import read_walking_csv
 from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.plants.gait import GaitPlant
 from motionid.recording import Recording
 from motionid.standing.nlp import transcribe
 from motionid.standing.problem import IdentificationProblem
-from motionid.walking.recording import WalkingRecording, read_walking_csv
+from motionid.walking_recording import WalkingRecording
 
 __version__ = "0.1.0"
 

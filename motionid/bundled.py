@@ -13,8 +13,9 @@ from importlib import resources
 from pathlib import Path
 
 from motionid.io.excerpt import read_excerpt
+from motionid.io.walking_csv import read_walking_csv
 from motionid.recording import Recording
-from motionid.walking.recording import WalkingRecording, read_walking_csv
+from motionid.walking_recording import WalkingRecording
 
 
 def bundled_recording() -> Recording:

@@ -11,7 +11,7 @@ from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
 from motionid.standing.identify import identify_standing
 from motionid.walking.identify import identify_walking
-from motionid.walking.recording import WalkingRecording
+from motionid.walking_recording import WalkingRecording
 
 __all__ = ["AGREEMENT", "Identification", "agreement", "family_of", "identify", "write_json"]
 
@@ -49,7 +49,7 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     The family follows the data: a :class:`~motionid.recording.Recording` of standing on a
     moving platform identifies a standing-balance law
     (:func:`~motionid.standing.identify.identify_standing`), a
-    :class:`~motionid.walking.recording.WalkingRecording` the foot-placement law
+    :class:`~motionid.walking_recording.WalkingRecording` the foot-placement law
     (:func:`~motionid.walking.identify.identify_walking`). Every start runs on the engine's
     multistart runner (:func:`~motionid.core.multistart.run_starts`): in forked worker
     processes, each killed when it overruns its wall-time limit, stalled starts resumed, failed

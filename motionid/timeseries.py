@@ -1,7 +1,7 @@
 """The time-series base of the data objects: one time vector and the samples that go with it.
 
 :class:`TimeSeries` owns what :class:`~motionid.recording.Recording`,
-:class:`~motionid.walking.recording.WalkingRecording` and :class:`~motionid.io.table.SignalTable`
+:class:`~motionid.walking_recording.WalkingRecording` and :class:`~motionid.signal_table.SignalTable`
 share: the checks of the time vector and of each per-sample column, :meth:`~TimeSeries.window`,
 :attr:`~TimeSeries.duration`, :attr:`~TimeSeries.rate_hz`, interpolation at other times and
 :meth:`~TimeSeries.resampled`. A subclass is a frozen dataclass with a ``meta`` dict field; it

@@ -183,9 +183,11 @@ def test_no_subcommand_module_imports_another():
 #: The layers of the package, lowest first: a part imports only from its own layer or below.
 LAYERS = [
     {"motionid.errors", "motionid.filters", "motionid.timeseries", "motionid.swing_path"},
-    {"motionid.recording", "motionid.plants", "motionid.controllers", "motionid.core"},
-    {"motionid.io"},
+    {"motionid.recording", "motionid.signal_table", "motionid.plants", "motionid.controllers",
+     "motionid.core"},
     {"motionid.lab"},
+    {"motionid.walking_recording"},
+    {"motionid.io"},
     {"motionid.standing", "motionid.walking"},
     {"motionid.identify", "motionid.progress", "motionid.bundled"},
     {"motionid.report"},

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from motionid.errors import MotionIdError
-from motionid.io.table import SignalTable
 from motionid.recording import Recording
+from motionid.signal_table import SignalTable
 from motionid.timeseries import TimeSeries, check_time
 from motionid.walking import reference
-from motionid.walking.recording import WalkingRecording
+from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 T = np.arange(201) / 100.0  # 0-2 s at 100 Hz
 
@@ -21,7 +21,7 @@ def recording() -> Recording:
 
 
 def walking() -> WalkingRecording:
-    ang = {a: 0.1 * np.sin(T + i) for i, a in enumerate(reference.ANGLE_NAMES)}
+    ang = {a: 0.1 * np.sin(T + i) for i, a in enumerate(ANGLE_NAMES)}
     return WalkingRecording(T, ang, -1.2 * np.ones(T.size), reference.stance_timeline(T, 1.2),
                             meta={"source": "walk.csv"})
 

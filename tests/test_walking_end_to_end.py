@@ -12,7 +12,7 @@ from motionid.errors import MotionIdError
 from motionid.walking import reference
 from motionid.walking.identify import identify_walking
 from motionid.walking.problem import r_squared
-from motionid.walking.recording import WalkingRecording
+from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 
 def test_r_squared_known_answer():
@@ -26,7 +26,7 @@ def test_r_squared_known_answer():
 
 def test_window_without_complete_swing_is_rejected():
     t = np.arange(0, 0.4, 0.02)
-    ang = dict(zip(reference.ANGLE_NAMES, reference.reference_angles(t, 1.2).T, strict=True))
+    ang = dict(zip(ANGLE_NAMES, reference.reference_angles(t, 1.2).T, strict=True))
     rec = WalkingRecording(t, ang, -1.2 * np.ones(t.size), reference.stance_timeline(t, 1.2))
     with pytest.raises(MotionIdError, match="no complete swing"):
         identify_walking(rec, starts=1)
@@ -104,7 +104,7 @@ def test_bundled_synthetic_walking_gains_recovered():
     P2 1.124 (+2.2 %), R^2 0.9994, 745 iterations, 8 min plus a 17 min open-loop stage."""
     from pathlib import Path
 
-    from motionid.walking.recording import read_walking_csv
+    from motionid.io.walking_csv import read_walking_csv
 
     data = Path(__file__).parent / "data"
     rec = read_walking_csv(data / "synthetic_walking_0.8.csv")

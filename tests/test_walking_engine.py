@@ -17,9 +17,9 @@ from motionid.core.multistart import run_starts, start_parameters
 from motionid.core.result_file import RESULT_VERSION, read_result
 from motionid.core.status import Status
 from motionid.errors import MotionIdError
+from motionid.io.walking_csv import read_walking_csv
 from motionid.walking.identify import walking_solver_options, walking_start_from
 from motionid.walking.problem import NW, walking_problem
-from motionid.walking.recording import read_walking_csv
 from motionid.walking.transcription import transcribe_walking
 
 DATA = Path(__file__).parent / "data"

@@ -9,14 +9,15 @@ import pytest
 from motionid.controllers.footplacement import inverse_kinematics, pelvis_relative_state
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
+from motionid.io.walking_csv import read_walking_csv
 from motionid.plants.gait import GaitPlant
 from motionid.walking import reference
 from motionid.walking.problem import NTAU, NW, NX, WalkingProblem
-from motionid.walking.recording import WalkingRecording, read_walking_csv
 from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import Swing, schedule_nodes, swings_from_stance
 from motionid.walking.synthetic import belt_perturbation
 from motionid.walking.transcription import _interval_functions, transcribe_walking
+from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +65,7 @@ def test_swings_and_schedule_known_answer():
 
 def _recording(n=60, **drop):
     t = np.arange(n) * 0.02
-    ang = {a: 0.1 * np.sin(t + i) for i, a in enumerate(reference.ANGLE_NAMES)}
+    ang = {a: 0.1 * np.sin(t + i) for i, a in enumerate(ANGLE_NAMES)}
     st = reference.stance_timeline(t, 1.2)
     return t, ang, st
 
@@ -84,7 +85,7 @@ def test_recording_round_trip_and_bad_input(tmp_path):
     rec2 = WalkingRecording(t, ang, -1.2 * np.ones(t.size), None, grf)
     assert np.mean(rec2.stance["right"] == st["right"]) > 0.95
     p = tmp_path / "nobelt.csv"
-    p.write_text("time," + ",".join(reference.ANGLE_NAMES) + ",right_stance,left_stance\n"
+    p.write_text("time," + ",".join(ANGLE_NAMES) + ",right_stance,left_stance\n"
                  + "\n".join(",".join(["0.0"] * 10).replace("0.0", str(i * 0.02), 1) for i in range(5)))
     with pytest.raises(MotionIdError, match="no belt speed"):
         read_walking_csv(p)

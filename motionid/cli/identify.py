@@ -88,7 +88,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     in ``--workers`` forked processes with the wall-time limit, stall watchdog and checkpoint
     of standing starts; ``--start-from`` takes a foot-placement result or checkpoint."""
     from motionid.identify import identify
-    from motionid.walking.recording import read_walking_csv
+    from motionid.io.walking_csv import read_walking_csv
 
     if getattr(args, "controller", "foot-placement") != "foot-placement":
         raise MotionIdError(f"--plant gait works with --controller foot-placement, got "

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from motionid.errors import MotionIdError
-from motionid.io.table import FRAMES, SignalTable
+from motionid.signal_table import FRAMES, SignalTable
 
 _UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 
@@ -38,7 +38,7 @@ def read_c3d(path: str | Path, frame: str = "unknown") -> SignalTable:
     path : str or Path
         The ``.c3d`` file.
     frame : str
-        Axis convention of the lab (see :mod:`motionid.io.table`), e.g. ``"opensim"``.
+        Axis convention of the lab (see :mod:`motionid.signal_table`), e.g. ``"opensim"``.
 
     Returns
     -------

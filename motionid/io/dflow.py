@@ -32,7 +32,7 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited, read_text
-from motionid.io.table import SignalTable, is_marker_column
+from motionid.signal_table import SignalTable, is_marker_column
 from motionid.timeseries import check_time
 
 _UNIT_RULES = (

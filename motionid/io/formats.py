@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from motionid.errors import MotionIdError
-from motionid.io.table import SignalTable
+from motionid.signal_table import SignalTable
 
 FORMATS = ("dflow-mocap", "dflow-record", "dflow-meta", "motion", "c3d", "trc", "mot", "csv")
 

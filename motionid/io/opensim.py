@@ -27,7 +27,7 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited, read_text
-from motionid.io.table import SignalTable
+from motionid.signal_table import SignalTable
 from motionid.timeseries import check_time
 
 _TRC_UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}

@@ -18,7 +18,7 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited
-from motionid.io.table import FRAMES, SignalTable
+from motionid.signal_table import FRAMES, SignalTable
 from motionid.timeseries import check_time
 
 _TIME_NAMES = ("time", "time_s", "Time", "TimeStamp")

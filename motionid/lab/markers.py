@@ -28,7 +28,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from motionid.errors import MotionIdError
-from motionid.io.table import SignalTable
+from motionid.signal_table import SignalTable
 
 #: Default marker names (D-Flow Human Body Model lower set, standing dataset Table II) per side.
 DEFAULT_MARKERS = {"shoulder": "{s}ACR", "hip": "{s}GTRO", "knee": "{s}LEK", "ankle": "{s}LM"}

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from motionid.report.save import save_figure  # noqa: E402
-from motionid.walking.reference import ANGLE_NAMES  # noqa: E402
+from motionid.walking_recording import ANGLE_NAMES  # noqa: E402
 
 
 def plot_angles(result: dict[str, Any], path: str | Path) -> Path:

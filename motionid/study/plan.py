@@ -21,13 +21,14 @@ from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import hard_timeout, start_parameters
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
+from motionid.io.walking_csv import read_walking_csv
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.recording import Recording
 from motionid.standing.problem import IdentificationProblem
 from motionid.study.spec import ControllerSpec, RecordingSpec, StudySpec, make_study_controller
 from motionid.walking.identify import walking_solver_options
 from motionid.walking.problem import walking_problem
-from motionid.walking.recording import WalkingRecording, read_walking_csv
+from motionid.walking_recording import WalkingRecording
 
 
 @dataclass(frozen=True)

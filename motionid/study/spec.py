@@ -27,7 +27,7 @@ Example (``examples/study.toml``)::
     episodes = [1, 3]
 
 A walking recording (``family = "walking"``, a walking CSV,
-:func:`motionid.walking.recording.read_walking_csv`) is identified with the walking laws of
+:func:`motionid.io.walking_csv.read_walking_csv`) is identified with the walking laws of
 the study (``name = "foot-placement"``, whose ``options`` are the walking identification's
 ``init``, ``two_stage``, ``effort`` and ``smoothness``), a standing recording with the standing
 laws; one study may hold both.

@@ -3,7 +3,7 @@ engine (SPEC §8, source VI, D).
 
 Modules, one idea each:
 
-* :mod:`~motionid.walking.recording` — the walking recording (angles, belt speed, gait events).
+* :mod:`~motionid.walking_recording` — the walking recording (angles, belt speed, gait events).
 * :mod:`~motionid.walking.reference` — Winter's average gait cycle, time-scaled; swing-path
   shapes from its kinematics; the plant's foot-placement law.
 * :mod:`~motionid.walking.schedule` — which leg swings at which collocation node.

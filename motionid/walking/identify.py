@@ -30,8 +30,8 @@ from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
 from motionid.walking.problem import WalkingProblem, walking_problem
-from motionid.walking.recording import WalkingRecording
 from motionid.walking.transcription import transcribe_walking
+from motionid.walking_recording import WalkingRecording
 
 #: :class:`~motionid.core.solver.SolverOptions` fields of the walking solves (looser than
 #: standing's: the gait NLP is larger and its optimum flatter).

@@ -17,9 +17,9 @@ from motionid.core.families import register_family
 from motionid.core.schemes import BACKWARD_EULER, Scheme
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
-from motionid.walking.recording import WalkingRecording
-from motionid.walking.reference import ANGLE_NAMES, foot_placement_controller
+from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import NodeSchedule, schedule_nodes, swings_from_stance
+from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 NX = 2 * NQ
 NTAU = 6

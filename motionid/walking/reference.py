@@ -29,8 +29,7 @@ WINTER_CYCLE = 1.1396  # [s]
 WINTER_SPEED = 1.325  # [m/s]
 #: Toe off of Winter's cycle (vertical force below 0.4 N/kg, i.e. 30 N at 75 kg).
 STANCE_FRACTION = 0.62
-ANGLE_NAMES = ("trunk", "right_hip", "right_knee", "right_ankle",
-               "left_hip", "left_knee", "left_ankle")
+
 HARMONICS = 8
 
 
@@ -86,7 +85,7 @@ def leg_angles(phase: np.ndarray) -> np.ndarray:
 
 
 def reference_angles(time: np.ndarray, speed: float, offset: float = 0.0) -> np.ndarray:
-    """The seven tracked angles (:data:`ANGLE_NAMES`) [rad] at ``time`` [s], shape (n, 7).
+    """The seven tracked angles (:data:`motionid.walking_recording.ANGLE_NAMES`) [rad] at ``time`` [s], shape (n, 7).
 
     The right heel strikes at ``offset`` [s] and every cycle duration after it.
     """

@@ -25,10 +25,10 @@ from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking import reference
 from motionid.walking.initial import initial_states
 from motionid.walking.problem import WalkingProblem
-from motionid.walking.recording import WalkingRecording
 from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import schedule_nodes, swings_from_stance
 from motionid.walking.transcription import DEFAULT_SMOOTHNESS, transcribe_walking
+from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 #: The stated true controller of the synthetic recordings (SI units).
 TRUE_PARAMETERS = {"p1_position": 0.9, "p2_velocity": 1.1, "kp_hip": 800.0, "kd_hip": 60.0,
@@ -137,7 +137,7 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
         for leg in grf:
             grf[leg].append(g[leg]["fy"])
     rec = WalkingRecording(
-        t, dict(zip(reference.ANGLE_NAMES, angles.T, strict=True)), belt, stance,
+        t, dict(zip(ANGLE_NAMES, angles.T, strict=True)), belt, stance,
         {k: np.asarray(v) for k, v in grf.items()},
         {"source": f"synthetic walking {speed} m/s seed {seed}", "true": true,
          "noise_deg": noise_deg})

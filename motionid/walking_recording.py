@@ -1,6 +1,8 @@
-"""The walking recording: seven joint angles, belt speed and gait events, with a CSV form.
+"""The walking recording: seven joint angles, belt speed and gait events.
 
-CSV layout (one header line, comma separated, SI units, ``#`` lines are comments):
+Its CSV form is read by :func:`motionid.io.walking_csv.read_walking_csv` and written by
+:meth:`WalkingRecording.write_csv`. CSV layout (one header line, comma separated, SI units,
+``#`` lines are comments):
 ``time, belt_velocity, trunk, right_hip, right_knee, right_ankle, left_hip, left_knee,
 left_ankle`` [s, m/s, rad] and the gait events either as ``right_stance, left_stance`` (1 in
 stance, 0 in swing) or as vertical ground reaction forces ``right_grf_y, left_grf_y`` [N], from
@@ -21,9 +23,11 @@ import numpy as np
 from motionid.errors import MotionIdError
 from motionid.lab.gait_events import detect_events, phase_timeline
 from motionid.timeseries import TimeSeries
-from motionid.walking.reference import ANGLE_NAMES
 
 LEGS = ("right", "left")
+#: The tracked angles of walking, in the order of the gait model's coordinates.
+ANGLE_NAMES = ("trunk", "right_hip", "right_knee", "right_ankle",
+               "left_hip", "left_knee", "left_ankle")
 
 
 @dataclass(frozen=True)
@@ -36,7 +40,7 @@ class WalkingRecording(TimeSeries):
     Parameters
     ----------
     angles : dict of str to ndarray
-        The seven angles of :data:`~motionid.walking.reference.ANGLE_NAMES` [rad].
+        The seven angles of :data:`ANGLE_NAMES` [rad].
     belt_velocity : ndarray, shape (n,)
         Belt surface velocity along +x [m/s].
     stance : dict of str to ndarray
@@ -111,44 +115,3 @@ class WalkingRecording(TimeSeries):
         data = np.column_stack(list(cols.values()))
         np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
         return path
-
-
-def read_walking_csv(path: str | Path) -> WalkingRecording:
-    """Read a walking recording (layout in the module docstring).
-
-    Raises
-    ------
-    MotionIdError
-        For a missing file, a missing column (angles, belt speed, gait events) or bad values.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise MotionIdError(f"walking recording {path} does not exist")
-    lines = [ln for ln in path.read_text(errors="replace").splitlines()
-             if ln.strip() and not ln.startswith("#")]
-    if len(lines) < 4:
-        raise MotionIdError(f"{path}: needs a header and at least 3 data lines")
-    header = [h.strip() for h in lines[0].split(",")]
-    try:
-        data = np.array([[float(c) for c in ln.split(",")] for ln in lines[1:]])
-    except ValueError as exc:
-        raise MotionIdError(f"{path}: non-numeric value ({exc})") from None
-    if data.shape[1] != len(header):
-        raise MotionIdError(f"{path}: {data.shape[1]} values per line, {len(header)} header names")
-    col = {h: data[:, i] for i, h in enumerate(header)}
-    if "time" not in col:
-        raise MotionIdError(f"{path}: no time column")
-    angles = {}
-    for a in ANGLE_NAMES:
-        if a in col:
-            angles[a] = col[a]
-        elif f"{a}_deg" in col:
-            angles[a] = np.radians(col[f"{a}_deg"])
-    belt = col.get("belt_velocity")
-    if belt is None and "belt_speed" in col:
-        belt = -col["belt_speed"]
-    stance = None
-    if all(f"{k}_stance" in col for k in LEGS):
-        stance = {k: col[f"{k}_stance"] for k in LEGS}
-    grf = {k: col[f"{k}_grf_y"] for k in LEGS} if all(f"{k}_grf_y" in col for k in LEGS) else None
-    return WalkingRecording(col["time"], angles, belt, stance, grf, meta={"source": str(path)})
