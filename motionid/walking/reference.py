@@ -85,7 +85,8 @@ def leg_angles(phase: np.ndarray) -> np.ndarray:
 
 
 def reference_angles(time: np.ndarray, speed: float, offset: float = 0.0) -> np.ndarray:
-    """The seven tracked angles (:data:`motionid.walking_recording.ANGLE_NAMES`) [rad] at ``time`` [s], shape (n, 7).
+    """The seven tracked angles (:data:`motionid.walking_recording.ANGLE_NAMES`) [rad] at
+    ``time`` [s], shape (n, 7).
 
     The right heel strikes at ``offset`` [s] and every cycle duration after it.
     """
