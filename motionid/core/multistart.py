@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from motionid.core.blas_threads import limit_blas_threads
+from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.families import transcribe_any
 from motionid.core.heartbeat import Heartbeat
 from motionid.core.monitors import Monitors
@@ -43,6 +44,41 @@ def start_parameters(problem: Any, seed: int, start: int) -> np.ndarray:
     for most laws)."""
     rng = np.random.default_rng([int(seed), int(start)])
     return problem.controller.random_parameters(rng, problem.lower, problem.upper)
+
+
+def start_count(starts: Any, nested: bool) -> int:
+    """The number of random starts: ``starts``, by default 10, or 0 with a nested start.
+
+    Raises
+    ------
+    MotionIdError
+        For anything but a non-negative integer.
+    """
+    starts = (0 if nested else 10) if starts is None else starts
+    if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 0:
+        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    return int(starts)
+
+
+def start_guesses(problem: Any, guesses: list, starts: int, seed: int,
+                  checkpoint: Any = None) -> list[tuple[int, np.ndarray]]:
+    """The ``(seed, parameters)`` of every start: the given guesses first (seeds -1, -2, ...),
+    then ``starts`` random ones (:func:`start_parameters`).
+
+    Raises
+    ------
+    MotionIdError
+        For no start at all, a guess the law refuses, or a ``checkpoint`` file name that
+        several starts would overwrite.
+    """
+    ctrl = problem.controller
+    tasks = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(guesses)]
+    tasks += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
+    if not tasks:
+        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
+    if checkpoint is not None:
+        check_checkpoint_target(checkpoint, len(tasks))
+    return tasks
 
 
 def failed_solution(problem: Any, p0: np.ndarray, seed: int,

@@ -124,23 +124,12 @@ def simulate_batch(plant: Plant, controller: Controller, parameters, x0: np.ndar
     -------
     BatchResult
     """
-    if not hasattr(plant, "forward_batch"):
-        raise MotionIdError(f"plant {plant.name!r} has no NumPy dynamics for batch simulation")
-    if not dt > 0:
-        raise MotionIdError(f"simulation step must be positive, got {dt!r} s")
-    p = controller.check_parameters(parameters)
-    x = np.array(x0, dtype=float, ndmin=2)
+    p, x, acc, reference = _checked(plant, controller, parameters, x0, acceleration, dt,
+                                    reference)
     B, nx = x.shape
     nq = plant.n_q
-    if nx != plant.n_x:
-        raise MotionIdError(f"initial states must have {plant.n_x} columns, got {nx}")
-    acc = np.asarray(acceleration, float).ravel()
     n = acc.size
-    if reference is not None:
-        reference = np.asarray(reference, float)
-        if reference.shape != (n + 1, nq):
-            raise MotionIdError(f"reference must have shape {(n + 1, nq)}, got {reference.shape}")
-        sq = (x[:, :nq] - reference[0]) ** 2
+    sq = None if reference is None else (x[:, :nq] - reference[0]) ** 2
     L = lags_needed(controller.max_delay(p), dt)
     stages = {c: _StageTorque(controller, p, dt, L, c) for c in set(STAGES)}
     ring = np.repeat(x[:, None, :], L + 1, axis=1)
@@ -151,15 +140,7 @@ def simulate_batch(plant: Plant, controller: Controller, parameters, x0: np.ndar
     idx = np.arange(B)
     for k, a in enumerate(acc):
         xs, rs = (x, ring) if idx.size == B else (x[idx], ring[idx])
-
-        def f(xx, c, a=a, rs=rs, head=head):
-            return plant.forward_batch(xx, stages[c](xx, rs, head), a)
-
-        k1 = f(xs, 0.0)
-        k2 = f(xs + dt / 2 * k1, 0.5)
-        k3 = f(xs + dt / 2 * k2, 0.5)
-        k4 = f(xs + dt * k3, 1.0)
-        xn = xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xn = _rk4_step(plant, stages, xs, rs, head, a, dt)
         head = (head - 1) % (L + 1)
         if idx.size == B:
             x = xn
@@ -176,17 +157,55 @@ def simulate_batch(plant: Plant, controller: Controller, parameters, x0: np.ndar
         if reference is not None:
             sq[idx] += (x[idx, :nq] - reference[k + 1]) ** 2
         if store_every and (k + 1) % store_every == 0:
-            snap = np.where(alive[:, None], x, np.nan)
-            stored.append(snap)
+            stored.append(np.where(alive[:, None], x, np.nan))
         if idx.size == 0:
             break
-    rms = None
+    return _result(sq, alive, fell_at, stored, store_every, n, dt, (B, nx))
+
+
+def _checked(plant: Plant, controller: Controller, parameters, x0, acceleration, dt: float,
+             reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The parameters, initial states (B, n_x), input and reference, checked by name."""
+    if not hasattr(plant, "forward_batch"):
+        raise MotionIdError(f"plant {plant.name!r} has no NumPy dynamics for batch simulation")
+    if not dt > 0:
+        raise MotionIdError(f"simulation step must be positive, got {dt!r} s")
+    p = controller.check_parameters(parameters)
+    x = np.array(x0, dtype=float, ndmin=2)
+    if x.shape[1] != plant.n_x:
+        raise MotionIdError(f"initial states must have {plant.n_x} columns, got {x.shape[1]}")
+    acc = np.asarray(acceleration, float).ravel()
     if reference is not None:
+        reference = np.asarray(reference, float)
+        if reference.shape != (acc.size + 1, plant.n_q):
+            raise MotionIdError(f"reference must have shape {(acc.size + 1, plant.n_q)}, "
+                                f"got {reference.shape}")
+    return p, x, acc, reference
+
+
+def _rk4_step(plant: Plant, stages: dict, xs: np.ndarray, rs: np.ndarray, head: int,
+              a: float, dt: float) -> np.ndarray:
+    """One classical Runge-Kutta step of the trajectories ``xs`` (histories ``rs``)."""
+    def f(xx, c):
+        return plant.forward_batch(xx, stages[c](xx, rs, head), a)
+
+    k1 = f(xs, 0.0)
+    k2 = f(xs + dt / 2 * k1, 0.5)
+    k3 = f(xs + dt / 2 * k2, 0.5)
+    k4 = f(xs + dt * k3, 1.0)
+    return xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _result(sq, alive, fell_at, stored, store_every, n: int, dt: float, shape) -> BatchResult:
+    """The :class:`BatchResult`: RMS to the reference (infinite for fallen trajectories) and
+    the stored states padded with NaN after an early end."""
+    rms = None
+    if sq is not None:
         rms = np.sqrt(sq / (n + 1))
         rms[~alive] = np.inf
     steps = np.arange(0, n + 1, store_every) if store_every else np.zeros(0)
     states = np.stack(stored) if store_every else None
     if states is not None and states.shape[0] < steps.size:
-        pad = np.full((steps.size - states.shape[0], B, nx), np.nan)
+        pad = np.full((steps.size - states.shape[0], *shape), np.nan)
         states = np.concatenate([states, pad])
     return BatchResult(time=steps * dt, states=states, fell_at=fell_at, rms=rms)

@@ -11,11 +11,10 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import Controller, make_controller
-from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
-from motionid.core.multistart import ProgressCallback, run_starts, start_parameters
+from motionid.core.multistart import ProgressCallback, run_starts, start_count, start_guesses
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
 from motionid.plants import Plant, SegmentParameters, StandingPlant
@@ -35,13 +34,6 @@ def standing_plant(recording: Recording, plant: Plant | None) -> Plant:
             "(--segments FILE or --mass KG --height M on the command line)"
         )
     return StandingPlant(SegmentParameters(**seg))
-
-
-def check_starts(starts: Any) -> int:
-    """``starts`` as a count of random starts, or a :class:`MotionIdError` naming it."""
-    if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 0:
-        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
-    return int(starts)
 
 
 def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool) -> None:
@@ -96,7 +88,7 @@ def identify_standing(
     """
     ctrl = make_controller(controller) if isinstance(controller, str) else controller
     plant = standing_plant(recording, plant)
-    starts = check_starts((10 if start_from is None else 0) if starts is None else starts)
+    starts = start_count(starts, start_from is not None)
     _warn_random_network_starts(ctrl, starts, start_from is not None)
     solver, watch = split_settings(solver_options, monitors)
     problem = IdentificationProblem.from_recording(
@@ -110,12 +102,7 @@ def identify_standing(
         guesses.insert(0, nested)
         if initial_states is None and nested_states is not None:
             problem = replace(problem, start_states=nested_states)
-    tasks = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(guesses)]
-    tasks += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
-    if not tasks:
-        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
-    if watch.checkpoint is not None:
-        check_checkpoint_target(watch.checkpoint, len(tasks))
+    tasks = start_guesses(problem, guesses, starts, seed, watch.checkpoint)
     solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress,
                            monitors=watch)
     return Identification.from_starts(problem, solutions)

@@ -21,10 +21,9 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers.footplacement import FootPlacementController
-from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
-from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_parameters
+from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_count, start_guesses
 from motionid.core.result_file import read_result
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
@@ -92,53 +91,25 @@ def identify_walking(
 ) -> Identification:
     """Identify the foot-placement controller by multi-start direct collocation.
 
+    ``controller``, ``plant``, ``starts``, ``seed``, ``workers``, ``bounds``, ``monitors``,
+    ``initial``, ``progress`` and ``start_from`` are those of :func:`motionid.identify`;
+    ``solver_options`` go over :data:`DEFAULT_SOLVER`. Walking's own:
+
     Parameters
     ----------
-    recording : WalkingRecording
-    controller : "foot-placement" or FootPlacementController
-        The law; by name, the plant's with swing paths from the reference gait.
-    plant : GaitPlant, optional
-        Default ``GaitPlant()``.
-    starts : int
-        Random starts (default 10, or 0 with ``start_from``).
-    seed : int
-        Seed of the starts (default 0); start ``i`` uses ``default_rng([seed, i])``.
-    workers : int, optional
-        Starts solved at a time, each in a forked process (default: one per core).
     window : (float, float), optional
         Time window [s].
-    bounds : dict, optional
-        ``{name: (lower, upper)}`` overriding the law's default bounds.
-    solver_options : SolverOptions or dict, optional
-        :class:`~motionid.core.solver.SolverOptions` fields (``tol``, ``max_iter``,
-        ``checkpoint``, ``progress_every``, ...) or raw IPOPT options by name, over
-        :data:`DEFAULT_SOLVER`; invalid values are rejected by name.
-    monitors : Monitors, optional
-        Progress lines, checkpoint and stall watchdog, when not given among
-        ``solver_options``.
-    initial : list of dict, optional
-        Extra parameter guesses tried first (seeds -1, -2, ...).
-    progress : callable, optional
-        ``progress(done, total, solution)`` after each start.
-    start_from : path, dict or Identification, optional
-        A foot-placement result or checkpoint (e.g. of a killed start): its parameters are the
-        first guess and its trajectory, where it has one, the start of every solve instead
-        of the open-loop initialization.
-    effort : float
-        Weight of the open-loop torque regularization (default 1e-6).
-    smoothness : float
-        Weight of the squared accelerations (default 0: the source's objective; see
-        BENCHMARKS.md, "Walking").
+    effort, smoothness : float
+        Weights of the open-loop torques (default 1e-6) and of the squared accelerations
+        (default 0, the source's objective; BENCHMARKS.md, "Walking").
     init : {"open_loop", "data"}
-        ``"open_loop"`` (default): before the starts, one tracking solve with every joint
-        driven by open-loop torques turns the data-derived states (pelvis guessed) into
-        dynamically consistent ones; each start then begins from those states and torques,
-        with the reference angles on the closed-form IK of its swing targets. ``"data"``: each
-        start begins from the data-derived states, zero torques and tied references.
+        ``"open_loop"`` (default): one shared tracking solve with every joint driven by
+        open-loop torques makes the data-derived states dynamically consistent before the
+        starts (:meth:`~motionid.walking.transcription.TranscribedWalking.prepare`);
+        ``"data"``: every start begins from the data-derived states.
     two_stage : bool, optional
-        Each start first solves for the states with its gains held fixed, then frees the
-        gains from there. Default: yes, except when ``start_from`` gives a trajectory (a
-        resumed start goes on from its iterate in one stage).
+        Each start first solves for the states with its gains held, then frees them. Default:
+        yes, except from a ``start_from`` trajectory (a resumed start goes on in one stage).
 
     Returns
     -------
@@ -149,27 +120,27 @@ def identify_walking(
         raise MotionIdError(f"walking identification takes the 'foot-placement' law, got "
                             f"{controller!r}")
     law = controller if isinstance(controller, FootPlacementController) else None
-    starts = (10 if start_from is None else 0) if starts is None else starts
-    if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 0:
-        raise MotionIdError(f"starts must be a non-negative integer, got {starts!r}")
+    starts = start_count(starts, start_from is not None)
     solver, watch = walking_solver_options(solver_options, monitors)
     pb = walking_problem(recording, plant, law, window=window, bounds=bounds, effort=effort,
                          smoothness=smoothness, init=init, two_stage=two_stage is not False)
-    ctrl = pb.controller
-    guesses = [ctrl.check_parameters(g) for g in (initial or [])]
+    guesses = list(initial or [])
     if start_from is not None:
-        p, nodes = walking_start_from(start_from, pb)
+        p, pb = _resumed(start_from, pb, two_stage)
         guesses.insert(0, p)
-        if nodes is not None:
-            pb = replace(pb, start_nodes=nodes, two_stage=bool(two_stage))
-    tasks = [(-(i + 1), g) for i, g in enumerate(guesses)]
-    tasks += [(i, start_parameters(pb, seed, i)) for i in range(starts)]
-    if not tasks:
-        raise MotionIdError("nothing to do: starts=0 and no initial guesses")
-    if watch.checkpoint is not None:
-        check_checkpoint_target(watch.checkpoint, len(tasks))
+    tasks = start_guesses(pb, guesses, starts, seed, watch.checkpoint)
     tw = transcribe_walking(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,
                            transcribed=tw, monitors=watch)
     extras = {} if tw.open_loop is None else {"open_loop_initialization": tw.open_loop}
     return Identification.from_starts(pb, solutions, **extras)
+
+
+def _resumed(source: Any, problem: WalkingProblem, two_stage: bool | None
+             ) -> tuple[np.ndarray, WalkingProblem]:
+    """The first guess from a result or checkpoint, and the problem whose starts begin at its
+    trajectory where it has one (then in one stage unless ``two_stage`` is True)."""
+    p, nodes = walking_start_from(source, problem)
+    if nodes is not None:
+        problem = replace(problem, start_nodes=nodes, two_stage=bool(two_stage))
+    return p, problem
