@@ -7,10 +7,11 @@ are importable for reuse: the engine in :mod:`motionid.core`, the families in
 """
 
 from motionid.controllers import FPD, PD, Controller, make_controller
+from motionid.core.identification import Identification
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
-from motionid.identify import Identification, identify
+from motionid.identify import identify
 from motionid.io import read_recording
 from motionid.io.walking_csv import read_walking_csv
 from motionid.plants import Plant, SegmentParameters, StandingPlant

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, make_controller
-from motionid.identify import Identification, identify
+from motionid.core.identification import Identification
+from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.progress import start_printer
 from motionid.recording import Recording

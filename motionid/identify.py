@@ -6,14 +6,14 @@ import inspect
 from typing import Any
 
 from motionid.controllers.footplacement import FootPlacementController
-from motionid.core.identification import AGREEMENT, Identification, agreement, write_json
+from motionid.core.identification import Identification
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
 from motionid.standing.identify import identify_standing
 from motionid.walking.identify import identify_walking
 from motionid.walking_recording import WalkingRecording
 
-__all__ = ["AGREEMENT", "Identification", "agreement", "family_of", "identify", "write_json"]
+__all__ = ["family_of", "identify"]
 
 FAMILIES = {"standing": identify_standing, "walking": identify_walking}
 

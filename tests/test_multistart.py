@@ -6,9 +6,9 @@ import time
 import numpy as np
 import pytest
 
+from motionid.core.identification import agreement
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import run_starts, start_parameters
-from motionid.identify import agreement
 
 
 def sabotage(tp, behaviour):

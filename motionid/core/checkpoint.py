@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from motionid.core.result_file import RESULT_FORMAT, RESULT_VERSION
+from motionid.core.solution import rms_by_name
 from motionid.errors import MotionIdError
 
 if TYPE_CHECKING:
@@ -102,7 +103,7 @@ class Checkpoint:
         # the solver's unknowns may end with a probe that is not part of the layout
         states, p = self.layout.unpack(np.asarray(z, dtype=float).ravel()[: self.layout.size])
         err = pb.tracking_errors(states)
-        rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
+        rms = rms_by_name(err, pb.tracked)
         g = np.asarray(g, dtype=float).ravel()
         return {
             "format": RESULT_FORMAT, "version": RESULT_VERSION, "family": pb.family,

@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from motionid.errors import MotionIdError
 
 RESULT_FORMAT = "motionid-identification"
@@ -71,3 +73,37 @@ def read_result(source: str | Path | Mapping[str, Any] | Any) -> tuple[dict[str,
     if not isinstance(data, dict):
         raise MotionIdError(f"{path}: not a result (a JSON {type(data).__name__}, not an object)")
     return upgrade(data, str(path)), str(path)
+
+
+def trajectory_on(result: Mapping[str, Any], label: str, time: np.ndarray,
+                  state_names: tuple[str, ...], episodes: int = 1, advice: str = "") -> np.ndarray:
+    """The result's trajectory columns ``state_names`` interpolated onto ``time`` [s].
+
+    Returns shape ``(N, n_states)`` for ``episodes == 1``, else ``(episodes, N, n_states)``:
+    the result's episodes in order, its last one repeated where it has fewer.
+
+    Raises
+    ------
+    MotionIdError
+        If the result has no trajectory, lacks a state, or ``time`` reaches outside it.
+    """
+    traj = result.get("trajectory")
+    if not traj:
+        raise MotionIdError(f"{label} has no state trajectory (saved without trajectories); "
+                            "save it with motionid identify --output or Identification.save")
+    t = np.asarray(traj.get("time", []), dtype=float)
+    missing = [s for s in state_names if s not in traj]
+    if t.size < 2 or missing:
+        raise MotionIdError(f"{label}: trajectory lacks "
+                            f"{', '.join(missing) if missing else 'time'}")
+    tol = 1e-6 * max(1.0, float(t[-1] - t[0]))
+    if time[0] < t[0] - tol or time[-1] > t[-1] + tol:
+        raise MotionIdError(
+            f"{label} covers {t[0]:g}...{t[-1]:g} s, the window to identify is "
+            f"{time[0]:g}...{time[-1]:g} s" + (f"; {advice}" if advice else ""))
+    runs = [traj, *traj.get("other_episodes", [])]
+    on = [np.column_stack([np.interp(time, t, np.asarray(run[s], dtype=float))
+                           for s in state_names]) for run in runs[:episodes]]
+    if episodes == 1:
+        return on[0]
+    return np.stack(on + [on[-1]] * (episodes - len(on)))

@@ -87,5 +87,11 @@ class Solution:
         }
 
 
+def rms_by_name(errors: np.ndarray, names: tuple[str, ...]) -> dict[str, float]:
+    """RMS of each tracked angle's error [rad] over episodes and nodes, by name, from errors of
+    shape ``(episodes, N, len(names))``."""
+    return {j: float(np.sqrt(np.mean(errors[:, :, i] ** 2))) for i, j in enumerate(names)}
+
+
 def _num(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None

@@ -98,11 +98,8 @@ class TranscribedNLP:
     nlpsol_options: dict | None = None
     ipopt_options: dict | None = None
     random_ipopt_options: dict | None = None
-
-    @property
-    def label(self) -> str:
-        """What progress lines name: the law."""
-        return str(getattr(self.problem.controller, "name", "nlp"))
+    #: what progress lines and watchdog notes name (the law, or the solve's purpose)
+    label: str = "nlp"
 
     def _random(self, seed: int) -> bool:
         """Whether start ``seed`` is solved by :attr:`random_solver` (``seed >= 0``: random)."""
@@ -268,6 +265,6 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
                                          {**solver_opts, "ipopt": ipopt_random})
         else:
             ipopt_random = None
-    return {"solver": solver, "reporter": reporter, "n_probe": n_probe,
+    return {"label": label, "solver": solver, "reporter": reporter, "n_probe": n_probe,
             "random_solver": random_solver, "nlp": nlp, "nlpsol_options": solver_opts,
             "ipopt_options": ipopt, "random_ipopt_options": ipopt_random}

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import FPD, Controller, controller_from_dict
-from motionid.core.result_file import read_result
+from motionid.core.result_file import read_result, trajectory_on
 from motionid.errors import MotionIdError
 
 #: Which simpler laws each controller can start from.
@@ -111,40 +111,6 @@ def load_result(source: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any],
     return result, ("the start-from result" if label == "the given result" else label)
 
 
-def states_on(result: Mapping[str, Any], label: str, time: np.ndarray,
-              state_names: tuple[str, ...], episodes: int = 1) -> np.ndarray:
-    """The result's state trajectory interpolated onto ``time``.
-
-    Returns shape ``(N, n_states)`` for ``episodes == 1``, else ``(episodes, N, n_states)``:
-    the result's episodes in order, its last one repeated where it has fewer.
-
-    Raises
-    ------
-    MotionIdError
-        If the result has no trajectory, lacks a state, or ``time`` reaches outside it.
-    """
-    traj = result.get("trajectory")
-    if not traj:
-        raise MotionIdError(f"{label} has no state trajectory (saved without trajectories); "
-                            "save it with motionid identify --output or Identification.save")
-    t = np.asarray(traj.get("time", []), dtype=float)
-    missing = [s for s in state_names if s not in traj]
-    if t.size < 2 or missing:
-        raise MotionIdError(f"{label}: trajectory lacks "
-                            f"{', '.join(missing) if missing else 'time'}")
-    tol = 1e-6 * max(1.0, float(t[-1] - t[0]))
-    if time[0] < t[0] - tol or time[-1] > t[-1] + tol:
-        raise MotionIdError(
-            f"{label} covers {t[0]:g}...{t[-1]:g} s, the window to identify is "
-            f"{time[0]:g}...{time[-1]:g} s; identify the simpler law on (at least) this window")
-    runs = [traj, *traj.get("other_episodes", [])]
-    on = [np.column_stack([np.interp(time, t, np.asarray(run[s], dtype=float))
-                           for s in state_names]) for run in runs[:episodes]]
-    if episodes == 1:
-        return on[0]
-    return np.stack(on + [on[-1]] * (episodes - len(on)))
-
-
 def start_from(source: str | Path | Mapping[str, Any], controller: Controller, time: np.ndarray,
                state_names: tuple[str, ...], episodes: int = 1
                ) -> tuple[np.ndarray, np.ndarray | None]:
@@ -166,7 +132,7 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
     state_names : tuple of str
         The plant's state names.
     episodes : int
-        Episodes of the problem to identify (see :func:`states_on`).
+        Episodes of the problem to identify (see :func:`motionid.core.result_file.trajectory_on`).
     """
     result, label = load_result(source)
     inner = result.get("controller")
@@ -176,5 +142,6 @@ def start_from(source: str | Path | Mapping[str, Any], controller: Controller, t
                        result.get("controller_config"))
     if inner != controller.name and controller.name in MEASURED_STATES:
         return parameters, None
-    return parameters, states_on(result, label, np.asarray(time, dtype=float), state_names,
-                                 episodes)
+    return parameters, trajectory_on(result, label, np.asarray(time, dtype=float), state_names,
+                                     episodes, advice="identify the simpler law on (at least) "
+                                     "this window")

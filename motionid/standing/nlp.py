@@ -26,7 +26,7 @@ from motionid.controllers.delay import DelayLine, lags_needed
 from motionid.core.assembly import Scatter, SharedNodeSum
 from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
-from motionid.core.solution import Solution
+from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
 from motionid.errors import MotionIdError
@@ -74,7 +74,7 @@ class TranscribedProblem(TranscribedNLP):
         states_opt, p_opt = self.layout.unpack(run.z)
         err = pb.tracking_errors(states_opt)
         objective = float(np.mean(err**2)) if run.success else float("inf")
-        rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
+        rms = rms_by_name(err, pb.tracked)
         return Solution(
             status=run.status, success=run.success, message=run.message,
             iterations=run.iterations, seconds=run.seconds, objective=objective,

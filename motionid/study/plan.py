@@ -215,23 +215,31 @@ def _problem(spec: StudySpec, rec: RecordingSpec, part: Recording, plant: Standi
         "nodes_per_second": spec.nodes_per_second, "scheme": spec.scheme,
         "solver": _solver_description(solver, monitors),
     }
-    key = _key(description)
+    return _planned(rec, win, ctrl_spec, pb, episodes, noise_seed, several_seeds,
+                    description, solver, monitors)
+
+
+def _planned(rec: RecordingSpec, win, law: ControllerSpec, pb: Any, episodes: int,
+             noise_seed: int, several_seeds: bool, description: dict[str, Any],
+             solver: SolverOptions, monitors: Monitors) -> PlannedProblem:
+    """The planned problem of either family: its readable id, its key and its labels."""
+    window = None if win is None else [float(win[0]), float(win[1])]
     parts = [rec.id]
     if win is not None and len(rec.windows) > 1:
         parts.append(f"w{win[0]:g}-{win[1]:g}")
-    parts += [ctrl_spec.label, f"e{episodes}"]
+    parts += [law.label, f"e{episodes}"]
     if several_seeds:
         parts.append(f"n{noise_seed}")
-    motion = {j: float(np.std(pb.measured[:, i])) for i, j in enumerate(pb.tracked)}
+    ctrl = pb.controller
     labels = {"recording": rec.id, "participant": rec.participant, "trial": rec.trial,
-              "window": window, "controller": ctrl_spec.label, "episodes": episodes,
+              "window": window, "controller": law.label, "episodes": episodes,
               "noise_seed": noise_seed, "mass": rec.mass, "height": rec.height,
-              "motion_rms": motion, "parameter_names": list(ctrl.parameter_names),
+              "motion_rms": {j: float(np.std(pb.measured[:, i])) for i, j in enumerate(pb.tracked)},
+              "parameter_names": list(ctrl.parameter_names),
               "parameter_units": list(ctrl.parameter_units)}
-    pid = "__".join(parts).replace("/", "_")
-    return PlannedProblem(id=pid, key=key, description=description, labels=labels,
-                          starts=ctrl_spec.starts, problem=pb, solver=solver,
-                          monitors=monitors)
+    return PlannedProblem(id="__".join(parts).replace("/", "_"), key=_key(description),
+                          description=description, labels=labels, starts=law.starts,
+                          problem=pb, solver=solver, monitors=monitors)
 
 
 def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording, win,
@@ -251,17 +259,7 @@ def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording
                        "bounds": {k: list(v) for k, v in law.bounds.items()}},
         "plant": pb.plant.to_dict(), "solver": _solver_description(solver, monitors),
     }
-    parts = [rec.id, *([f"w{win[0]:g}-{win[1]:g}"] if win is not None and len(rec.windows) > 1
-                       else []), law.label, "e1"]
-    labels = {"recording": rec.id, "participant": rec.participant, "trial": rec.trial,
-              "window": window, "controller": law.label, "episodes": 1, "noise_seed": 0,
-              "mass": rec.mass, "height": rec.height,
-              "motion_rms": {j: float(np.std(pb.measured[:, i])) for i, j in enumerate(pb.tracked)},
-              "parameter_names": list(pb.controller.parameter_names),
-              "parameter_units": list(pb.controller.parameter_units)}
-    return PlannedProblem(id="__".join(parts).replace("/", "_"), key=_key(description),
-                          description=description, labels=labels, starts=law.starts,
-                          problem=pb, solver=solver, monitors=monitors)
+    return _planned(rec, win, law, pb, 1, 0, False, description, solver, monitors)
 
 
 def start_tasks(spec: StudySpec, problem: PlannedProblem, starts: list[int] | None = None

@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from motionid.core.identification import AGREEMENT, agreement
 from motionid.core.solution import Solution
-from motionid.identify import AGREEMENT, agreement
 from motionid.study.runner import expected_starts
 from motionid.study.store import ResultStore
 

@@ -24,7 +24,7 @@ from motionid.controllers.footplacement import FootPlacementController
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_count, start_guesses
-from motionid.core.result_file import read_result
+from motionid.core.result_file import read_result, trajectory_on
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
@@ -52,7 +52,8 @@ def walking_start_from(source: Any, problem: WalkingProblem
     Raises
     ------
     MotionIdError
-        For a result of another law, or without parameters.
+        For a result of another law, without parameters, or whose trajectory lacks a column
+        or does not cover the window.
     """
     result, label = read_result(source)
     if result.get("controller") != problem.controller.name:
@@ -61,12 +62,9 @@ def walking_start_from(source: Any, problem: WalkingProblem
     if result.get("parameters") is None:
         raise MotionIdError(f"{label} has no parameters (status {result.get('status')!r})")
     p = problem.controller.check_parameters(result["parameters"])
-    traj = result.get("trajectory") or {}
-    t = np.asarray(traj.get("time", [np.nan]), dtype=float)
-    if t.size > 1 and (problem.time[0] < t[0] - 1e-6 or problem.time[-1] > t[-1] + 1e-6):
-        raise MotionIdError(f"{label} covers {t[0]:g}...{t[-1]:g} s, the window to identify is "
-                            f"{problem.time[0]:g}...{problem.time[-1]:g} s")
-    return p, problem.nodes_from_trajectory(traj)
+    if not result.get("trajectory"):
+        return p, None
+    return p, trajectory_on(result, label, problem.time, problem.node_names)
 
 
 def identify_walking(

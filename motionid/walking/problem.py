@@ -168,17 +168,12 @@ class WalkingProblem:
         traj["swing_kind"] = self.schedule.kind.tolist()
         return traj
 
-    def nodes_from_trajectory(self, traj: dict[str, Any]) -> np.ndarray | None:
-        """Per-node unknowns (N, 26) from a result file's ``trajectory`` (see
-        :meth:`trajectory_record`), interpolated onto this problem's nodes; None where it
-        lacks a column."""
-        names = [*self.plant.state_names, *(f"torque_{j}" for j in self.plant.torque_names),
-                 "reference_thigh", "reference_knee"]
-        if "time" not in traj or any(n not in traj for n in names):
-            return None
-        t = np.asarray(traj["time"], dtype=float)
-        return np.column_stack([np.interp(self.time, t, np.asarray(traj[n], dtype=float))
-                                for n in names])
+    @property
+    def node_names(self) -> tuple[str, ...]:
+        """Names of the per-node unknowns in a result's ``trajectory``
+        (:meth:`trajectory_record`): states, torques, reference angles."""
+        return (*self.plant.state_names, *(f"torque_{j}" for j in self.plant.torque_names),
+                "reference_thigh", "reference_knee")
 
     def result_record(self, best: Any, trajectories: bool = True) -> dict[str, Any]:
         """The family's entries of a result file: ``problem`` (window [s], nodes, scheme,

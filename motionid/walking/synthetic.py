@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from motionid.core.solver import SolverOptions
+from motionid.core.monitors import split_settings
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking import reference
@@ -91,8 +91,8 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     amplitude : float
         Relative amplitude of the belt-speed changes.
     solver_options : dict, optional
-        :class:`~motionid.core.solver.SolverOptions` fields or raw IPOPT options (over ``tol``
-        1e-7, ``acceptable_tol`` 1e-5, ``max_iter`` 3000).
+        :class:`~motionid.core.solver.SolverOptions` fields, ``progress_every`` or raw IPOPT
+        options (over ``tol`` 1e-7, ``acceptable_tol`` 1e-5, ``max_iter`` 3000).
     plant : GaitPlant, optional
 
     Returns
@@ -119,9 +119,10 @@ def generate_walking(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
     pb = WalkingProblem(plant, ctrl, y_target, sch, belt, target, p, p, effort=effort,
                         smoothness=smoothness, pelvis_target=x0[:, 0:2],
                         pelvis_weight=pelvis_weight)
-    so = SolverOptions.from_mapping({"tol": 1e-7, "acceptable_tol": 1e-5, "max_iter": 3000,
-                                     **(solver_options or {})})
-    tw = transcribe_walking(pb, so, fixed_parameters=True)
+    so, monitors = split_settings(solver_options, defaults={"tol": 1e-7, "acceptable_tol": 1e-5,
+                                                            "max_iter": 3000})
+    tw = transcribe_walking(pb, so, fixed_parameters=True,
+                            label="synthetic walking").monitored(monitors)
     t0 = _time.perf_counter()
     sol = tw.solve(p, seed=seed, states=tw.nodes(x0))
     seconds = _time.perf_counter() - t0

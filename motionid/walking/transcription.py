@@ -43,7 +43,7 @@ from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import solve_start
-from motionid.core.solution import Solution
+from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import IpoptRun, TranscribedNLP, build_solvers
 from motionid.plants.gait import NQ
@@ -246,7 +246,8 @@ class TranscribedWalking(TranscribedNLP):
         sch0 = replace(pb.schedule, kind=np.zeros_like(pb.schedule.kind))
         pb0 = replace(pb, schedule=sch0, effort=max(pb.effort, OPEN_LOOP_EFFORT))
         options = self.options or SolverOptions()
-        tw0 = transcribe_walking(pb0, options, fixed_parameters=True)
+        tw0 = transcribe_walking(pb0, options, fixed_parameters=True,
+                                 label="open-loop initialization")
         watch = replace(monitors or Monitors(), checkpoint=None)
         sol = solve_start(tw0, 0.5 * (pb.lower + pb.upper), 0, timeout or 1e9, watch, options)
         start = self.data_nodes()
@@ -292,7 +293,7 @@ class TranscribedWalking(TranscribedNLP):
         ctrl = pb.controller
         states, tau, refs, p = self.unpack(run.z)
         err = pb.tracking_errors(states[None])
-        rms = {j: float(np.sqrt(np.mean(err[:, :, i] ** 2))) for i, j in enumerate(pb.tracked)}
+        rms = rms_by_name(err, pb.tracked)
         return Solution(
             status=run.status, success=run.success, message=run.message, iterations=iterations,
             seconds=seconds, objective=run.objective if run.success else float("inf"),
@@ -363,7 +364,8 @@ def _objective(problem: WalkingProblem, W: ca.MX) -> tuple[ca.MX, ca.MX]:
 
 
 def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = None, *,
-                       fixed_parameters: bool = False) -> TranscribedWalking:
+                       fixed_parameters: bool = False, label: str | None = None
+                       ) -> TranscribedWalking:
     """Build the NLP and the IPOPT solver of ``problem`` (see the module docstring).
 
     Parameters
@@ -374,6 +376,8 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
         ``SolverOptions()``).
     fixed_parameters : bool
         Hold the parameters at each start's values.
+    label : str, optional
+        What progress lines name (default: the law).
     """
     options = options or SolverOptions()
     t0 = _time.perf_counter()
@@ -387,8 +391,7 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
     functions = {"objective": ca.Function("f", [z], [f]),
                  "constraints": ca.Function("g", [z], [g]),
                  "tracking": ca.Function("tracking", [z], [tracking])}
-    label = "open-loop initialization" if fixed_parameters else ctrl.name
-    solvers = build_solvers(label, functions, int(g.numel()), options,
+    solvers = build_solvers(label or ctrl.name, functions, int(g.numel()), options,
                             indefinite_hessian=hints_for(ctrl).indefinite_hessian,
                             expressions=(z, f, g))
     lw, uw = _node_bounds(problem)
