@@ -1,0 +1,92 @@
+"""Multi-start identification of joint impedance from a walking recording, on the engine's
+multistart runner (source chapter VIII).
+
+One open-loop tracking solve shared by the starts makes the data's states dynamically
+consistent and gives the baseline-torque estimate
+(:meth:`~motionid.walking.impedance_nlp.TranscribedImpedance.prepare`); ``starts`` seeded
+random starts of the gains, uniform within their bounds as in the source, run in forked workers
+with a hard timeout, the stall watchdog and progress lines; a start that fails is kept with
+its status.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from motionid.controllers.impedance import ImpedanceController
+from motionid.core.identification import Identification
+from motionid.core.monitors import Monitors
+from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_count, start_guesses
+from motionid.core.solver import SolverOptions
+from motionid.errors import MotionIdError
+from motionid.plants.gait import GaitPlant
+from motionid.walking.gait_cycle import ReferenceCycle
+from motionid.walking.identify import walking_solver_options
+from motionid.walking.impedance_nlp import transcribe_impedance
+from motionid.walking.impedance_problem import ImpedanceProblem, impedance_problem
+from motionid.walking_recording import WalkingRecording
+
+
+def identify_impedance(
+    recording: WalkingRecording,
+    controller: str | ImpedanceController = "impedance",
+    *,
+    plant: GaitPlant | None = None,
+    starts: int | None = None,
+    seed: int = 0,
+    workers: int | None = None,
+    window: tuple[float, float] | None = None,
+    bounds: dict[str, tuple[float, float]] | None = None,
+    solver_options: SolverOptions | dict | None = None,
+    monitors: Monitors | None = None,
+    initial: list | None = None,
+    progress: ProgressCallback | None = None,
+    reference: ReferenceCycle | None = None,
+    weights: dict[str, float] | None = None,
+    problem: ImpedanceProblem | None = None,
+) -> Identification:
+    """Identify a joint-impedance law by multi-start direct collocation.
+
+    ``plant``, ``starts`` (default 10), ``seed``, ``workers``, ``window``, ``bounds``,
+    ``monitors``, ``initial`` and ``progress`` are those of :func:`motionid.identify`;
+    ``solver_options`` go over the walking family's
+    :data:`~motionid.walking.identify.DEFAULT_SOLVER`.
+
+    Parameters
+    ----------
+    controller : "impedance" or ImpedanceController
+        Default: four-phase knee and ankle impedance of the left leg.
+    reference : ReferenceCycle, optional
+        The law's reference motion (:func:`~motionid.walking.impedance_problem.impedance_problem`).
+    weights : dict, optional
+        Objective weights over the source's Table VIII
+        (:data:`~motionid.walking.impedance_problem.DEFAULT_WEIGHTS`).
+    problem : ImpedanceProblem, optional
+        A ready problem (the synthetic generator's, with its pelvis target); the recording's
+        options are then not used.
+
+    Returns
+    -------
+    Identification
+        With ``extras["open_loop_initialization"]``, the initialization's solve.
+    """
+    if isinstance(controller, str):
+        if controller != "impedance":
+            raise MotionIdError(f"impedance identification takes the 'impedance' law, got "
+                                f"{controller!r}")
+        controller = ImpedanceController()
+    elif not isinstance(controller, ImpedanceController):
+        raise MotionIdError(f"impedance identification takes an ImpedanceController, got "
+                            f"{type(controller).__name__}")
+    solver, watch = walking_solver_options(solver_options, monitors)
+    pb = problem or impedance_problem(recording, plant, controller, reference=reference,
+                                      window=window, bounds=bounds, weights=weights)
+    tasks = start_guesses(pb, list(initial or []), start_count(starts, False), seed,
+                          watch.checkpoint)
+    tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
+    solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,
+                           transcribed=tw, monitors=watch)
+    extras: dict[str, Any] = {}
+    if tw.open_loop is not None:
+        extras["open_loop_initialization"] = tw.open_loop
+    return Identification.from_starts(pb, solutions, **extras)

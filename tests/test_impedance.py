@@ -1,0 +1,160 @@
+"""The joint-impedance family: the law, the gait-cycle placement of nodes, bad input, and the
+NLP's exact derivatives against finite differences in its 1-, 2- and 4-phase forms."""
+
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from motionid.bundled import bundled_walk
+from motionid.controllers.impedance import TABLE_IX, ImpedanceController
+from motionid.errors import MotionIdError
+from motionid.walking.gait_cycle import ReferenceCycle, cycle_nodes, event_window
+from motionid.walking.impedance_nlp import transcribe_impedance
+from motionid.walking.impedance_problem import check_weights, impedance_problem
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return bundled_walk()[0]
+
+
+def test_parameters_are_named_by_joint_and_phase_with_table_ix_bounds():
+    law = ImpedanceController(phases=4, knots=10)
+    assert law.gain_names[:4] == ("kp_knee_1", "kd_knee_1", "kp_knee_2", "kd_knee_2")
+    assert law.baseline_names[0] == "tb_knee_0" and law.baseline_names[-1] == "tb_ankle_10"
+    assert law.n_p == 16 + 22
+    lo, hi = law.default_bounds()
+    assert np.all(lo[:16] == 0)
+    assert hi[law.gain_index("ankle", 1, "kp")] == TABLE_IX["ankle"][1][0] == 1500.0
+    assert hi[law.gain_index("knee", 3, "kd")] == 6.0
+    two = ImpedanceController(phases=2, knots=10)
+    lo2, hi2 = two.default_bounds()
+    assert hi2[two.gain_index("ankle", 0, "kp")] == 1500.0  # stance: max of phases 1, 2
+    assert hi2[two.gain_index("ankle", 1, "kd")] == 5.1  # swing: max of phases 3, 4
+    p = law.random_parameters(np.random.default_rng(0), lo, hi)
+    assert np.all(p[16:] == 0) and np.all((p[:16] >= lo[:16]) & (p[:16] <= hi[:16]))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"phases": 3}, "phases must be 1, 2 or 4, got 3"),
+    ({"joints": ("hip",)}, r"joints must be distinct names from \('knee', 'ankle'\), got \['hip'\]"),
+    ({"knots": 2}, "knots must be an integer 4 to 200, got 2"),
+    ({"leg": "middle"}, "leg must be 'left' or 'right', got 'middle'"),
+    ({"stance_split": 1.0}, "stance_split must be a fraction 0.05 to 0.95, got 1.0"),
+])
+def test_a_bad_law_setting_is_refused_by_name(kwargs, match):
+    with pytest.raises(MotionIdError, match=match):
+        ImpedanceController(**kwargs)
+
+
+def test_nodes_are_placed_in_their_cycle_and_phase():
+    t = np.arange(0.0, 3.0, 0.02)
+    hs, to = np.array([0.5, 1.5, 2.5]), np.array([0.2, 1.1, 2.1, 2.9])
+    cyc = cycle_nodes(t[(t >= 0.2) & (t < 2.9)], hs, to)
+    tt = t[(t >= 0.2) & (t < 2.9)]
+    assert event_window(hs, to) == pytest.approx((0.2, 2.9), abs=1e-5)
+    # complete cycle 0.5-1.5 s: toe off at 1.1 s; splits at 0.8 s (stance) and 1.3 s (swing)
+    for time, frac, phase in ((0.6, 0.1, 0), (0.9, 0.4, 1), (1.2, 0.7, 2), (1.4, 0.9, 3),
+                              (0.3, 0.8, 2), (0.46, 0.96, 3), (2.6, 0.1, 0), (2.8, 0.3, 1)):
+        k = int(np.argmin(abs(tt - time)))
+        assert cyc.fraction[k] == pytest.approx(frac, abs=1e-9)
+        assert cyc.phase4[k] == phase, time
+    assert set(cyc.phase(2)) == {0, 1} and set(cyc.phase(1)) == {0}
+
+
+def test_events_that_cannot_place_the_nodes_are_refused_by_name():
+    t = np.arange(0.0, 3.0, 0.02)
+    with pytest.raises(MotionIdError, match="the left leg has 1 heel strike"):
+        cycle_nodes(t, np.array([0.5]), np.array([0.2]))
+    with pytest.raises(MotionIdError, match=r"nodes 0.000-2.980 s reach outside"):
+        cycle_nodes(t, np.array([0.5, 1.5, 2.5]), np.array([0.2, 1.1, 2.1, 2.9]))
+    with pytest.raises(MotionIdError, match=r"cycle 0.500-1.500 s has 0 toe offs"):
+        cycle_nodes(t[(t >= 0.5) & (t <= 2.5)], np.array([0.5, 1.5, 2.5]), np.array([2.1]))
+
+
+def test_a_reference_cycle_rate_is_the_derivative_of_its_angle_time_scaled():
+    c = np.linspace(0, 1, 101)
+    ref = ReferenceCycle.fit(c, {"knee": -0.6 * np.sin(np.pi * c) ** 2 + 0.1 * np.cos(6 * np.pi * c)})
+    x = np.linspace(0.01, 0.99, 30)
+    h = 1e-6
+    fd = (ref.angle("knee", x + h) - ref.angle("knee", x - h)) / (2 * h) / 1.3
+    np.testing.assert_allclose(ref.rate("knee", x, 1.3), fd, rtol=1e-6, atol=1e-8)
+    back = ReferenceCycle.from_dict(ref.to_dict())
+    np.testing.assert_array_equal(back.angle("knee", x), ref.angle("knee", x))
+
+
+@pytest.mark.parametrize("weights, match", [
+    ({"tracking": -1.0}, "impedance weight tracking must be a non-negative number, got -1.0"),
+    ({"smooth": 1.0}, "impedance weight 'smooth' is unknown"),
+    ({"torque": float("nan")}, "impedance weight torque must be a non-negative number"),
+    ({"tracking": 0.0}, "impedance weight tracking must be positive"),
+])
+def test_a_bad_weight_is_refused_by_name(weights, match):
+    with pytest.raises(MotionIdError, match=match):
+        check_weights(weights)
+
+
+def test_a_phase_without_nodes_and_a_window_without_a_cycle_are_refused(walk):
+    pb = impedance_problem(walk, controller=ImpedanceController(knots=10), window=(0.3, 3.0))
+    cyc = replace(pb.cycles, phase4=np.where(pb.cycles.phase4 == 2, 3, pb.cycles.phase4))
+    with pytest.raises(MotionIdError, match=r"impedance phase\(s\) \[3\] of the left leg have no node"):
+        replace(pb, cycles=cyc)
+    with pytest.raises(MotionIdError, match=r"window 1.00-1.50 s holds [01] heel strike"):
+        impedance_problem(walk, window=(1.0, 1.5))
+
+
+def _fd_columns(fun, z, cols, eps=1e-6):
+    out = []
+    for i in cols:
+        dz = np.zeros_like(z)
+        dz[i] = eps
+        out.append((np.asarray(fun(z + dz)).ravel() - np.asarray(fun(z - dz)).ravel()) / (2 * eps))
+    return np.column_stack(out)
+
+
+@pytest.fixture(scope="module", params=[1, 2, 4], ids=["1-phase", "2-phase", "4-phase"])
+def nlp(request, walk):
+    law = ImpedanceController(phases=request.param, knots=12)
+    pb = impedance_problem(walk, controller=law, window=(0.6, 2.4))
+    tw = transcribe_impedance(pb)
+    x, f, g = tw.nlp["x"], tw.nlp["f"], tw.nlp["g"]
+    lam = ca.MX.sym("lam", g.numel())
+    lag = f + ca.dot(lam, g)
+    fns = {"f": ca.Function("f", [x], [f]), "g": ca.Function("g", [x], [g]),
+           "grad": ca.Function("grad", [x], [ca.gradient(f, x)]),
+           "jac": ca.Function("jac_g", [x], [ca.jacobian(g, x)]),
+           "lag_grad": ca.Function("lg", [x, lam], [ca.gradient(lag, x)]),
+           "hess": ca.Function("hess_l", [x, lam], [ca.hessian(lag, x)[0]])}
+    rng = np.random.default_rng(3)
+    lo, hi = tw.z_lower, tw.z_upper
+    lo_f, hi_f = np.where(np.isfinite(lo), lo, -1.0), np.where(np.isfinite(hi), hi, 1.0)
+    z = np.asarray(tw.layout.pack(tw.with_start(tw.data_nodes()).start[None],
+                                  0.5 * (pb.lower + pb.upper)))
+    z = np.where(lo_f < hi_f, z + 0.01 * rng.standard_normal(z.size) * (hi_f - lo_f).clip(0, 1), z)
+    n_nodes = tw.layout.n_states_total
+    cols = np.r_[rng.choice(n_nodes, 60, replace=False), np.arange(n_nodes, z.size)]
+    return fns, z, cols, rng.standard_normal(int(g.numel()))
+
+
+def test_gradient_matches_finite_differences(nlp):
+    fns, z, cols, _ = nlp
+    grad = np.asarray(fns["grad"](z)).ravel()[cols]
+    fd = _fd_columns(lambda v: fns["f"](v), z, cols).ravel()
+    np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(grad).max()))
+
+
+def test_constraint_jacobian_matches_finite_differences(nlp):
+    fns, z, cols, _ = nlp
+    jac = np.asarray(ca.densify(fns["jac"](z)))[:, cols]
+    fd = _fd_columns(lambda v: fns["g"](v), z, cols)
+    np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.abs(jac).max())
+
+
+def test_lagrangian_hessian_matches_finite_differences_of_its_gradient(nlp):
+    fns, z, cols, lam = nlp
+    hess = np.asarray(ca.densify(fns["hess"](z, lam)))[:, cols]
+    fd = _fd_columns(lambda v: fns["lag_grad"](v, lam), z, cols)
+    np.testing.assert_allclose(hess, fd, rtol=1e-4, atol=1e-5 * np.abs(hess).max())
+    np.testing.assert_allclose(hess[cols], hess[cols].T, atol=1e-9 * np.abs(hess).max())
