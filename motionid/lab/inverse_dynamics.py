@@ -11,11 +11,22 @@ differentiated; Newton-Euler equations run from the foot up.
 
 Segments: thigh (trochanter to knee), shank (knee to malleolus), foot (heel to 5th metatarsal,
 its axis; joint at the malleolus); the trunk line (shoulder to trochanter) only defines the hip
-angle.
+angle. Their mass, centre of mass and radius of gyration are Winter's unless ``segments`` says
+otherwise.
+
+Comparing with ``leg2d.m``: its ``options.freq`` is the -3 dB frequency of the combined
+forward-backward filter (each pass at ``freq / 0.802``), ours is the design cut-off of each pass;
+:func:`motionid.filters.dual_pass_cutoff` converts. Its reference output ``refresults.mat``
+(``tests/data``) was made with ``freq`` = 4 Hz by a 2013 version that gave every segment the
+foot's mass fraction and radius of gyration (fixed in the toolkit in 2014, the file never
+remade): at Winter's values the thigh is seven times heavier, which is why the hip, and only
+the hip, disagrees with that file (``tests/test_inverse_dynamics.py``,
+``benchmarks/inverse_dynamics_reference.py``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +44,9 @@ SIGN_CONVENTION = (
     "shank; moments are the net joint moments acting on the distal segment, per kg body mass"
 )
 JOINTS = ("hip", "knee", "ankle")
+#: Segments whose parameters ``segments`` may give, and the parameters each needs.
+SEGMENTS = ("thigh", "shank", "foot")
+SEGMENT_KEYS = ("mass", "cm_prox", "rg_cm")
 ROLES = ("shoulder", "hip", "knee", "ankle", "heel", "toe")
 G = 9.81
 
@@ -70,9 +84,41 @@ class InverseDynamics:
         return out
 
 
-def _segments() -> dict[str, dict[str, float]]:
+def segment_parameters(segments: Mapping[str, Mapping[str, float]] | None = None
+                       ) -> dict[str, dict[str, float]]:
+    """Inertial parameters of thigh, shank and foot: Winter's, with ``segments`` replacing some.
+
+    Parameters
+    ----------
+    segments : mapping, optional
+        By segment (:data:`SEGMENTS`), all three of ``mass`` (fraction of body mass, 0-1),
+        ``cm_prox`` (centre of mass from the proximal marker, fraction of the marker distance,
+        0-1) and ``rg_cm`` (radius of gyration about the centre of mass, fraction of the length,
+        0-1). Segments not named keep Winter's values (his Table 4.1). Default: none replaced.
+
+    Returns
+    -------
+    dict
+        ``{segment: {"mass", "cm_prox", "rg_cm"}}`` for every segment of :data:`SEGMENTS`.
+    """
     t = winter_segment_table()
-    return {"thigh": t["Thigh"], "shank": t["Leg"], "foot": t["Foot"]}
+    out = {"thigh": t["Thigh"], "shank": t["Leg"], "foot": t["Foot"]}
+    for seg, given in (segments or {}).items():
+        if seg not in SEGMENTS:
+            raise MotionIdError(f"segments: unknown segment {seg!r}; segments: {list(SEGMENTS)}")
+        if not isinstance(given, Mapping) or set(given) != set(SEGMENT_KEYS):
+            keys = sorted(given) if isinstance(given, Mapping) else given
+            raise MotionIdError(f"segments[{seg!r}] must give exactly {list(SEGMENT_KEYS)}, "
+                                f"got {keys!r}")
+        for key in SEGMENT_KEYS:
+            v = given[key]
+            number = isinstance(v, int | float | np.floating) and not isinstance(v, bool)
+            if not (number and np.isfinite(v) and (v > 0.0 or (key == "cm_prox" and v == 0.0))
+                    and v <= 1.0):
+                raise MotionIdError(f"segments[{seg!r}][{key!r}] must be a fraction in "
+                                    f"{'[0' if key == 'cm_prox' else '(0'}, 1], got {v!r}")
+        out[seg] = {k: float(given[k]) for k in SEGMENT_KEYS}
+    return out
 
 
 def _uniform(time: np.ndarray) -> bool:
@@ -81,7 +127,8 @@ def _uniform(time: np.ndarray) -> bool:
 
 
 def inverse_dynamics_2d(time: np.ndarray, markers: dict[str, np.ndarray], grf: np.ndarray,
-                        mass: float, cutoff_hz: float = 6.0, order: int = 2
+                        mass: float, cutoff_hz: float = 6.0, order: int = 2,
+                        segments: Mapping[str, Mapping[str, float]] | None = None
                         ) -> InverseDynamics:
     """Hip, knee and ankle angles, velocities, moments and forces of one leg.
 
@@ -97,9 +144,13 @@ def inverse_dynamics_2d(time: np.ndarray, markers: dict[str, np.ndarray], grf: n
     mass : float
         Body mass [kg].
     cutoff_hz : float
-        Low-pass cut-off [Hz] for markers and loads (default 6).
+        Low-pass cut-off [Hz] for markers and loads (default 6), the design cut-off of each of
+        the two passes (a lab's cut-off of the combined filter: see
+        :func:`motionid.filters.dual_pass_cutoff`).
     order : int
         Butterworth order (default 2; applied forward and backward).
+    segments : mapping, optional
+        Segment parameters replacing Winter's (:func:`segment_parameters`).
 
     Returns
     -------
@@ -127,11 +178,12 @@ def inverse_dynamics_2d(time: np.ndarray, markers: dict[str, np.ndarray], grf: n
         raise MotionIdError("force plate data holds non-finite values")
     if t.size < 10:
         raise MotionIdError(f"inverse dynamics needs at least 10 samples, got {t.size}")
+    params = segment_parameters(segments)
     if _uniform(t):
-        return _solve(t, pos, grf / mass, cutoff_hz, order)
+        return _solve(t, pos, grf / mass, cutoff_hz, order, params)
     tu = np.linspace(t[0], t[-1], t.size)
     res = _solve(tu, {r: _interp(tu, t, p) for r, p in pos.items()}, _interp(tu, t, grf) / mass,
-                 cutoff_hz, order)
+                 cutoff_hz, order, params)
 
     def back(d):
         return {k: _interp(t, tu, v) for k, v in d.items()}
@@ -146,7 +198,7 @@ def _interp(tn: np.ndarray, t: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.column_stack([np.interp(tn, t, v[:, k]) for k in range(v.shape[1])])
 
 
-def _solve(t, pos, load, cutoff_hz, order) -> InverseDynamics:
+def _solve(t, pos, load, cutoff_hz, order, params) -> InverseDynamics:
     rate = 1.0 / np.median(np.diff(t))
     p, v, a = {}, {}, {}
     for r, x in pos.items():
@@ -167,7 +219,6 @@ def _solve(t, pos, load, cutoff_hz, order) -> InverseDynamics:
             - 2.0 * cross_d * (r[:, 0] * rd[:, 0] + r[:, 1] * rd[:, 1]) / n2 ** 2
         kin[seg] = {"angle": np.unwrap(np.arctan2(r[:, 1], r[:, 0])), "omega": omega,
                     "alpha": alpha, "length": float(np.mean(np.sqrt(n2))), "r": r, "rdd": rdd}
-    params = _segments()
     # Newton-Euler per kg body mass, foot first. Distal load of the foot: the plate's.
     f_dist, m_dist = load[:, :2], load[:, 2]
     d_point = np.zeros_like(p["heel"])  # plate load acts at the global origin
@@ -205,7 +256,9 @@ def _cross(r: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 def inverse_dynamics_from_table(table, mass: float, side: str = "R", plate: str | None = None,
                                 markers: dict[str, str] | None = None, cutoff_hz: float = 6.0,
-                                max_gap_frames: int | None = 200) -> InverseDynamics:
+                                max_gap_frames: int | None = 200,
+                                segments: Mapping[str, Mapping[str, float]] | None = None
+                                ) -> InverseDynamics:
     """Inverse dynamics of one leg from a marker + force-plate :class:`SignalTable`.
 
     Parameters
@@ -224,9 +277,11 @@ def inverse_dynamics_from_table(table, mass: float, side: str = "R", plate: str 
     markers : dict, optional
         Marker names by role (:data:`ROLES`), ``{s}`` for the side letter.
     cutoff_hz : float
-        Low-pass cut-off [Hz].
+        Low-pass cut-off [Hz] of each pass (see :func:`inverse_dynamics_2d`).
     max_gap_frames : int or None
         Longest marker gap bridged by PCHIP before filtering.
+    segments : mapping, optional
+        Segment parameters replacing Winter's (:func:`segment_parameters`).
     """
     from motionid.lab.markers import fill_gaps
 
@@ -254,4 +309,4 @@ def inverse_dynamics_from_table(table, mass: float, side: str = "R", plate: str 
     else:
         grf = np.column_stack([filled.channel(f"{plate}.ForX"), filled.channel(f"{plate}.ForY"),
                                filled.channel(f"{plate}.MomZ")])
-    return inverse_dynamics_2d(table.time, pos, grf, mass, cutoff_hz=cutoff_hz)
+    return inverse_dynamics_2d(table.time, pos, grf, mass, cutoff_hz=cutoff_hz, segments=segments)
