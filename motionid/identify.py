@@ -6,20 +6,29 @@ import inspect
 from typing import Any
 
 from motionid.controllers.footplacement import FootPlacementController
+from motionid.controllers.impedance import ImpedanceController
 from motionid.core.identification import Identification
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
 from motionid.standing.identify import identify_standing
 from motionid.walking.identify import identify_walking
+from motionid.walking.impedance_identify import identify_impedance
 from motionid.walking_recording import WalkingRecording
 
 __all__ = ["family_of", "identify"]
 
 FAMILIES = {"standing": identify_standing, "walking": identify_walking}
+#: Walking laws other than the default foot-placement law, by name.
+WALKING_LAWS = {"impedance": (ImpedanceController, identify_impedance)}
+
+
+def _walking_law(controller: Any) -> bool:
+    return (controller in ("foot-placement", *WALKING_LAWS)
+            or isinstance(controller, (FootPlacementController, ImpedanceController)))
 
 
 def family_of(recording: Any, controller: Any, plant: Any) -> str:
-    """``"walking"`` for a gait plant, the foot-placement law or a walking recording, else
+    """``"walking"`` for a gait plant, a walking law or a walking recording, else
     ``"standing"`` (``controller`` or ``plant`` None: no say).
 
     Raises
@@ -29,8 +38,7 @@ def family_of(recording: Any, controller: Any, plant: Any) -> str:
     """
     votes = {"recording": "walking" if isinstance(recording, WalkingRecording) else "standing"}
     if controller is not None:
-        votes["controller"] = ("walking" if controller == "foot-placement"
-                               or isinstance(controller, FootPlacementController) else "standing")
+        votes["controller"] = "walking" if _walking_law(controller) else "standing"
     if plant is not None:
         votes["plant"] = "walking" if isinstance(plant, GaitPlant) else "standing"
     if len(set(votes.values())) > 1:
@@ -38,7 +46,7 @@ def family_of(recording: Any, controller: Any, plant: Any) -> str:
         name = controller if isinstance(controller, str) else type(controller).__name__
         raise MotionIdError(f"identify: {said} (controller {name!r}, recording "
                             f"{type(recording).__name__}); walking takes a WalkingRecording, "
-                            "the foot-placement law and a GaitPlant")
+                            "a walking law (foot-placement, impedance) and a GaitPlant")
     return next(iter(votes.values()))
 
 
@@ -63,7 +71,9 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         Standing: ``"pd"`` (default), ``"fpd"``, ``"fpdtd"``, ``"lsctd"``, ``"nn"``,
         ``"nntd"``, ``"table"`` or a :class:`~motionid.controllers.base.Controller`;
         walking: ``"foot-placement"`` (default) or a
-        :class:`~motionid.controllers.footplacement.FootPlacementController`.
+        :class:`~motionid.controllers.footplacement.FootPlacementController`, or ``"impedance"``
+        or an :class:`~motionid.controllers.impedance.ImpedanceController`
+        (:func:`~motionid.walking.impedance_identify.identify_impedance`).
     plant : Plant, optional
         Body model; standing default a :class:`~motionid.plants.StandingPlant` from
         ``recording.meta["segments"]``, walking default ``GaitPlant()``.
@@ -118,6 +128,9 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     """
     family = family_of(recording, controller, plant)
     fn = FAMILIES[family]
+    for name, (cls, law_fn) in WALKING_LAWS.items():
+        if controller == name or isinstance(controller, cls):
+            fn = law_fn
     known = [n for n, p in inspect.signature(fn).parameters.items()
              if p.kind is inspect.Parameter.KEYWORD_ONLY and n != "plant"]
     unknown = sorted(set(options) - set(known))

@@ -171,8 +171,10 @@ def test_only_the_command_line_imports_the_command_line():
 
 def test_no_subcommand_module_imports_another():
     """A subcommand module of ``motionid.cli`` imports only the shared helpers
-    (``options``, ``types``); ``parser`` and the package itself gather the subcommands."""
-    shared = {"motionid.cli.options", "motionid.cli.types"}
+    (``options``, ``types``, and ``impedance``: the impedance law's flags and commands, which
+    ``identify`` and ``validate`` both take); ``parser`` and the package itself gather the
+    subcommands."""
+    shared = {"motionid.cli.options", "motionid.cli.types", "motionid.cli.impedance"}
     gatherers = {"motionid.cli", "motionid.cli.parser"}
     for m, imported in GRAPH.items():
         if m.startswith("motionid.cli.") and m not in gatherers | shared:

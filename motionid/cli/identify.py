@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from motionid.cli import types
+from motionid.cli.impedance import add_law_arguments
 from motionid.cli.options import (
     add_body_arguments,
     assignments,
@@ -38,8 +39,8 @@ def cmd_identify(args) -> int:
     when no start succeeded."""
     if args.plant == "gait":
         return cmd_identify_gait(args)
-    if args.controller == "foot-placement":
-        raise MotionIdError("--controller foot-placement needs --plant gait")
+    if args.controller in ("foot-placement", "impedance"):
+        raise MotionIdError(f"--controller {args.controller} needs --plant gait")
     from motionid.identify import identify
     from motionid.io import read_recording
 
@@ -87,12 +88,16 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     """``motionid identify RECORDING --plant gait --controller foot-placement``: the starts run
     in ``--workers`` forked processes with the wall-time limit, stall watchdog and checkpoint
     of standing starts; ``--start-from`` takes a foot-placement result or checkpoint."""
+    from motionid.cli.impedance import check_gait_controller, cmd_identify_impedance
     from motionid.identify import identify
     from motionid.io.walking_csv import read_walking_csv
 
+    check_gait_controller(args)
+    if args.controller == "impedance":
+        return cmd_identify_impedance(args)
     if getattr(args, "controller", "foot-placement") != "foot-placement":
-        raise MotionIdError(f"--plant gait works with --controller foot-placement, got "
-                            f"{args.controller!r}")
+        raise MotionIdError(f"--plant gait works with --controller foot-placement or impedance, "
+                            f"got {args.controller!r}")
     rec = read_walking_csv(args.recording)
     chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
               if v is not None}
@@ -125,7 +130,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     i = sub.add_parser("identify", help="identify a controller from a recording")
     i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
-    i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement"], default="pd")
+    i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement", "impedance"],
+                   default="pd")
     i.add_argument("--plant", choices=["standing", "gait"], default="standing",
                    help="standing (2-link, platform) or gait (9-DOF walking, belt speed) [standing]")
     i.add_argument("--controller-option", action="append", metavar="NAME=VALUE",
@@ -154,6 +160,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     i.add_argument("--noise-seed", type=int, default=0, help="seed of the episodes' noise [0]")
     i.add_argument("--output", required=True, help="result JSON")
     i.add_argument("--plot", help="also write a measured-vs-model PNG")
+    add_law_arguments(i)
     i.set_defaults(func=cmd_identify)
 
 

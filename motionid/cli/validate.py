@@ -102,8 +102,12 @@ def _register_walking(vsub: argparse._SubParsersAction) -> None:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``validate`` with its ``standing`` and ``walking`` studies to the ``motionid`` parser."""
+    """Add ``validate`` with its ``standing``, ``walking`` and ``impedance`` studies to the
+    ``motionid`` parser."""
+    from motionid.cli.impedance import register_validate
+
     v = sub.add_parser("validate", help="synthetic validation studies with known controllers")
     vsub = v.add_subparsers(dest="study", required=True)
     _register_standing(vsub)
     _register_walking(vsub)
+    register_validate(vsub)

@@ -1,0 +1,130 @@
+"""``motionid identify --plant gait --controller impedance`` and ``motionid validate
+impedance``: joint impedance in walking (source chapter VIII)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from motionid.cli.options import assignments, solver_options_from_args, walking_printer
+from motionid.errors import MotionIdError
+
+
+def add_law_arguments(p: argparse.ArgumentParser) -> None:
+    """The impedance law's flags (used with ``--controller impedance``)."""
+    g = p.add_argument_group("impedance law (--plant gait --controller impedance)")
+    g.add_argument("--joints", nargs="+", choices=["knee", "ankle"], default=None,
+                   help="controlled joints [knee ankle]")
+    g.add_argument("--phases", type=int, choices=[1, 2, 4], default=4,
+                   help="gait phases with their own gains [4]")
+    g.add_argument("--leg", choices=["left", "right"], default="left",
+                   help="controlled leg [left]")
+    g.add_argument("--knots", type=int, default=50,
+                   help="baseline-torque intervals over the gait cycle [50]")
+    g.add_argument("--zero-reference", action="store_true",
+                   help="track zero angles instead of the average cycle (source §8.3)")
+    g.add_argument("--weight", action="append", metavar="NAME=VALUE",
+                   help="objective weight: tracking, motion, torque, impedance, periodicity "
+                        "[Table VIII: 100, 5e-3, 1e-5, 1e-7, 0.1] (repeatable)")
+
+
+def law_from_args(args: argparse.Namespace):
+    """The :class:`~motionid.controllers.impedance.ImpedanceController` the flags describe."""
+    from motionid.controllers.impedance import ImpedanceController
+
+    return ImpedanceController(joints=tuple(args.joints or ("knee", "ankle")),
+                               phases=args.phases, leg=args.leg, knots=args.knots,
+                               zero_reference=args.zero_reference)
+
+
+def read_walk(path: str):
+    """A walking recording: the walking CSV, or a Moore et al. data file with its events."""
+    from motionid.io.moore_walking import is_moore_walking, read_moore_walking
+    from motionid.io.walking_csv import read_walking_csv
+
+    return read_moore_walking(path) if is_moore_walking(path) else read_walking_csv(path)
+
+
+def cmd_identify_impedance(args: argparse.Namespace) -> int:
+    """Identify the impedance law; write the result JSON, print the gains; exit 1 when no
+    start succeeded."""
+    from motionid.identify import identify
+
+    rec = read_walk(args.recording)
+    weights = assignments(args.weight, "--weight")
+    res = identify(rec, law_from_args(args), starts=args.starts, seed=args.seed,
+                   workers=args.workers, window=tuple(args.window) if args.window else None,
+                   weights=weights, solver_options=solver_options_from_args(args),
+                   progress=walking_printer("impedance"))
+    path = res.save(args.output)
+    print_gains(res.to_dict(trajectories=False))
+    print(f"wrote {path}")
+    return 0 if res.best is not None else 1
+
+
+def print_gains(result: dict) -> None:
+    """The status, R^2 and the gains (the baseline samples are in the JSON)."""
+    print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
+          f"{len(result['starts'])} starts within 5 % of the best")
+    for n, v in (result["parameters"] or {}).items():
+        if n.startswith("tb_"):
+            continue
+        sp = result["spread"].get(n, {}).get("percent", float("nan"))
+        print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")
+
+
+def cmd_validate_impedance(args: argparse.Namespace) -> int:
+    """``motionid validate impedance``: generate, identify in the chosen conditions, write
+    V.json (true, identified, absolute and relative errors per gain and condition)."""
+    from motionid.walking.impedance_validation import run_impedance_validation
+
+    out = run_impedance_validation(
+        speed=args.speed, duration=args.duration, seed=args.seed, starts=args.starts,
+        generation_starts=args.generation_starts, conditions=tuple(args.conditions),
+        instances=args.instances, workers=args.workers, noise_deg=args.noise_deg,
+        progress=walking_printer("impedance"),
+        solver_options={"max_iter": args.max_iter, "progress_every": args.progress_every})
+    path = Path(args.output)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=1))
+    for c, r in out["conditions"].items():
+        worst = max(r["rel_error"].values(), default=float("nan"))
+        print(f"condition {c}: {r['instances']} instance(s), largest relative gain error "
+              f"{worst:.1f} %, baseline RMS error {r['baseline_rms_error_percent']:.2f} %")
+    print(f"wrote {path}")
+    return 0
+
+
+def register_validate(sub: argparse._SubParsersAction) -> None:
+    """Add ``validate impedance`` to the ``validate`` subcommands."""
+    v = sub.add_parser("impedance", help="recover known impedance gains from synthetic walking",
+                       description="Generate perturbed walking under a four-phase knee and ankle "
+                                   "impedance law (gains optimized in the generation) and "
+                                   "identify them in the source's test conditions (§8.2.1).")
+    v.add_argument("--speed", type=float, default=1.2, help="belt speed [m/s] [1.2]")
+    v.add_argument("--duration", type=float, default=10.0, help="walking [s] [10]")
+    v.add_argument("--seed", type=int, default=0, help="seed of perturbation and starts [0]")
+    v.add_argument("--starts", type=int, default=10, help="random starts per identification [10]")
+    v.add_argument("--generation-starts", type=int, default=10,
+                   help="random starts of the generation, the best kept [10]")
+    v.add_argument("--conditions", nargs="+", type=int, choices=[1, 2, 3, 4], default=[1],
+                   help="1 exact, 2 pink sensor noise, 3 body parameters +-10 %%, 4 foot size "
+                        "+-10 %% [1]")
+    v.add_argument("--instances", type=int, default=10,
+                   help="noise realizations / model instances of conditions 2-4 [10]")
+    v.add_argument("--noise-deg", type=float, default=0.5,
+                   help="RMS of the pink sensor noise of condition 2 [deg] [0.5]")
+    v.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
+    v.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
+    v.add_argument("--progress-every", type=float, default=30.0,
+                   help="a progress line at most every this many seconds [30]")
+    v.add_argument("--output", required=True, help="V.json")
+    v.set_defaults(func=cmd_validate_impedance)
+
+
+def check_gait_controller(args: argparse.Namespace) -> None:
+    """Refuse impedance flags with another law."""
+    if args.controller != "impedance" and (args.joints or args.weight or args.zero_reference):
+        raise MotionIdError(f"--joints, --weight and --zero-reference belong to --controller "
+                            f"impedance, got --controller {args.controller}")
