@@ -158,3 +158,20 @@ def test_lagrangian_hessian_matches_finite_differences_of_its_gradient(nlp):
     fd = _fd_columns(lambda v: fns["lag_grad"](v, lam), z, cols)
     np.testing.assert_allclose(hess, fd, rtol=1e-4, atol=1e-5 * np.abs(hess).max())
     np.testing.assert_allclose(hess[cols], hess[cols].T, atol=1e-9 * np.abs(hess).max())
+
+
+@pytest.mark.slow
+def test_condition_one_recovers_the_generated_stance_stiffness_and_baseline():
+    """Two gait cycles at 1.2 m/s, one generation start and one identification start: the
+    stance-phase stiffnesses within 10 % and the baseline torques within 5 % RMS of the truth
+    (the issue's condition-1 targets, on a shorter walk than its 10 s)."""
+    from motionid.walking.impedance_validation import run_impedance_validation
+
+    out = run_impedance_validation(speed=1.2, duration=2.0, seed=0, starts=1,
+                                   generation_starts=1, conditions=(1,), workers=1)
+    c1 = out["conditions"]["1"]
+    assert c1["converged"] == 1
+    for joint in ("knee", "ankle"):
+        for phase in (1, 2):
+            assert c1["rel_error"][f"kp_{joint}_{phase}"] < 10.0, (joint, phase, c1)
+    assert c1["baseline_rms_error_percent"] < 5.0

@@ -11,7 +11,10 @@ its status.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from motionid.controllers.impedance import ImpedanceController
 from motionid.core.identification import Identification
@@ -44,6 +47,7 @@ def identify_impedance(
     reference: ReferenceCycle | None = None,
     weights: dict[str, float] | None = None,
     problem: ImpedanceProblem | None = None,
+    start_nodes: np.ndarray | Identification | None = None,
 ) -> Identification:
     """Identify a joint-impedance law by multi-start direct collocation.
 
@@ -64,6 +68,10 @@ def identify_impedance(
     problem : ImpedanceProblem, optional
         A ready problem (the synthetic generator's, with its pelvis target); the recording's
         options are then not used.
+    start_nodes : ndarray or Identification, optional
+        States and open-loop torques (N x 24, [N m]) the starts begin from instead of a new
+        open-loop initialization, or an identification of the same data and window whose
+        initialization is reused (e.g. another phase count's).
 
     Returns
     -------
@@ -81,6 +89,8 @@ def identify_impedance(
     solver, watch = walking_solver_options(solver_options, monitors)
     pb = problem or impedance_problem(recording, plant, controller, reference=reference,
                                       window=window, bounds=bounds, weights=weights)
+    if start_nodes is not None:
+        pb = replace(pb, start_nodes=_nodes_of(start_nodes, pb))
     tasks = start_guesses(pb, list(initial or []), start_count(starts, False), seed,
                           watch.checkpoint)
     tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
@@ -90,3 +100,19 @@ def identify_impedance(
     if tw.open_loop is not None:
         extras["open_loop_initialization"] = tw.open_loop
     return Identification.from_starts(pb, solutions, **extras)
+
+
+def _nodes_of(source: np.ndarray | Identification, problem: ImpedanceProblem) -> np.ndarray:
+    """Per-node states and torques (N x 24) from an array or an earlier identification's
+    open-loop initialization."""
+    if isinstance(source, Identification):
+        init = source.extras.get("open_loop_initialization")
+        if init is None or not init.success or init.states.shape[1] != problem.n_nodes:
+            raise MotionIdError("start_nodes: that identification has no converged "
+                                f"initialization on these {problem.n_nodes} nodes")
+        source = np.column_stack([init.states[0], init.extras["torques"]])
+    nodes = np.asarray(source, dtype=float)
+    if nodes.shape != (problem.n_nodes, 24):
+        raise MotionIdError(f"start_nodes must have shape ({problem.n_nodes}, 24), got "
+                            f"{nodes.shape}")
+    return nodes

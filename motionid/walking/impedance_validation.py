@@ -89,8 +89,16 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                              conditions: tuple[int, ...] = (1,), instances: int = 10,
                              noise_deg: float = 0.5, workers: int | None = None,
                              progress: ProgressCallback | None = None,
-                             solver_options: dict | None = None) -> dict[str, Any]:
+                             solver_options: dict | None = None,
+                             weights: dict[str, float] | None = None,
+                             identify_weights: dict[str, float] | None = None,
+                             generated: tuple[WalkingRecording, dict] | None = None
+                             ) -> dict[str, Any]:
     """Generate synthetic impedance walking and identify the gains in ``conditions``.
+
+    ``weights`` are the objective weights of the generation (default the source's Table
+    VIII), ``identify_weights`` those of the identifications (default the same: the source's
+    setting); ``generated`` is an earlier :func:`generate_impedance_walking` output to reuse.
 
     Returns
     -------
@@ -106,9 +114,9 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
         raise MotionIdError(f"impedance validation conditions must be among 1-4, got {bad}")
     if starts < 1 or instances < 1:
         raise MotionIdError(f"starts and instances must be at least 1, got {starts}, {instances}")
-    rec, info = generate_impedance_walking(speed, duration, seed, generation_starts,
-                                           workers=workers, solver_options=solver_options,
-                                           progress=progress)
+    rec, info = generated or generate_impedance_walking(
+        speed, duration, seed, generation_starts, weights=weights, workers=workers,
+        solver_options=solver_options, progress=progress)
     gen = info["identification"]
     law = gen.problem.controller
     true = info["true"]
@@ -121,7 +129,8 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                                           "starts": generation_starts,
                                           "nodes": gen.problem.n_nodes,
                                           "seconds": sum(s.seconds for s in gen.starts),
-                                          "objective": gen.best.objective}}
+                                          "objective": gen.best.objective,
+                                          "weights": dict(gen.problem.weights)}}
     for c in conditions:
         runs = []
         for i in range(1 if c == 1 else instances):
@@ -135,13 +144,16 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                 model, factors = scaled_plant(plant, FOOT_PARAMETERS, rng)
             res = identify_impedance(data, law, plant=model, starts=starts, seed=seed + 1 + i,
                                      workers=workers, reference=ref, progress=progress,
-                                     solver_options=solver_options)
+                                     solver_options=solver_options,
+                                     weights=identify_weights or gen.problem.weights)
             if res.best is None:
-                runs.append({"instance": i, "status": res.status, "factors": factors})
+                runs.append({"instance": i, "status": "AllStartsFailed", "factors": factors})
                 continue
             p = res.best.parameters
             ab, rel = errors(p, true, law.gain_names)
-            runs.append({"instance": i, "status": res.status, "factors": factors,
+            runs.append({"instance": i, "status": res.best.status, "factors": factors,
+                         "iterations": [st.iterations for st in res.starts],
+                         "start_seconds": [st.seconds for st in res.starts],
                          "identified": {g: p[g] for g in law.gain_names}, "abs_error": ab,
                          "rel_error": rel, "baseline_rms_error_percent": baseline_error(p, true, law),
                          "r2": res.r2()[0], "seconds": sum(s.seconds for s in res.starts)})
