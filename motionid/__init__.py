@@ -23,9 +23,20 @@ from motionid.walking_recording import WalkingRecording
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):
+    """``load_result`` and ``Result`` are imported on first use (they bring pandas and the
+    figures), so ``import motionid`` stays cheap."""
+    if name in ("load_result", "Result"):
+        import motionid.results
+
+        return getattr(motionid.results, name)
+    raise AttributeError(f"module 'motionid' has no attribute {name!r}")
+
+
 __all__ = [
     "FPD", "PD", "Controller", "GaitPlant", "Identification", "IdentificationProblem",
-    "MotionIdError", "MotionIdWarning", "Plant", "Recording", "SegmentParameters", "Solution",
-    "SolverOptions", "StandingPlant", "WalkingRecording", "identify", "make_controller",
-    "read_recording", "read_walking_csv", "transcribe",
+    "MotionIdError", "MotionIdWarning", "Plant", "Recording", "Result", "SegmentParameters",
+    "Solution", "SolverOptions", "StandingPlant", "WalkingRecording", "identify", "load_result",
+    "make_controller", "read_recording", "read_walking_csv", "transcribe",
 ]

@@ -194,6 +194,7 @@ LAYERS = [
     {"motionid.identify", "motionid.progress", "motionid.bundled"},
     {"motionid.report"},
     {"motionid.study", "motionid.demo"},
+    {"motionid.results"},
     {"motionid.cli"},
 ]
 

@@ -44,6 +44,7 @@ def cmd_identify(args) -> int:
     from motionid.identify import identify
     from motionid.io import read_recording
 
+    _check_export(args)
     rec = _prepare(read_recording(args.recording), args)
     plant = plant_from_args(args, rec)
     chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
@@ -62,7 +63,23 @@ def cmd_identify(args) -> int:
         from motionid.report import plot_fit
 
         print(f"wrote {plot_fit(res.to_dict(), args.plot)}")
+    _export(res, args)
     return 0 if res.best is not None else 1
+
+
+def _check_export(args) -> None:
+    if getattr(args, "export", None):
+        from motionid.results.export import export_format
+
+        export_format(args.export)
+
+
+def _export(res, args) -> None:
+    """``--export FIT.csv|.sto|.mat``: the fit of the best start (nothing when all failed)."""
+    if getattr(args, "export", None) and res.best is not None:
+        from motionid.results.export import export_fit
+
+        print(f"wrote {export_fit(res.to_dict(), args.export)}")
 
 
 def _print_table(results: dict[str, dict]) -> None:
@@ -93,8 +110,15 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     from motionid.io.walking_csv import read_walking_csv
 
     check_gait_controller(args)
+    _check_export(args)
     if args.controller == "impedance":
-        return cmd_identify_impedance(args)
+        code = cmd_identify_impedance(args)
+        if code == 0 and getattr(args, "export", None):
+            from motionid.core.result_file import read_result
+            from motionid.results.export import export_fit
+
+            print(f"wrote {export_fit(read_result(args.output)[0], args.export)}")
+        return code
     if getattr(args, "controller", "foot-placement") != "foot-placement":
         raise MotionIdError(f"--plant gait works with --controller foot-placement or impedance, "
                             f"got {args.controller!r}")
@@ -112,6 +136,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
         from motionid.report.walking_figures import plot_angles
 
         print(f"wrote {plot_angles(res.to_dict(), args.plot)}")
+    _export(res, args)
     return 0 if res.best is not None else 1
 
 
@@ -160,6 +185,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     i.add_argument("--noise-seed", type=int, default=0, help="seed of the episodes' noise [0]")
     i.add_argument("--output", required=True, help="result JSON")
     i.add_argument("--plot", help="also write a measured-vs-model PNG")
+    i.add_argument("--export", metavar="FIT.csv|FIT.sto|FIT.mat",
+                   help="also write the fit (time, measured and model angles, rates, the law's "
+                        "torques, the input) as CSV, OpenSim .sto or MATLAB .mat")
     add_law_arguments(i)
     i.set_defaults(func=cmd_identify)
 

@@ -25,7 +25,7 @@ from motionid.errors import MotionIdError
 AGREEMENT = 0.05
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Identification:
     """All starts of one identification problem and what they agree on.
 
@@ -55,6 +55,14 @@ class Identification:
     agreeing_starts: int
     spread: dict[str, dict[str, float]]
     extras: dict[str, Any] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        best = self.best
+        fit = (f"{best.status}, RMS {np.degrees(best.rms_total):.3f} deg" if best is not None
+               else Status.ALL_STARTS_FAILED.value)
+        return (f"<Identification {self.problem.family} {self.controller.name}: {fit}, "
+                f"{self.agreeing_starts}/{len(self.starts)} starts agree; "
+                "motionid.load_result(it) for tables and figures>")
 
     @classmethod
     def from_starts(cls, problem: Any, starts: list[Solution], **extras: Any) -> Identification:

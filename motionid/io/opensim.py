@@ -16,7 +16,9 @@ metres in the OpenSim frame (X forwards, Y up, Z right: ``frame="opensim"``).
 ``.mot`` / ``.sto``: a header block (``name``, ``version=1``, ``nRows=``, ``nColumns=``,
 ``inDegrees=yes|no``) ended by ``endheader``, then a tab-separated table whose first column is
 ``time``. Angles (columns ending ``_angle``, or any rotational coordinate when ``inDegrees=yes``
-and the column is not a force, moment or position) are returned in radians.
+and the column is not a force, moment, position or linear quantity) are returned in radians.
+Linear quantities (columns ending ``_acceleration`` [m/s^2] or ``_linear_velocity`` [m/s]) are
+never converted.
 """
 
 from __future__ import annotations
@@ -178,7 +180,8 @@ def read_mot(path: str | Path) -> SignalTable:
             data[h], units[h] = np.deg2rad(v), "rad/s"
         else:
             data[h], units[h] = v, {"moment": "N*m", "force": "N", "position": "m",
-                                    "speed": "rad/s"}.get(kind, "?")
+                                    "speed": "rad/s", "acceleration": "m/s^2",
+                                    "linear velocity": "m/s"}.get(kind, "?")
     return SignalTable(time=t, data=data, units=units, source=str(path), frame="opensim",
                        meta={"format": "mot", "header": settings})
 
@@ -191,6 +194,10 @@ def _mot_kind(name: str) -> str:
         return "force"
     if low.endswith(("_px", "_py", "_pz", "_tx", "_ty", "_tz", "_position")):
         return "position"
+    if low.endswith("_acceleration"):
+        return "acceleration"
+    if low.endswith("_linear_velocity"):
+        return "linear velocity"
     if low.endswith(("_speed", "_velocity", "_u")):
         return "speed"
     return "angle"

@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from motionid.report.figure import save_figure, subplots
 
 
 def plot_quicklook(table, path: str | Path, gaps=None, max_lines: int = 12) -> Path:
@@ -40,8 +37,8 @@ def plot_quicklook(table, path: str | Path, gaps=None, max_lines: int = 12) -> P
                                           for c in rest]))
     if not panels:
         panels.append(("(no channels)", []))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.6 * len(panels)), sharex=True,
-                             constrained_layout=True, squeeze=False)
+    fig, axes = subplots(len(panels), 1, figsize=(10, 2.6 * len(panels)), sharex=True,
+                         squeeze=False)
     for ax, (title, curves) in zip(axes[:, 0], panels, strict=True):
         for label, y in curves:
             ax.plot(t, y, lw=0.8, label=label)
@@ -56,8 +53,5 @@ def plot_quicklook(table, path: str | Path, gaps=None, max_lines: int = 12) -> P
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(f"{Path(table.source).name}: {t.size} samples, {table.rate_hz:.4g} Hz, "
                  f"{table.duration:.3g} s")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 

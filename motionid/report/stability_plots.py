@@ -4,13 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from motionid.report.save import save_figure  # noqa: E402
+from motionid.report.figure import save_figure
 
 DEG = 180.0 / np.pi
 
@@ -33,7 +30,7 @@ def plot_stability(report, path: str | Path, title: str | None = None) -> Path:
     fwd = report.forward_stable.reshape(shape).mean(axis=tuple(range(2, n_x))) * 100
     qa = np.linspace(*report.ranges[0], k) * DEG
     qh = np.linspace(*report.ranges[1], k) * DEG
-    fig = plt.figure(figsize=(13, 7.5), constrained_layout=True)
+    fig = Figure(figsize=(13, 7.5), layout="constrained")
     gs = fig.add_gridspec(2, 3)
     d = report.to_dict()
     for col, (share, label, pct) in enumerate([

@@ -8,12 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from motionid.report.figure import save_figure, subplots
 
 #: Units whose parameters the gain figures show (gains and delays).
 GAIN_UNITS = {"N m/rad": "N m/rad", "N m s/rad": "N m s/rad", "s": "s"}
@@ -35,8 +33,8 @@ def plot_fit_boxes(problems: pd.DataFrame, path: str | Path, title: str | None =
     """
     joints = [c[len("data_rms_"):-len("_deg")] for c in problems.columns if c.startswith("data_rms_")]
     labels = list(dict.fromkeys(problems["controller"]))
-    fig, axes = plt.subplots(1, len(joints), figsize=(max(4.0, 1.1 * (len(labels) + 1)) * len(joints), 4.0),
-                             constrained_layout=True, squeeze=False)
+    width = max(4.0, 1.1 * (len(labels) + 1)) * len(joints)
+    fig, axes = subplots(1, len(joints), figsize=(width, 4.0), squeeze=False)
     rng = np.random.default_rng(0)  # jitter of the points only
     for ax, j in zip(axes[0], joints, strict=True):
         data = problems.drop_duplicates(["recording", "window"])[f"data_rms_{j}_deg"].to_numpy()
@@ -54,10 +52,7 @@ def plot_fit_boxes(problems: pd.DataFrame, path: str | Path, title: str | None =
         ax.set_ylim(bottom=0)
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(title or "Fit RMS by controller type (best start of each problem)")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
@@ -85,7 +80,7 @@ def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
     trials = sorted(g["trial"].unique(), key=_natural)
     ncol = min(4, len(params))
     nrow = -(-len(params) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol, 2.7 * nrow), constrained_layout=True,
+    fig, axes = subplots(nrow, ncol, figsize=(3.3 * ncol, 2.7 * nrow),
                              squeeze=False)
     markers = "osD^v<>p*h"
     x = np.arange(len(participants))
@@ -112,10 +107,7 @@ def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
     if handles:
         fig.legend(handles, labels, loc="outside lower center", ncol=min(6, len(labels)), frameon=False)
     fig.suptitle(title or f"Identified {controller.upper()} gains, normalized to 70 kg and 1.75 m")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _natural(s: str):

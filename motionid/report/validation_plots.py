@@ -6,12 +6,9 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from motionid.report.save import save_figure  # noqa: E402
+from motionid.report.figure import save_figure, subplots
 
 
 def plot_validation(summary: dict[str, Any], path: str | Path) -> Path:
@@ -25,8 +22,8 @@ def plot_validation(summary: dict[str, Any], path: str | Path) -> Path:
         PNG file to write.
     """
     lengths = np.asarray(summary["lengths"])
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True)
-    cmap = plt.get_cmap("tab20")
+    fig, axes = subplots(1, 2, figsize=(13, 5.2))
+    cmap = matplotlib.colormaps["tab20"]
     for i, name in enumerate(summary["true"]):
         style = {"color": cmap(i % 20), "marker": "o", "ms": 4, "lw": 1.2,
                  "ls": "--" if name.startswith("kpass") else "-"}

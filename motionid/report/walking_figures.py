@@ -9,21 +9,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from motionid.report.save import save_figure  # noqa: E402
-from motionid.walking_recording import ANGLE_NAMES  # noqa: E402
+from motionid.report.figure import save_figure, subplots
+from motionid.walking_recording import ANGLE_NAMES
 
 
 def plot_angles(result: dict[str, Any], path: str | Path) -> Path:
     """Measured vs model joint angles over time [deg] (like the source's Fig. 31)."""
     tr = result["trajectory"]
     t = np.asarray(tr["time"])
-    fig, axes = plt.subplots(len(ANGLE_NAMES), 1, figsize=(9, 12), sharex=True)
+    fig, axes = subplots(len(ANGLE_NAMES), 1, figsize=(9, 12), sharex=True)
     r2 = result.get("r2_per_angle") or {}
     for ax, a in zip(axes, ANGLE_NAMES, strict=True):
         ax.plot(t, np.degrees(tr[f"measured_{a}"]), ".", ms=2, color="0.4", label="measured")
@@ -34,7 +30,6 @@ def plot_angles(result: dict[str, Any], path: str | Path) -> Path:
     axes[0].legend(fontsize=8, loc="upper left")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"walking identification: overall R² = {result.get('r2', float('nan')):.3f}")
-    fig.tight_layout()
     return save_figure(fig, path)
 
 
@@ -96,7 +91,7 @@ def plot_swing(result: dict[str, Any], path: str | Path, swing: int = 0) -> Path
     """Stick figure of one swing with its planned path and moving desired placement (Fig. 33)."""
     g = swing_geometry(result, swing)
     leg = str(g["leg"])
-    fig, ax = plt.subplots(figsize=(9, 5))
+    fig, ax = subplots(figsize=(9, 5))
     every = max(1, len(g["time"]) // 6)
     for j in range(0, len(g["time"]), every):
         m, c = g["landmarks"][j], g["contacts"][j]
@@ -118,7 +113,6 @@ def plot_swing(result: dict[str, Any], path: str | Path, swing: int = 0) -> Path
     ax.set_ylabel("y [m]")
     ax.set_title(f"{leg} swing {g['time'][0]:.2f}-{g['time'][-1]:.2f} s (red: swing leg, blue: stance)")
     ax.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
     return save_figure(fig, path)
 
 
@@ -126,7 +120,7 @@ def plot_walking_gains(results: list[dict[str, Any]], path: str | Path,
                        labels: list[str] | None = None,
                        true: dict[str, float] | None = None) -> Path:
     """Identified P1, P2 against the capture-point prediction P1 = P2 = 1 (Fig. 32)."""
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = subplots(figsize=(5, 4))
     labels = labels or [f"trial {i + 1}" for i in range(len(results))]
     for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
         p = r.get("parameters") or r.get("identified")
@@ -139,7 +133,6 @@ def plot_walking_gains(results: list[dict[str, Any]], path: str | Path,
     ax.set_ylabel("gain [-]")
     ax.set_ylim(0, 2)
     ax.legend(fontsize=8)
-    fig.tight_layout()
     return save_figure(fig, path)
 
 

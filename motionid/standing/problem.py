@@ -15,6 +15,7 @@ from motionid.core.schemes import Scheme, get_scheme
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
+from motionid.standing.law_torques import law_torques
 from motionid.standing.stability import upright_eigenvalues
 
 #: Default state bounds: angles within +-1 rad, rates within +-5 rad/s.
@@ -95,15 +96,19 @@ class IdentificationProblem:
         idx = [self.plant.coordinate_names.index(j) for j in self.tracked]
         return states[:, :, idx] - self.measured[None, :, :]
 
-    def trajectory_record(self, states: np.ndarray) -> dict[str, Any]:
+    def trajectory_record(self, states: np.ndarray, parameters: Any = None) -> dict[str, Any]:
         """The ``trajectory`` entry of a result file: node times [s], the states of the first
         episode by name [rad, rad/s], the measured angles, the interval-mean platform
-        acceleration [m/s^2] and, with several episodes, ``other_episodes``.
+        acceleration [m/s^2], with ``parameters`` the law's torques ``torque_<joint>`` [N m]
+        along the first episode (:func:`~motionid.standing.law_torques.law_torques`) and,
+        with several episodes, ``other_episodes``.
 
         Parameters
         ----------
         states : ndarray, shape (episodes, N, n_x)
             State trajectory of every episode (SI units).
+        parameters : dict, optional
+            The law's parameters (SI units); without them no torques are recorded.
         """
         names = self.plant.state_names
         traj: dict[str, Any] = {"time": self.time.tolist()}
@@ -112,6 +117,10 @@ class IdentificationProblem:
         for i, j in enumerate(self.tracked):
             traj[f"measured_{j}"] = self.measured[:, i].tolist()
         traj["platform_acceleration_interval_mean"] = self.inputs[:, 0].tolist()
+        if parameters is not None:
+            tau = law_torques(self.controller, states[0], self.step, parameters)
+            for i, j in enumerate(self.plant.torque_names):
+                traj[f"torque_{j}"] = tau[:, i].tolist()
         if self.episodes > 1:  # the states of episodes 2 ... M (episode 1 is above)
             traj["other_episodes"] = [{name: states[e, :, i].tolist()
                                        for i, name in enumerate(names)}
@@ -135,7 +144,7 @@ class IdentificationProblem:
             "recording": _jsonable(self.meta.get("recording", {})),
         }
         if trajectories and best is not None:
-            out["trajectory"] = self.trajectory_record(best.states)
+            out["trajectory"] = self.trajectory_record(best.states, best.parameters)
         return out
 
     def result_fields(self, best: Any) -> dict[str, Any]:
