@@ -2,8 +2,11 @@
 
 import math
 import re
+import shutil
+import subprocess
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from motionid.study import write_report
@@ -41,7 +44,11 @@ def store(tmp_path):
     st = ResultStore(tmp_path)
     problems = []
     for pid, part, mass, height in (("a", "5", 70.56, 1.79), ("b", "7", 68.75, 1.75)):
-        problems.append({"id": pid, "key": f"key-{pid}", "starts": 4, "description": {},
+        description = {"nodes_per_second": 50.0, "scheme": "midpoint", "episodes": 1,
+                       "recording": {"filter_hz": 6.0},
+                       "solver": {"tol": 1e-8, "acceptable_tol": 1e-6, "max_iter": 1000,
+                                  "max_wall_time": 3600.0, "linear_solver": "mumps"}}
+        problems.append({"id": pid, "key": f"key-{pid}", "starts": 4, "description": description,
                          "labels": {"recording": pid, "participant": part, "trial": "1",
                                     "window": [0, 10], "controller": "PD", "episodes": 1,
                                     "noise_seed": 0, "mass": mass, "height": height,
@@ -94,3 +101,73 @@ def test_report_writes_tables_figures_and_one_self_contained_page(store):
     assert page.count("data:image/png;base64,") == 2
     assert not re.search(r'(src|href)="(?!data:)', page)  # nothing outside the page
     assert "WorkerDied" in page and "70 kg, 1.75 m" in page
+
+
+def with_fits(store):
+    """The fixture's records, the best of each problem with a fit (a sine and its model)."""
+    st = ResultStore(store)
+    t = np.linspace(0.0, 10.0, 201)
+    for pid, start, offset in (("a", 1, 0.001), ("b", 0, 0.004)):
+        rec, _ = st.read(pid, start)
+        rec["fit"] = {"time": t.tolist(),
+                      "measured": {j: (0.02 * np.sin(t)).tolist() for j in ("ankle", "hip")},
+                      "model": {j: (0.02 * np.sin(t) + offset).tolist() for j in ("ankle", "hip")}}
+        st.write(rec)
+    return store
+
+
+def test_report_has_methods_words_for_headers_and_normalized_gains(store):
+    page = write_report(store)["report.html"].read_text()
+    for text in ("Methods", "Collocation scheme", "<td>50 nodes/s</td>", "<td>6 Hz</td>",
+                 "<td>1e-08 (1e-06)</td>", "Software (of this report", "Fit RMS, all joints [deg]",
+                 "ankle unexplained motion [%]", "Agreeing starts", "kp_\u200bankle [N m/rad, normalized]",
+                 "ref_\u200bhip [rad]", "Gains, normalized"):
+        assert text in page, text
+    assert "<th>rms_total_deg</th>" not in page and "<th>controller</th>" not in page
+    assert "No traces" in page  # the hand-made records hold no fit
+
+
+def test_report_draws_each_problems_best_fit_and_writes_a_tidy_table(store):
+    files = write_report(with_fits(store))
+    assert "fits_PD_1.png" in files
+    assert files["report.html"].read_text().count("data:image/png;base64,") == 3
+    tidy = pd.read_csv(files["tidy.csv"])
+    assert len(tidy) == 2 * len(PD_NAMES)  # one row per problem x parameter
+    row = tidy.set_index(["problem", "parameter"]).loc[("a", "kp_ankle")]
+    assert (row["value"], row["unit"], row["window"]) == (900.0, "N m/rad", "0-10")
+    assert row["normalized"] == pytest.approx(900 * 70 * 1.75 / (70.56 * 1.79))
+    assert row["normalized_unit"] == "N m/rad (for 70 kg, 1.75 m)"
+    assert row["rms_total_deg"] == pytest.approx(math.degrees(math.sqrt(0.5e-4)))
+
+
+def _chromium():
+    return next((shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")
+                 if shutil.which(n)), None)
+
+
+def _page_width(browser, page, width):
+    """The page's scroll width and the window's inner width in a headless browser [px]."""
+    probe = page.with_name("probe.html")
+    probe.write_text(page.read_text() + "<script>document.title = 'W' + "
+                     "document.documentElement.scrollWidth + 'x' + window.innerWidth;</script>")
+    run = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
+                          f"--window-size={width},900", "--dump-dom", probe.as_uri()],
+                         capture_output=True, text=True, timeout=120)
+    found = re.search(r"<title>W(\d+)x(\d+)</title>", run.stdout)
+    assert found, run.stderr[-2000:]
+    return int(found[1]), int(found[2])
+
+
+@pytest.mark.skipif(_chromium() is None, reason="no Chromium here (Debian: apt-get install chromium)")
+def test_report_needs_no_horizontal_scrolling_at_1400_px_in_chromium(store, tmp_path):
+    page = write_report(with_fits(store))["report.html"]
+    browser = _chromium()
+    scroll, inner = _page_width(browser, page, 1400)
+    assert inner == 1400 and scroll <= inner
+    narrow, inner = _page_width(browser, page, 700)
+    assert narrow > inner  # the measurement sees a page that is too wide
+    shot = tmp_path / "report.png"
+    subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                    "--window-size=1400,2400", f"--screenshot={shot}", page.as_uri()],
+                   capture_output=True, timeout=120)
+    assert shot.stat().st_size > 50_000

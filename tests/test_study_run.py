@@ -205,6 +205,13 @@ def test_cli_run_status_report_and_errors(tmp_path, capsys):
     assert "complete" in out and "2 total, 2 done, 0 failed" in out
     assert cli.main(["study", "report", str(tmp_path / "out")]) == 0
     assert (tmp_path / "out" / "report" / "report.html").is_file()
+    # each record keeps its start's fit: the report draws the best start's traces from it
+    recs = records(tmp_path / "out")
+    fit = next(iter(recs.values()))["fit"]
+    assert fit["time"][0] == 170.0 and set(fit["model"]) == {"ankle", "hip"}
+    assert len(fit["measured"]["hip"]) == len(fit["time"]) == 501  # 10 s at 50 nodes/s
+    assert (tmp_path / "out" / "report" / "fits_pd_1.png").is_file()
+    assert "software" in json.loads((tmp_path / "out" / "study.json").read_text())
     capsys.readouterr()
     assert cli.main(["study", "status", str(tmp_path)]) == 2
     assert "no study here" in capsys.readouterr().err

@@ -1,5 +1,6 @@
 """Figures of a study (the source's chapter V): fit RMS by controller type as box plots (like its
-Fig. 25) and normalized gains per participant and trial (like its Figs. 26-28).
+Fig. 25), normalized gains per participant and trial (like its Figs. 26-28), and measured vs
+model traces of each problem's best start.
 
 Inputs are the tables of :mod:`motionid.study.summary`; angles are shown in degrees.
 """
@@ -10,12 +11,15 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from motionid.report.figure import save_figure, subplots
 
 #: Units whose parameters the gain figures show (gains and delays).
 GAIN_UNITS = {"N m/rad": "N m/rad", "N m s/rad": "N m s/rad", "s": "s"}
 MAX_GAIN_PANELS = 16
+#: Units of the parameters that are normalized to the reference person (the rest as identified).
+NORMALIZED_UNITS = ("N m/rad", "N m s/rad")
 
 
 def plot_fit_boxes(problems: pd.DataFrame, path: str | Path, title: str | None = None) -> Path:
@@ -99,7 +103,8 @@ def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
         ax.axhline(0.0, color="0.7", lw=0.6)
         ax.set_xticks(x, participants)
         ax.set_title(name, fontsize=9)
-        ax.set_ylabel(f"[{unit}]", fontsize=8)
+        ax.set_ylabel(f"normalized [{unit}]" if unit in NORMALIZED_UNITS else f"[{unit}]",
+                      fontsize=8)
         ax.set_xlabel("participant", fontsize=8)
     for ax in list(axes.flat)[len(params):]:
         ax.axis("off")
@@ -113,3 +118,49 @@ def plot_study_gains(gains: pd.DataFrame, controller: str, path: str | Path,
 def _natural(s: str):
     """Sort "2" before "10"."""
     return (0, int(s), "") if str(s).isdigit() else (1, 0, str(s))
+
+
+#: Problems per figure of measured vs model traces.
+FITS_PER_FIGURE = 8
+
+
+def study_fits_figure(entries: list[dict], title: str | None = None) -> Figure:
+    """Measured vs model angles [deg] of the best start of each problem: one row per problem,
+    one column per tracked joint, each panel titled with its RMS error.
+
+    Parameters
+    ----------
+    entries : list of dict
+        ``{"label": str, "fit": record's fit (time [s], measured and model [rad] by joint)}``.
+    title : str, optional
+        Figure title.
+    """
+    joints = list(entries[0]["fit"]["measured"])
+    fig = Figure(figsize=(12, 0.9 + 1.7 * len(entries)), layout="constrained")
+    axes = fig.subplots(len(entries), len(joints), squeeze=False)
+    for row, entry in zip(axes, entries, strict=True):
+        fit = entry["fit"]
+        t = np.asarray(fit["time"])
+        for ax, j in zip(row, joints, strict=True):
+            meas = np.degrees(np.asarray(fit["measured"][j]))
+            model = np.degrees(np.asarray(fit["model"][j]))
+            ax.plot(t, meas, color="k", lw=0.6, label="measured")
+            ax.plot(t, model, color="tab:red", lw=0.6, label="model")
+            rms = float(np.sqrt(np.mean((model - meas) ** 2)))
+            ax.set_title(f"{entry['label']}: {j}, RMS {rms:.2f}°", fontsize=8, loc="left")
+            ax.tick_params(labelsize=7)
+            ax.margins(x=0)
+            ax.grid(alpha=0.25)
+        row[0].set_ylabel("angle [deg]", fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside upper right", ncol=2, frameon=False, fontsize=8)
+    fig.suptitle(title or "Measured vs model, best start of each problem", fontsize=11,
+                 x=0.01, ha="left")
+    return fig
+
+
+def plot_study_fits(entries: list[dict], path: str | Path, title: str | None = None) -> Path:
+    """Write :func:`study_fits_figure` as a PNG to ``path`` and return the path."""
+    return save_figure(study_fits_figure(entries, title), path)

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from motionid.study.executors import DaskExecutor, LocalExecutor, make_executor
+from motionid.study.methods import software_versions
 from motionid.study.plan import PlannedProblem, StartTask, plan_study, start_tasks
 from motionid.study.progress import StudyBar, format_seconds
 from motionid.study.spec import StudySpec
@@ -63,6 +64,7 @@ def plan_document(spec: StudySpec, problems: list[PlannedProblem]) -> dict[str, 
         "format": PLAN_FORMAT, "name": spec.name,
         "source": str(spec.source) if spec.source else None, "seed": spec.seed,
         "written_at": time.time(), "total_starts": sum(p.starts for p in problems),
+        "software": software_versions(),
         "problems": [{"id": p.id, "key": p.key, "starts": p.starts, "labels": p.labels,
                       "description": p.description} for p in problems],
     }

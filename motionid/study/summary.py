@@ -146,3 +146,26 @@ def controller_table(problems: pd.DataFrame) -> pd.DataFrame:
     order = list(dict.fromkeys(problems["controller"]))
     out = problems.groupby(["controller", "episodes"], sort=False).agg(**agg).reset_index()
     return out.sort_values(by="controller", key=lambda s: s.map(order.index), kind="stable")
+
+
+#: Problem columns repeated on every row of the tidy table.
+TIDY_PROBLEM_COLUMNS = ("window", "succeeded", "failed", "agreeing_starts", "rms_total_deg")
+
+
+def tidy_table(problems: pd.DataFrame, gains: pd.DataFrame) -> pd.DataFrame:
+    """One row per (problem, parameter), for pandas or R: the gains table's labels, value and
+    spread (SI and normalized) with the problem's window, start counts and total fit RMS
+    [deg]; ``normalized_unit`` says what ``normalized`` is in (``unit``, for a reference
+    person where the unit is a stiffness or damping)."""
+    if gains.empty:
+        return gains
+    cols = ["problem", *TIDY_PROBLEM_COLUMNS]
+    out = gains.merge(problems[[c for c in cols if c in problems.columns]], on="problem",
+                      how="left")
+    out["normalized_unit"] = [f"{u} (for {REFERENCE_MASS:g} kg, {REFERENCE_HEIGHT:g} m)"
+                              if u in ("N m/rad", "N m s/rad") else u for u in out["unit"]]
+    first = ["problem", "participant", "trial", "controller", "episodes", "window", "parameter",
+             "unit", "value", "std", "spread_percent", "normalized", "normalized_std",
+             "normalized_unit"]
+    return out[[c for c in first if c in out.columns]
+               + [c for c in out.columns if c not in first]]

@@ -25,6 +25,7 @@ from motionid.core.families import transcribe_any
 from motionid.core.multistart import can_fork, failed_solution, solve_start
 from motionid.core.solution import Solution
 from motionid.core.transcribed import TranscribedNLP
+from motionid.study.fit_excerpt import fit_excerpt
 from motionid.study.plan import StartTask
 
 #: Built NLPs kept per worker process (least recently used dropped first).
@@ -79,9 +80,12 @@ def transcribed(key: str, problem: Any, task: StartTask) -> TranscribedNLP:
 
 
 def record(task: StartTask, sol: Solution, build_seconds: float = 0.0) -> dict[str, Any]:
-    """The store record of a start (see :mod:`motionid.study.store`)."""
+    """The store record of a start (see :mod:`motionid.study.store`); a successful start's
+    holds its thinned fit (:func:`~motionid.study.fit_excerpt.fit_excerpt`)."""
     s = sol.summary()
     rms_total = float(np.degrees(sol.rms_total)) if sol.success else None
+    fit = {"fit": fit_excerpt(task.problem, sol)} if (
+        sol.success and task.problem is not None and sol.states.size) else {}
     return {
         "problem_id": task.problem_id, "problem_key": task.problem_key, "start": task.start,
         "seed": task.seed, "status": s["status"], "success": s["success"],
@@ -89,7 +93,7 @@ def record(task: StartTask, sol: Solution, build_seconds: float = 0.0) -> dict[s
         "seconds": s["seconds"], "build_seconds": round(build_seconds, 4),
         "parameters": s["parameters"], "initial_parameters": s["initial_parameters"],
         "rms": s["rms"], "rms_total_deg": rms_total,
-        "worker": f"{socket.gethostname()}:{os.getpid()}", "finished_at": time.time(),
+        "worker": f"{socket.gethostname()}:{os.getpid()}", "finished_at": time.time(), **fit,
     }
 
 
