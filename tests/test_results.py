@@ -3,8 +3,10 @@ the result, exports (CSV, OpenSim .sto, MATLAB .mat), and figures that leave the
 
 import importlib.util
 import json
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -103,7 +105,7 @@ def test_gains_figure_puts_stiffness_and_damping_on_separate_panels(saved):
     assert [t.get_text() for t in damp.get_yticklabels()] == ["kd_ankle", "kd_hip"]
     assert "N·m/rad" in stiff.get_xlabel() and "N·m·s/rad" in damp.get_xlabel()
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert any(t.startswith("source") for t in legend)
+    assert legend[0] == "identified" and any(t.startswith("source") for t in legend)
 
 
 def test_trajectory_table_and_fit_figure(saved, identified):
@@ -239,3 +241,44 @@ assert "matplotlib.pyplot" not in sys.modules
 """
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
+
+
+def test_the_readme_notebook_example_runs_as_written(saved, tmp_path, monkeypatch):
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = next(b for b in re.findall(r"```python\n(.*?)```", readme, re.S)
+                 if "load_result" in b)
+    assert len(block.strip().splitlines()) == 5
+    (tmp_path / "fpd.json").write_text(saved.read_text())
+    monkeypatch.chdir(tmp_path)
+    namespace = {"motionid": motionid}
+    exec(block.replace("load_result(fpd)", "load_result(res)"), namespace)  # noqa: S102
+    assert isinstance(namespace["res"], motionid.Result)
+
+
+def test_a_walking_fit_has_its_angles_torques_and_belt_speed(tmp_path):
+    from motionid.bundled import bundled_walk
+    from motionid.core.fit_table import fit_columns, fit_statistics
+    from motionid.report.fit_figure import fit_figure
+    from motionid.walking.problem import walking_problem
+    from motionid.walking_recording import ANGLE_NAMES
+
+    walk, _truth = bundled_walk()
+    pb = walking_problem(walk, window=(0.0, 3.0))
+    nodes = np.zeros((1, pb.n_nodes, len(pb.node_names)))
+    nodes[0, :, 2:2 + len(ANGLE_NAMES)] = pb.measured + 0.01  # every angle 0.01 rad off
+    nodes[0, :, 18 + 1] = 5.0  # the right knee's torque
+    result = {"family": "walking", "controller": "foot-placement",
+              "problem": {"tracked": list(ANGLE_NAMES), "window": [0.0, 3.0]},
+              "trajectory": pb.trajectory_record(nodes)}
+    cols = fit_columns(result)
+    assert {f"{a}_{s}" for a in ANGLE_NAMES for s in ("measured", "model")} <= set(cols)
+    assert cols["right_knee_torque"][1] == "N m" and np.all(cols["right_knee_torque"][0] == 5.0)
+    assert cols["belt_velocity"][1] == "m/s"
+    stats = fit_statistics(result)
+    assert all(s["rms_deg"] == pytest.approx(np.degrees(0.01)) for s in stats.values())
+    back = read_mot(motionid.load_result(result).export(tmp_path / "walk.sto"))
+    np.testing.assert_allclose(back.data["belt_linear_velocity"], cols["belt_velocity"][0],
+                               rtol=1e-6, atol=1e-9)  # a speed in m/s, not turned into radians
+    np.testing.assert_allclose(back.data["right_knee_moment"], 5.0)
+    fig = fit_figure(result, detail=None)
+    assert len(fig.axes) == 1 + len(ANGLE_NAMES)  # the belt, then each angle

@@ -95,7 +95,8 @@ def gains_figure(results: Mapping[str, Mapping[str, Any]],
     handles: dict[str, Any] = {"identified": None}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            handles.setdefault(lab, h)
+            if handles.get(lab) is None:
+                handles[lab] = h
     handles = {k: h for k, h in handles.items() if h is not None}
     if handles:
         fig.legend(list(handles.values()), list(handles), loc="outside lower center",
