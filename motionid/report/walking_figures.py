@@ -27,7 +27,8 @@ def plot_angles(result: dict[str, Any], path: str | Path) -> Path:
         ax.set_ylabel(f"{a}\n[deg]", fontsize=8)
         if a in r2:
             ax.set_title(f"R² = {r2[a]:.3f}", fontsize=8, loc="right")
-    axes[0].legend(fontsize=8, loc="upper left")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, loc="outside upper right", ncol=2, frameon=False)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"walking identification: overall R² = {result.get('r2', float('nan')):.3f}")
     return save_figure(fig, path)
