@@ -116,48 +116,51 @@ def _fd_columns(fun, z, cols, eps=1e-6):
 
 @pytest.fixture(scope="module", params=[1, 2, 4], ids=["1-phase", "2-phase", "4-phase"])
 def nlp(request, walk):
+    """The assembled derivatives of a short problem at a random point near the data's
+    states (pelvis target on, so that every objective term has weight)."""
     law = ImpedanceController(phases=request.param, knots=12)
     pb = impedance_problem(walk, controller=law, window=(0.6, 2.4))
+    pb = replace(pb, pelvis_target=np.zeros((pb.n_nodes, 2)) + [0.0, 0.9], pelvis_weight=3.0)
     tw = transcribe_impedance(pb)
-    x, f, g = tw.nlp["x"], tw.nlp["f"], tw.nlp["g"]
-    lam = ca.MX.sym("lam", g.numel())
-    lag = f + ca.dot(lam, g)
-    fns = {"f": ca.Function("f", [x], [f]), "g": ca.Function("g", [x], [g]),
-           "grad": ca.Function("grad", [x], [ca.gradient(f, x)]),
-           "jac": ca.Function("jac_g", [x], [ca.jacobian(g, x)]),
-           "lag_grad": ca.Function("lg", [x, lam], [ca.gradient(lag, x)]),
-           "hess": ca.Function("hess_l", [x, lam], [ca.hessian(lag, x)[0]])}
     rng = np.random.default_rng(3)
     lo, hi = tw.z_lower, tw.z_upper
-    lo_f, hi_f = np.where(np.isfinite(lo), lo, -1.0), np.where(np.isfinite(hi), hi, 1.0)
     z = np.asarray(tw.layout.pack(tw.with_start(tw.data_nodes()).start[None],
                                   0.5 * (pb.lower + pb.upper)))
-    z = np.where(lo_f < hi_f, z + 0.01 * rng.standard_normal(z.size) * (hi_f - lo_f).clip(0, 1), z)
+    free = lo < hi
+    span = np.where(np.isfinite(hi - lo), hi - lo, 1.0).clip(0, 1)
+    z = np.where(free, z + 0.01 * rng.standard_normal(z.size) * span, z)
     n_nodes = tw.layout.n_states_total
     cols = np.r_[rng.choice(n_nodes, 60, replace=False), np.arange(n_nodes, z.size)]
-    return fns, z, cols, rng.standard_normal(int(g.numel()))
+    lam = rng.standard_normal(tw.n_constraints)
+    return tw.functions, z, cols, lam
 
 
 def test_gradient_matches_finite_differences(nlp):
     fns, z, cols, _ = nlp
-    grad = np.asarray(fns["grad"](z)).ravel()[cols]
-    fd = _fd_columns(lambda v: fns["f"](v), z, cols).ravel()
+    grad = np.asarray(fns["gradient"](z)).ravel()[cols]
+    fd = _fd_columns(lambda v: fns["objective"](v), z, cols).ravel()
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(grad).max()))
 
 
 def test_constraint_jacobian_matches_finite_differences(nlp):
     fns, z, cols, _ = nlp
-    jac = np.asarray(ca.densify(fns["jac"](z)))[:, cols]
-    fd = _fd_columns(lambda v: fns["g"](v), z, cols)
+    jac = np.asarray(ca.densify(fns["jacobian"](z)))[:, cols]
+    fd = _fd_columns(lambda v: fns["constraints"](v), z, cols)
     np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.abs(jac).max())
 
 
 def test_lagrangian_hessian_matches_finite_differences_of_its_gradient(nlp):
+    """The assembled upper triangle, mirrored, against differences of the exact gradient of
+    ``0.7 f + lam' g`` (itself checked above)."""
     fns, z, cols, lam = nlp
-    hess = np.asarray(ca.densify(fns["hess"](z, lam)))[:, cols]
-    fd = _fd_columns(lambda v: fns["lag_grad"](v, lam), z, cols)
-    np.testing.assert_allclose(hess, fd, rtol=1e-4, atol=1e-5 * np.abs(hess).max())
-    np.testing.assert_allclose(hess[cols], hess[cols].T, atol=1e-9 * np.abs(hess).max())
+    zs = ca.MX.sym("z", z.size)
+    lagrangian_gradient = ca.Function("lag_grad", [zs], [
+        0.7 * fns["gradient"](zs) + ca.mtimes(fns["jacobian"](zs).T, ca.DM(lam))])
+    upper = np.asarray(ca.densify(fns["hessian"](z, 0.7, lam)))
+    assert np.all(np.tril(upper, -1) == 0)
+    hess = upper + np.triu(upper, 1).T
+    fd = _fd_columns(lagrangian_gradient, z, cols)
+    np.testing.assert_allclose(hess[:, cols], fd, rtol=1e-4, atol=1e-5 * np.abs(hess).max())
 
 
 @pytest.mark.slow

@@ -24,15 +24,18 @@ class Scatter:
     matrix: ca.DM  # (nnz, n_triplets) 0/1
 
     @classmethod
-    def from_triplets(cls, nrow: int, ncol: int, rows: np.ndarray, cols: np.ndarray) -> Scatter:
-        """Sparsity of the union of ``(rows, cols)`` and the summing scatter matrix."""
+    def from_triplets(cls, nrow: int, ncol: int, rows: np.ndarray, cols: np.ndarray,
+                      factors: np.ndarray | None = None) -> Scatter:
+        """Sparsity of the union of ``(rows, cols)`` and the summing scatter matrix; each
+        triplet's value is multiplied by its ``factor`` (default 1)."""
         rows = np.asarray(rows, dtype=np.int64)
         cols = np.asarray(cols, dtype=np.int64)
         keys = cols * nrow + rows  # column-major (CSC) order
         unique, inverse = np.unique(keys, return_inverse=True)
         sp = ca.Sparsity.triplet(nrow, ncol, (unique % nrow).tolist(), (unique // nrow).tolist())
         t = rows.size
-        a = sparse.csc_matrix((np.ones(t), (inverse, np.arange(t))), shape=(unique.size, t))
+        w = np.ones(t) if factors is None else np.asarray(factors, dtype=float)
+        a = sparse.csc_matrix((w, (inverse.ravel(), np.arange(t))), shape=(unique.size, t))
         return cls(sp, _dm_from_scipy(a))
 
     def assemble(self, values: ca.MX) -> ca.MX:
@@ -45,6 +48,18 @@ def _dm_from_scipy(a: sparse.csc_matrix) -> ca.DM:
     a.sort_indices()
     sp = ca.Sparsity(a.shape[0], a.shape[1], a.indptr.tolist(), a.indices.tolist())
     return ca.DM(sp, a.data.tolist())
+
+
+def upper_triplets(local_rows: np.ndarray, local_cols: np.ndarray, rows: np.ndarray,
+                   cols: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Global upper-triangle positions and factors of local upper-triangle Hessian entries
+    ``(local_rows, local_cols)`` whose local unknowns map to the global ``rows``, ``cols``
+    (several local unknowns may map to one global one): an entry that lands below the diagonal
+    is mirrored, and an off-diagonal local entry that lands on the diagonal counts twice (it
+    stands for both of its orders)."""
+    rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+    twice = (np.asarray(local_rows) != np.asarray(local_cols)) & (rows == cols)
+    return np.minimum(rows, cols), np.maximum(rows, cols), np.where(twice, 2.0, 1.0)
 
 
 @dataclass(frozen=True)

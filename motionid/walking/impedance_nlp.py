@@ -6,17 +6,16 @@ controlled joints are held at zero); globally the law's gains and baseline-torqu
 divided by their scales. Constraints at nodes ``k = 1 .. N-1``: the dynamics
 ``f(x_k, (x_k - x_{k-1})/h, tau_k, v_belt,k) = 0`` (dynamic rows divided by ``FORCE_SCALE``),
 where the controlled joints' torque is the impedance law of
-:mod:`motionid.controllers.impedance`. The baseline torque at the nodes is ``B @ samples`` and
-each node's gains ``S @ gains`` with the constant sparse interpolation and phase matrices of
-:class:`~motionid.walking.impedance_problem.ImpedanceProblem`, so the Jacobian keeps the
-sparsity of the law (a node sees the two baseline samples around its cycle fraction and the
-gains of its phase). Objective: the five weighted terms of
-:mod:`motionid.walking.impedance_problem`. CasADi derives the exact sparse Jacobian and
-Hessian; IPOPT with MUMPS solves it.
+:mod:`motionid.controllers.impedance` (a node sees the gains of its phase and the two baseline
+samples around its cycle fraction). Objective: the five weighted terms of
+:mod:`motionid.walking.impedance_problem`. The exact sparse Jacobian and Hessian of the
+Lagrangian are assembled from per-interval blocks (:mod:`motionid.walking.impedance_blocks`,
+on :mod:`motionid.core.assembly`); IPOPT with MUMPS solves it.
 
 Every start begins from one open-loop tracking solve shared by the starts (all six joints
-driven by open-loop torques, as the walking family's initialization), and the baseline samples
-from the least-squares fit of that solve's torques at the controlled joints.
+driven by open-loop torques, the walking family's initialization: :func:`open_loop_problem`),
+and the baseline samples from the least-squares fit of that solve's torques at the controlled
+joints.
 """
 
 from __future__ import annotations
@@ -27,6 +26,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
+from motionid.core.assembly import Scatter, upper_triplets
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import solve_start
@@ -34,66 +34,20 @@ from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
 from motionid.plants.gait import NQ
+from motionid.walking.impedance_blocks import NODE_SCALE, NWI, interval_blocks, interval_data
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
 from motionid.walking.initial import initial_states
 from motionid.walking.problem import NTAU, NX, WalkingProblem
 from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import NodeSchedule
-from motionid.walking.transcription import FORCE_SCALE, TORQUE_SCALE, transcribe_walking
+from motionid.walking.transcription import transcribe_walking
 
-#: Per-node unknowns: states and open-loop torques.
-NWI = NX + NTAU
-NODE_SCALE = np.r_[np.ones(NX), np.full(NTAU, TORQUE_SCALE)]
 #: Ridge weight of the baseline fit to the initialization's torques (on sample differences).
 BASELINE_RIDGE = 1e-3
 
 
 def _rows(pb: ImpedanceProblem) -> list[int]:
     return [TORQUE_INDEX[(pb.controller.leg, j)] for j in pb.controller.joints]
-
-
-def _law_torques(pb: ImpedanceProblem, X: ca.MX, P: ca.MX) -> tuple[list, list]:
-    """Per controlled joint, the baseline and impedance torque rows (1 x N) [N m]."""
-    ctrl = pb.controller
-    B = ca.sparsify(ca.DM(pb.baseline_matrix()))
-    S = ca.sparsify(ca.DM(pb.phase_matrix()))
-    thm, dthm = pb.reference_at_nodes()
-    base, imp = [], []
-    for i, j in enumerate(ctrl.joints):
-        c = pb.coordinate(j)
-        kp = ca.vertcat(*[P[ctrl.gain_index(j, ph, "kp")] for ph in range(ctrl.phases)])
-        kd = ca.vertcat(*[P[ctrl.gain_index(j, ph, "kd")] for ph in range(ctrl.phases)])
-        sl = ctrl.baseline_slice(j)
-        tb = P[sl.start:sl.stop]
-        base.append(ca.mtimes(B, tb).T)
-        imp.append(ca.mtimes(S, kp).T * (ca.DM(thm[:, i]).T - X[c, :])
-                   + ca.mtimes(S, kd).T * (ca.DM(dthm[:, i]).T - X[NQ + c, :]))
-    return base, imp
-
-
-def _dynamics(pb: ImpedanceProblem) -> ca.Function:
-    x_prev, x, tau = ca.SX.sym("x_prev", NX), ca.SX.sym("x", NX), ca.SX.sym("tau", NTAU)
-    u = ca.SX.sym("u", 1)
-    row_scale = ca.DM(np.r_[np.ones(NQ), np.full(NQ, 1.0 / FORCE_SCALE)])
-    r = pb.plant.residual(x, (x - x_prev) / pb.h, tau, u) * row_scale
-    return ca.Function("impedance_dynamics", [x_prev, x, tau, u], [r])
-
-
-def _objective_terms(pb: ImpedanceProblem, X: ca.MX, tau_open: ca.MX, base: list, imp: list,
-                     P: ca.MX) -> dict[str, ca.MX]:
-    n, h = pb.n_nodes, pb.h
-    ang = X[2:NQ, :]
-    terms = {"tracking": ca.sumsqr(ang - ca.DM(pb.measured.T)) / n,
-             "motion": ca.sumsqr((ang[:, 1:] - ang[:, :-1]) / h) / n}
-    torque = ca.sumsqr((tau_open[:, 2:] - tau_open[:, 1:-1]) / h)
-    for b in base:
-        torque = torque + ca.sumsqr((b[:, 2:] - b[:, 1:-1]) / h)
-    terms["torque"] = torque / n
-    terms["impedance"] = sum(ca.sumsqr(m[:, 1:]) for m in imp) / n
-    ctrl = pb.controller
-    terms["periodicity"] = sum((P[ctrl.baseline_slice(j).start] - P[ctrl.baseline_slice(j).stop - 1]) ** 2
-                               for j in ctrl.joints)
-    return terms
 
 
 @dataclass
@@ -141,9 +95,9 @@ class TranscribedImpedance(TranscribedNLP):
     def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
                 ) -> TranscribedImpedance:
         """The starts' trajectory: the problem's ``start_nodes``, else one open-loop tracking
-        solve (every joint on open-loop torques) from the data's states, in a forked process
-        killed after ``timeout`` [s] and watched by ``monitors`` (without their checkpoint).
-        Done once for all starts."""
+        solve (every joint on open-loop torques, :func:`open_loop_problem`) from the data's
+        states, in a forked process killed after ``timeout`` [s] and watched by ``monitors``
+        (without their checkpoint). Done once for all starts."""
         pb = self.problem
         if self.start is not None:
             return self
@@ -205,7 +159,11 @@ class TranscribedImpedance(TranscribedNLP):
 
 def open_loop_problem(pb: ImpedanceProblem) -> WalkingProblem:
     """The walking family's problem with every joint on open-loop torques, tracking the same
-    angles (and pelvis target): the initialization of the impedance starts."""
+    angles (and pelvis target): the initialization of the impedance starts. (The impedance
+    NLP itself with the law at zero, started from the data's states, did not converge: with
+    the source's smoothing terms, or with tracking and effort alone, IPOPT's regularization
+    grew to 1e11-1e20 within a dozen iterations; the walking family's, with its acceleration
+    smoothing, converges.)"""
     n = pb.n_nodes
     sch = NodeSchedule(pb.time, np.zeros(n, dtype=int), np.zeros(n, dtype=int),
                        np.full(n, -1, dtype=int), np.zeros(n), np.zeros(n), ())
@@ -251,36 +209,72 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
     ctrl = pb.controller
     n = pb.n_nodes
     layout = Layout(NX, n, 1, ctrl.n_p, NODE_SCALE, ctrl.scale(), NTAU)
+    blk = interval_blocks(pb, layout.n_states_total, layout.parameter_scale)
+    K = blk.index.shape[1]
     z = ca.MX.sym("z", layout.size)
-    W = layout.scaled_nodes(z)
+    V = ca.reshape(z[blk.index.ravel(order="F").tolist()], blk.index.shape[0], K)
+    D = ca.DM(blk.data)
+    g = ca.vec(blk.residual(V, D))
+    m = int(g.numel())
+    T = ca.sum2(blk.terms(V, D))
+    meas0 = ca.DM(pb.measured[0])
+    pel0 = ca.DM(np.zeros(2) if pb.pelvis_target is None else np.asarray(pb.pelvis_target)[0])
     P = layout.parameters(z)
-    X = W[0:NX, :]
-    tau_open = W[NX:NWI, :] * TORQUE_SCALE
-    base, imp = _law_torques(pb, X, P)
-    rows = _rows(pb)
-    law = [ca.MX(1, n) for _ in range(NTAU)]
-    for i, r in enumerate(rows):
-        law[r] = base[i] + imp[i]
-    tau = tau_open + ca.vertcat(*law)
-    U = ca.DM(np.asarray(pb.belt_velocity, dtype=float).reshape(1, n))
-    g = _dynamics(pb).map(n - 1)(X[:, :-1], X[:, 1:], tau[:, 1:], U[:, 1:])
-    g = ca.vec(g)
-    terms = _objective_terms(pb, X, tau_open, base, imp, P)
-    f = sum(pb.weights[k] * v for k, v in terms.items())
-    if pb.pelvis_target is not None and pb.pelvis_weight > 0:
-        pel = ca.DM(np.asarray(pb.pelvis_target, dtype=float).T)
-        f = f + pb.pelvis_weight * ca.sumsqr(X[0:2, :] - pel) / n
+    ends = [(ctrl.baseline_slice(j).start, ctrl.baseline_slice(j).stop - 1) for j in ctrl.joints]
+    terms = {"tracking": T[0] + ca.sumsqr(z[2:NQ] - meas0) / n, "motion": T[1], "torque": T[2],
+             "impedance": T[3], "periodicity": sum((P[i] - P[k]) ** 2 for i, k in ends)}
+    pelvis = T[4] + ca.sumsqr(z[0:2] - pel0) / n
+    f = sum(pb.weights[k] * v for k, v in terms.items()) + pb.pelvis_weight * pelvis
+    # Jacobian: the intervals' nonzeros, scattered
+    kk = np.repeat(np.arange(K), blk.jac_rows.size)
+    jac = Scatter.from_triplets(m, layout.size, kk * NX + np.tile(blk.jac_rows, K),
+                                blk.index[np.tile(blk.jac_cols, K), kk])
+    J = jac.assemble(ca.vec(blk.jacobian(V, D)))
+    # Hessian (upper triangle): intervals, node 0's tracking and pelvis terms, periodicity
+    kh = np.repeat(np.arange(K), blk.hess_rows.size)
+    lr, lc = np.tile(blk.hess_rows, K), np.tile(blk.hess_cols, K)
+    hr, hc, hf = upper_triplets(lr, lc, blk.index[lr, kh], blk.index[lc, kh])
+    c_rows, c_cols, c_vals = _constant_hessian(pb, layout, ends)
+    hess = Scatter.from_triplets(layout.size, layout.size, np.r_[hr, c_rows], np.r_[hc, c_cols],
+                                 np.r_[hf, np.ones(c_rows.size)])
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", m)
+    H = hess.assemble(ca.vertcat(
+        ca.vec(blk.hessian(V, D, ca.reshape(lam_g, NX, K), ca.repmat(lam_f, 1, K))),
+        lam_f * ca.DM(c_vals)))
+    idx0, data0 = interval_data(pb, layout.n_states_total, layout.parameter_scale, first=0)
+    V0 = ca.reshape(z[idx0.ravel(order="F").tolist()], idx0.shape[0], n)
     functions = {"objective": ca.Function("f", [z], [f]),
+                 "gradient": ca.Function("grad_f", [z], [ca.gradient(f, z)]),
                  "constraints": ca.Function("g", [z], [g]),
+                 "jacobian": ca.Function("jac_g", [z], [J]),
+                 "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
                  "tracking": ca.Function("tracking", [z], [terms["tracking"]]),
-                 "torques": ca.Function("torques", [z], [tau]),
+                 "torques": ca.Function("torques", [z], [blk.applied.map(n)(V0, ca.DM(data0))]),
                  **{f"term_{k}": ca.Function(f"term_{k}", [z], [v]) for k, v in terms.items()}}
-    solvers = build_solvers(label or ctrl.name, functions, int(g.numel()), options,
-                            expressions=(z, f, g))
+    solvers = build_solvers(label or ctrl.name, functions, m, options)
     lw, uw = _node_bounds(pb)
     z_lo, z_hi = layout.bounds(lw, uw, pb.lower, pb.upper)
     return TranscribedImpedance(
-        problem=pb, layout=layout, z_lower=z_lo, z_upper=z_hi, n_constraints=int(g.numel()),
+        problem=pb, layout=layout, z_lower=z_lo, z_upper=z_hi, n_constraints=m,
         build_seconds=_time.perf_counter() - t0, functions=functions, options=options,
         fixed=np.zeros(ctrl.n_p, dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool),
         **solvers)
+
+
+def _constant_hessian(pb: ImpedanceProblem, layout: Layout, ends: list[tuple[int, int]]
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Upper-triangle entries (rows, cols, values per unit ``lam_f``) of node 0's tracking and
+    pelvis terms and of the baseline periodicity (states are unscaled, parameters scaled)."""
+    n = pb.n_nodes
+    rows = list(range(2, NQ))
+    vals = [2 * pb.weights["tracking"] / n] * (NQ - 2)
+    if pb.pelvis_weight > 0:
+        rows += [0, 1]
+        vals += [2 * pb.pelvis_weight / n] * 2
+    cols = list(rows)
+    s, p0, w = layout.parameter_scale, layout.n_states_total, pb.weights["periodicity"]
+    for i, k in ends:
+        rows += [p0 + i, p0 + k, p0 + i]
+        cols += [p0 + i, p0 + k, p0 + k]
+        vals += [2 * w * s[i] ** 2, 2 * w * s[k] ** 2, -2 * w * s[i] * s[k]]
+    return np.array(rows), np.array(cols), np.array(vals, dtype=float)
