@@ -117,10 +117,12 @@ def _fd_columns(fun, z, cols, eps=1e-6):
 @pytest.fixture(scope="module", params=[1, 2, 4], ids=["1-phase", "2-phase", "4-phase"])
 def nlp(request, walk):
     """The assembled derivatives of a short problem at a random point near the data's
-    states (pelvis target on, so that every objective term has weight)."""
+    states (pelvis target, effort and accelerations on, so that every objective term has
+    weight)."""
     law = ImpedanceController(phases=request.param, knots=12)
     pb = impedance_problem(walk, controller=law, window=(0.6, 2.4))
-    pb = replace(pb, pelvis_target=np.zeros((pb.n_nodes, 2)) + [0.0, 0.9], pelvis_weight=3.0)
+    pb = replace(pb, pelvis_target=np.zeros((pb.n_nodes, 2)) + [0.0, 0.9], pelvis_weight=3.0,
+                 weights={**pb.weights, "effort": 1e-3, "acceleration": 1e-6})
     tw = transcribe_impedance(pb)
     rng = np.random.default_rng(3)
     lo, hi = tw.z_lower, tw.z_upper

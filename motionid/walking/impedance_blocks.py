@@ -28,7 +28,7 @@ NODE_SCALE = np.r_[np.ones(NX), np.full(NTAU, TORQUE_SCALE)]
 #: Parameters an interval touches per joint: Kp, Kd, two samples at node k-1, two at node k.
 NL = 6
 #: Objective terms of an interval, in this order (unweighted, each divided by N).
-TERMS = ("tracking", "motion", "torque", "impedance", "pelvis")
+TERMS = ("tracking", "motion", "torque", "impedance", "effort", "acceleration", "pelvis")
 
 
 def knots_of(pb: ImpedanceProblem) -> tuple[np.ndarray, np.ndarray]:
@@ -146,7 +146,9 @@ def interval_blocks(pb: ImpedanceProblem, n_states_total: int, parameter_scale: 
     torque = ca.sumsqr((w[NX:NWI] - wp[NX:NWI]) / h) + sum(
         ((b - bp) / h) ** 2 for (b, _), bp in zip(law, base_prev, strict=True))
     terms = ca.vertcat(ca.sumsqr(x[2:NQ] - meas), ca.sumsqr((x[2:NQ] - x_prev[2:NQ]) / h),
-                       first * torque, sum(m ** 2 for _, m in law), ca.sumsqr(x[0:2] - pel)) / n
+                       first * torque, sum(m ** 2 for _, m in law),
+                       ca.sumsqr(w[NX:NWI] / TORQUE_SCALE),
+                       ca.sumsqr((x[NQ:NX] - x_prev[NQ:NX]) / h), ca.sumsqr(x[0:2] - pel)) / n
     wts = ca.DM([pb.weights[t] for t in TERMS[:-1]] + [pb.pelvis_weight])
     jac = ca.jacobian(res, v)
     hess = ca.triu(ca.hessian(lam_f * ca.dot(wts, terms) + ca.dot(lam, res), v)[0])

@@ -12,10 +12,10 @@ samples around its cycle fraction). Objective: the five weighted terms of
 Lagrangian are assembled from per-interval blocks (:mod:`motionid.walking.impedance_blocks`,
 on :mod:`motionid.core.assembly`); IPOPT with MUMPS solves it.
 
-Every start begins from one open-loop tracking solve shared by the starts (all six joints
-driven by open-loop torques, the walking family's initialization: :func:`open_loop_problem`),
-and the baseline samples from the least-squares fit of that solve's torques at the controlled
-joints.
+Every start begins from one open-loop tracking solve of the same NLP shared by the starts (the
+law's parameters held at zero, all six joints on open-loop torques, the walking family's
+initialization objective: :meth:`TranscribedImpedance.open_loop_nlp`), and the baseline samples
+from the least-squares fit of that solve's torques at the controlled joints.
 """
 
 from __future__ import annotations
@@ -37,11 +37,19 @@ from motionid.plants.gait import NQ
 from motionid.walking.impedance_blocks import NODE_SCALE, NWI, interval_blocks, interval_data
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
 from motionid.walking.initial import initial_states
-from motionid.walking.problem import NTAU, NX, WalkingProblem
-from motionid.walking.reference import foot_placement_controller
-from motionid.walking.schedule import NodeSchedule
-from motionid.walking.transcription import transcribe_walking
+from motionid.walking.problem import NTAU, NX
+from motionid.walking.transcription import TORQUE_SCALE
 
+#: Objective weights of the open-loop initialization: the walking family's (tracking [rad^2],
+#: effort on the torques over 100 N m, squared accelerations). From the data's states, with
+#: the source's terms (or without the accelerations) IPOPT's regularization grew to 1e11-1e20
+#: within a dozen iterations.
+OPEN_LOOP_WEIGHTS = {"tracking": 1.0, "motion": 0.0, "torque": 0.0, "impedance": 0.0,
+                     "periodicity": 0.0, "effort": 1e-3, "acceleration": 1e-6}
+#: MUMPS scaling of the open-loop initialization: unscaled, single iterations took up to a
+#: minute (delayed pivots) on 3 s of the bundled walk; scaled (8) it converged in 420
+#: iterations, 170 s on the loaded machine (BENCHMARKS.md, "Joint impedance").
+OPEN_LOOP_MUMPS_SCALING = 8
 #: Ridge weight of the baseline fit to the initialization's torques (on sample differences).
 BASELINE_RIDGE = 1e-3
 
@@ -94,26 +102,40 @@ class TranscribedImpedance(TranscribedNLP):
 
     def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
                 ) -> TranscribedImpedance:
-        """The starts' trajectory: the problem's ``start_nodes``, else one open-loop tracking
-        solve (every joint on open-loop torques, :func:`open_loop_problem`) from the data's
-        states, in a forked process killed after ``timeout`` [s] and watched by ``monitors``
-        (without their checkpoint). Done once for all starts."""
+        """The starts' trajectory: the problem's ``start_nodes``, else the open-loop
+        initialization (:meth:`open_loop_nlp`) from the data's states, in a forked process
+        killed after ``timeout`` [s] and watched by ``monitors`` (without their checkpoint).
+        Done once for all starts."""
         pb = self.problem
         if self.start is not None:
             return self
         if pb.start_nodes is not None:
             return self.with_start(pb.start_nodes)
-        options = self.options or SolverOptions()
-        pb0 = open_loop_problem(pb)
-        tw0 = transcribe_walking(pb0, options, fixed_parameters=True,
-                                 label="open-loop initialization")
+        tw0 = self.open_loop_nlp()
         watch = replace(monitors or Monitors(), checkpoint=None)
-        sol = solve_start(tw0, 0.5 * (pb0.lower + pb0.upper), 0, timeout or 1e9, watch, options)
+        sol = solve_start(tw0, np.zeros(pb.controller.n_p), 0, timeout or 1e9, watch,
+                          tw0.options)
         nodes = self.data_nodes()
         if sol.success:
             nodes[:, :NX] = sol.states[0]
             nodes[:, NX:] = sol.extras["torques"]
         return replace(self.with_start(nodes), open_loop=sol)
+
+    def open_loop_nlp(self) -> TranscribedImpedance:
+        """The problem's NLP with every joint on open-loop torques (the law's parameters held
+        at zero, the controlled joints' open-loop torques free), the objective weights
+        :data:`OPEN_LOOP_WEIGHTS` and MUMPS scaling :data:`OPEN_LOOP_MUMPS_SCALING`: the
+        tracking solve that makes the data's states dynamically consistent before the starts,
+        beginning at the data's states."""
+        pb = replace(self.problem, weights=dict(OPEN_LOOP_WEIGHTS))
+        options = replace(self.options or SolverOptions(), mumps_scaling=OPEN_LOOP_MUMPS_SCALING)
+        tw = transcribe_impedance(pb, options, label="open-loop initialization")
+        lo, hi = tw.z_lower.copy(), tw.z_upper.copy()
+        for r in _rows(pb):
+            i = np.arange(1, pb.n_nodes) * NWI + NX + r
+            lo[i], hi[i] = -500.0 / TORQUE_SCALE, 500.0 / TORQUE_SCALE
+        return replace(tw, z_lower=lo, z_upper=hi, fixed=np.ones(tw.layout.n_p, dtype=bool),
+                       start=self.data_nodes())
 
     def start_parameters(self, parameters: np.ndarray) -> np.ndarray:
         """``parameters`` (SI) within the bounds, with the baseline estimate where all its
@@ -155,23 +177,6 @@ class TranscribedImpedance(TranscribedNLP):
             rms=rms, seed=int(seed),
             extras={"torques": tau, "open_loop_torques": nodes_out[0][:, NX:],
                     "objective_terms": {k[5:]: v for k, v in terms.items()}})
-
-
-def open_loop_problem(pb: ImpedanceProblem) -> WalkingProblem:
-    """The walking family's problem with every joint on open-loop torques, tracking the same
-    angles (and pelvis target): the initialization of the impedance starts. (The impedance
-    NLP itself with the law at zero, started from the data's states, did not converge: with
-    the source's smoothing terms, or with tracking and effort alone, IPOPT's regularization
-    grew to 1e11-1e20 within a dozen iterations; the walking family's, with its acceleration
-    smoothing, converges.)"""
-    n = pb.n_nodes
-    sch = NodeSchedule(pb.time, np.zeros(n, dtype=int), np.zeros(n, dtype=int),
-                       np.full(n, -1, dtype=int), np.zeros(n), np.zeros(n), ())
-    ctrl, y_target = foot_placement_controller(pb.plant)
-    lo, hi = ctrl.default_bounds()
-    return WalkingProblem(pb.plant, ctrl, y_target, sch, pb.belt_velocity, pb.measured, lo, hi,
-                          effort=1e-3, smoothness=1e-6, pelvis_target=pb.pelvis_target,
-                          pelvis_weight=pb.pelvis_weight, init="data", two_stage=False)
 
 
 def _node_bounds(pb: ImpedanceProblem) -> tuple[np.ndarray, np.ndarray]:
@@ -222,8 +227,9 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
     P = layout.parameters(z)
     ends = [(ctrl.baseline_slice(j).start, ctrl.baseline_slice(j).stop - 1) for j in ctrl.joints]
     terms = {"tracking": T[0] + ca.sumsqr(z[2:NQ] - meas0) / n, "motion": T[1], "torque": T[2],
-             "impedance": T[3], "periodicity": sum((P[i] - P[k]) ** 2 for i, k in ends)}
-    pelvis = T[4] + ca.sumsqr(z[0:2] - pel0) / n
+             "impedance": T[3], "effort": T[4], "acceleration": T[5],
+             "periodicity": sum((P[i] - P[k]) ** 2 for i, k in ends)}
+    pelvis = T[6] + ca.sumsqr(z[0:2] - pel0) / n
     f = sum(pb.weights[k] * v for k, v in terms.items()) + pb.pelvis_weight * pelvis
     # Jacobian: the intervals' nonzeros, scattered
     kk = np.repeat(np.arange(K), blk.jac_rows.size)

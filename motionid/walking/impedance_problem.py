@@ -16,6 +16,10 @@ weight (default)       term                                                    u
 ``impedance`` 1e-7     summed squared impedance (PD) torques                   (N m)^2
 ``periodicity`` 0.1    squared difference of each joint's first and last       (N m)^2
                        baseline sample (not a mean)
+``effort`` 0           summed squared open-loop torques over 100 N m           -
+``acceleration`` 0     summed squared node-to-node accelerations of the nine   (rad/s^2)^2
+                       coordinates (effort and acceleration are not the
+                       source's: the open-loop initialization's)
 =====================  ======================================================  ==============
 
 The defaults are the source's Table VIII; the terms are in SI units (BENCHMARKS.md, "Joint
@@ -46,9 +50,10 @@ from motionid.walking.gait_cycle import (
 from motionid.walking.problem import NODE_SPACING, r_squared
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
 
-#: The source's Table VIII.
+#: The source's Table VIII; ``effort`` and ``acceleration`` (not the source's) are the
+#: open-loop initialization's.
 DEFAULT_WEIGHTS = {"tracking": 100.0, "motion": 5e-3, "torque": 1e-5, "impedance": 1e-7,
-                   "periodicity": 1e-1}
+                   "periodicity": 1e-1, "effort": 0.0, "acceleration": 0.0}
 #: Torque index of a joint of a leg in the gait model's six torques.
 TORQUE_INDEX = {(leg, j): 3 * LEGS.index(leg) + i for leg in LEGS
                 for i, j in enumerate(("hip", "knee", "ankle"))}
