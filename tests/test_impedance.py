@@ -62,6 +62,10 @@ def test_nodes_are_placed_in_their_cycle_and_phase():
         assert cyc.fraction[k] == pytest.approx(frac, abs=1e-9)
         assert cyc.phase4[k] == phase, time
     assert set(cyc.phase(2)) == {0, 1} and set(cyc.phase(1)) == {0}
+    # a window that ends at the last heel strike, with no toe off after it
+    end = cycle_nodes(np.array([1.5, 2.0, 2.5]), hs, to[:3])
+    np.testing.assert_allclose(end.fraction, [0.0, 0.5, 1.0])
+    assert end.phase4.tolist() == [0, 1, 3]
 
 
 def test_events_that_cannot_place_the_nodes_are_refused_by_name():

@@ -76,6 +76,7 @@ def cycle_nodes(time: np.ndarray, heel_strikes: np.ndarray, toe_offs: np.ndarray
                             f"{leg} leg's events place ({lo:.3f}-{hi:.3f} s: from the toe off "
                             f"before its first heel strike to the toe off after its last)")
     k = np.searchsorted(hs, t + 1e-9, side="right") - 1
+    k[(k == hs.size - 1) & (t <= hs[-1] + 1e-9)] = hs.size - 2  # the last heel strike itself
     frac = np.zeros(t.size)
     dur = np.zeros(t.size)
     phase4 = np.zeros(t.size, dtype=int)
