@@ -256,8 +256,8 @@ def write(tmp_path: Path, text: str | bytes, name: str = "m.txt") -> Path:
     (HEAD, "no data rows"),
     (HEAD + "\n".join(ROWS[:2]) + "\n1.02\t3\t0.1", "line 4: 3 fields, the header (line 1) has 5"
                                                     " (truncated file?)"),
-    (HEAD.replace("\t", ";") + "\n".join(r.replace("\t", ";") for r in ROWS),
-     "separated by ';'"),
+    (HEAD.replace("\t", "|") + "\n".join(r.replace("\t", "|") for r in ROWS),
+     "separated by '|'"),
     (HEAD.replace("A.PosZ", "A.PosY"), "column 'A.PosY' appears twice (columns 4 and 5)"),
     (HEAD + "\n".join([ROWS[0], ROWS[0].replace("\t1\t", "\t2\t"), ROWS[2]]),
      "line 3, column 'TimeStamp': time 1 s repeats 1 s"),

@@ -203,9 +203,9 @@ def test_csv_binary_garbage(tmp_path):
 
 def test_csv_undecodable_bytes(tmp_path):
     path = tmp_path / "latin.csv"
-    path.write_bytes(b"\xff\xfe\x80time\n\x81\x82\n")
+    path.write_bytes(b"\xff\xfe\x80time\n\x81\x82\n")  # a UTF-16 mark, then not UTF-16
     msg = error_of(read_csv, path)
-    assert str(path) in msg and "cannot parse" in msg
+    assert str(path) in msg and "looks like UTF-16-LE text but byte 10 is not valid" in msg
 
 
 def test_csv_unterminated_quote(tmp_path):

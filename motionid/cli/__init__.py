@@ -35,8 +35,9 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``motionid`` command: 0 on success, 2 on a user error, 130 on Ctrl-C
-    (some commands return 1 when nothing succeeded)."""
+    """Entry point of the ``motionid`` command: 0 on success, 2 on a user error, 130 on Ctrl-C,
+    141 when the reader of the output closed the pipe (some commands return 1 when nothing
+    succeeded)."""
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
@@ -45,10 +46,30 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     try:
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return status
+    except BrokenPipeError:
+        return _closed_pipe()
     except MotionIdError as exc:
         print(f"motionid: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("motionid: interrupted", file=sys.stderr)
         return 130
+
+
+#: Exit status when the reader of the output went away (``motionid inspect F | head``): the
+#: status a shell gives a command killed by SIGPIPE (128 + 13).
+EXIT_CLOSED_PIPE = 141
+
+
+def _closed_pipe() -> int:
+    """The output's reader closed the pipe: stop quietly, with no traceback at exit (Python
+    flushes stdout again on exit, so it is pointed at the null device first)."""
+    import os
+
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return EXIT_CLOSED_PIPE

@@ -41,6 +41,8 @@ def cmd_inspect(args) -> int:
     from motionid.io import detect_format
     from motionid.lab.markers import format_gap_report, gap_report
 
+    if Path(args.file).is_dir():
+        return _inspect_folder(args.file)
     table = _read(args.file)
     fmt = detect_format(args.file)
     dt = np.diff(table.time)
@@ -70,6 +72,30 @@ def cmd_inspect(args) -> int:
     return 0
 
 
+def _inspect_folder(folder: str) -> int:
+    """A processed excerpt folder: the recording it holds (files, span, rate, ranges)."""
+    from motionid.io import is_excerpt_folder, read_recording
+
+    if not is_excerpt_folder(folder):
+        names = sorted(p.name for p in Path(folder).iterdir())[:12]
+        raise MotionIdError(f"{folder}: is a folder without JointsGF*.txt (the excerpt layout); "
+                            f"give a lab file instead (the folder holds {names})")
+    rec = read_recording(folder)
+    dt = np.diff(rec.time)
+    print(f"{folder}: excerpt folder, {rec.meta['joints_file']} + {rec.meta['sway_file']}")
+    print(f"  {rec.time.size} samples, {rec.rate_hz:.4g} Hz (steps {dt.min() * 1e3:.3g}-"
+          f"{dt.max() * 1e3:.3g} ms), {rec.time[0]:g}-{rec.time[-1]:g} s ({rec.duration:.4g} s)")
+    for j, v in rec.angles.items():
+        print(f"  {j}_angle [rad]: {v.min():.4g} to {v.max():.4g} "
+              f"({np.degrees(v.min()):.3g} to {np.degrees(v.max()):.3g} deg)")
+    a = rec.platform_acceleration
+    print(f"  platform_acceleration [m/s^2]: {a.min():.4g} to {a.max():.4g} "
+          f"({rec.meta.get('sign_convention', 'as recorded')})")
+    if "segments" in rec.meta:
+        print("  segments: " + ", ".join(f"{k} {v:.4g}" for k, v in rec.meta["segments"].items()))
+    return 0
+
+
 def cmd_convert(args) -> int:
     from motionid.io import write_mot, write_signal_table, write_table_csv, write_trc
 
@@ -89,7 +115,7 @@ def cmd_convert(args) -> int:
     if suffix == ".trc":
         print(f"wrote {write_trc(table, out)}")
     elif suffix == ".mot":
-        print(f"wrote {write_mot({'time': table.time, **table.data}, out)}")
+        print(f"wrote {write_mot({'time': table.time, **table.data}, out, units=table.units)}")
     else:
         print(f"wrote {write_signal_table(table, out, comment=f'converted from {args.file}')}")
     return 0
@@ -113,7 +139,7 @@ def _convert_inverse_dynamics(table, args, out, write_table_csv, write_mot) -> i
                f"{args.mass:g} kg, {args.filter_hz:g} Hz 2nd-order zero-lag low-pass\n"
                f"sign convention: {SIGN_CONVENTION}")
     if out.suffix.lower() == ".mot":
-        path = write_mot(cols, out, name="inverse_dynamics", comment=comment)
+        path = write_mot(cols, out, name="inverse_dynamics", comment=comment, units=units)
     else:
         path = write_table_csv(cols, out, units=units, comment=comment)
     peak = float(np.max(res.moments["ankle"]))

@@ -34,9 +34,11 @@ def cmd_simulate(args) -> int:
     """``motionid simulate``: write the CSV, its comment carrying the truth, seed and segments."""
     from motionid.bundled import bundled_recording
     from motionid.controllers import make_controller
-    from motionid.io import write_csv
+    from motionid.io import write_recording
+    from motionid.io.recording_file import check_recording_name
     from motionid.standing.simulate import synthetic_recording
 
+    check_recording_name(args.output)
     ctrl = make_controller(args.controller)
     params = _parameters(args.controller, ctrl, args.param)
     plant = plant_from_args(args, bundled_recording())
@@ -45,7 +47,7 @@ def cmd_simulate(args) -> int:
                               measurement_noise=args.measurement_noise)
     comment = "synthetic: " + json.dumps({"true_parameters": params, "seed": args.seed,
                                           "segments": plant.segments.to_dict()})
-    print(f"wrote {write_csv(rec, args.output, comment=comment)}")
+    print(f"wrote {write_recording(rec, args.output, comment=comment)}")
     return 0
 
 
@@ -68,5 +70,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="pink feedback noise RMS [rad]")
     s.add_argument("--measurement-noise", type=float, default=0.0,
                    help="noise std on recorded angles [rad]")
-    s.add_argument("--output", required=True, help="CSV to write")
+    s.add_argument("--output", required=True, help="recording to write (.csv, or .mot/.sto for OpenSim)")
     s.set_defaults(func=cmd_simulate)

@@ -1,25 +1,12 @@
 """Readers and writers, one module per format."""
 
-from pathlib import Path
-
-from motionid.errors import MotionIdError
 from motionid.io.csv import read_csv, write_csv
 from motionid.io.excerpt import is_excerpt_folder, read_excerpt
-from motionid.recording import Recording
+from motionid.io.recording_file import read_recording, write_recording
 
-__all__ = ["read_csv", "read_excerpt", "read_recording", "write_csv"]
+__all__ = ["is_excerpt_folder", "read_csv", "read_excerpt", "read_recording", "write_csv",
+           "write_recording"]
 
-
-def read_recording(path: str | Path) -> Recording:
-    """Read a recording from a CSV file or a processed excerpt folder."""
-    p = Path(path)
-    if is_excerpt_folder(p):
-        return read_excerpt(p)
-    if p.is_dir():
-        raise MotionIdError(f"{p}: folder has no JointsGF*.txt file (excerpt layout)")
-    if p.suffix.lower() in {".csv", ".txt"} or p.is_file():
-        return read_csv(p)
-    raise MotionIdError(f"{p}: no such file or folder")
 
 # Lab formats (issue 4): tables of signals with units, one module per format.
 from motionid.io.c3d import read_c3d, write_c3d  # noqa: E402

@@ -9,6 +9,7 @@ converted to radians.
 
 from __future__ import annotations
 
+import io
 import warnings
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from motionid.errors import MotionIdError
+from motionid.io.text_table import is_number
 from motionid.recording import Recording
 
 REQUIRED = ("time", "ankle_angle", "hip_angle", "platform_acceleration")
@@ -24,19 +26,20 @@ OPTIONAL = ("platform_velocity", "ankle_rate", "hip_rate")
 
 def read_csv(path: str | Path) -> Recording:
     """Read a recording CSV (layout in the module docstring)."""
+    from motionid.io.text_decode import read_text_file
+
     path = Path(path)
-    if not path.is_file():
-        raise MotionIdError(f"{path}: file does not exist")
-    if b"\x00" in path.read_bytes()[:4096]:
-        raise MotionIdError(f"{path}: looks like a binary file, expected CSV text")
-    header = _header(path)  # raises for rows whose field count differs from the header
+    text = read_text_file(path, "CSV text")
+    header = _header(path, text)  # raises for rows whose field count differs from the header
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", pd.errors.ParserWarning)
-            df = pd.read_csv(path, comment="#", skipinitialspace=True, index_col=False)
+            # only an empty cell is missing: 'nan', 'NA' ... stay text, so that messages quote them
+            df = pd.read_csv(io.StringIO(text), comment="#", skipinitialspace=True,
+                             index_col=False, keep_default_na=False, na_values=[""])
     except pd.errors.EmptyDataError:
         raise MotionIdError(f"{path}: file is empty") from None
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+    except pd.errors.ParserError as exc:
         raise MotionIdError(f"{path}: cannot parse as CSV: {exc}") from None
     dup = sorted({c for c in header if header.count(c) > 1})
     if dup:
@@ -79,20 +82,19 @@ def read_csv(path: str | Path) -> Recording:
         raise MotionIdError(f"{path}: {exc}") from None
 
 
-def _header(path: Path) -> list[str]:
+def _header(path: Path, text: str) -> list[str]:
     """Column names of the first non-comment line; every data line must have as many fields."""
     header: list[str] | None = None
-    with path.open(errors="replace", newline="") as fh:
-        for lineno, line in enumerate(fh, start=1):
-            if not line.strip() or line.lstrip().startswith("#"):
-                continue
-            fields = line.rstrip("\r\n").split(",")
-            if header is None:
-                header = [c.strip() for c in fields]
-            elif len(fields) != len(header) and '"' not in line:
-                raise MotionIdError(
-                    f"{path}, line {lineno}: {len(fields)} fields, the header has {len(header)}"
-                )
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        fields = line.split(",")
+        if header is None:
+            header = [c.strip() for c in fields]
+        elif len(fields) != len(header) and '"' not in line:
+            raise MotionIdError(
+                f"{path}, line {lineno}: {len(fields)} fields, the header has {len(header)}"
+            )
     return header or []
 
 
@@ -106,10 +108,13 @@ def _numeric(path: Path, df: pd.DataFrame, column: str) -> pd.Series:
     if bad.size:
         row = bad[0]
         cell = raw.iloc[row]
-        shown = "an empty cell" if pd.isna(cell) else repr(str(cell))
-        raise MotionIdError(
-            f"{path}, data row {row + 1}, column {column!r}: {shown} is not a number"
-        )
+        if pd.isna(cell):
+            what = "an empty cell is not a number"
+        elif is_number(str(cell)):
+            what = f"{str(cell)!r} is not a number (a missing value; this column may have none)"
+        else:
+            what = f"{str(cell)!r} is not a number"
+        raise MotionIdError(f"{path}, data row {row + 1}, column {column!r}: {what}")
     return values.astype(float)
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.io.text_decode import read_text_file
 from motionid.io.text_table import is_number
 
 #: Tokens read as a missing value (NaN) when ``allow_missing`` is set.
@@ -65,27 +66,9 @@ class ParsedTable:
 
 
 def read_text(path: str | Path, what: str = "text") -> str:
-    """Read a text file; a missing, empty or binary file is a :class:`MotionIdError`."""
-    path = Path(path)
-    if not path.is_file():
-        raise MotionIdError(f"{path}: file does not exist")
-    raw = path.read_bytes()
-    if not raw.strip():
-        raise MotionIdError(f"{path}: file is empty")
-    head = raw[:8192]
-    controls = sum(1 for b in head if b < 32 and b not in (9, 10, 13))
-    if b"\x00" in head or controls > max(2, len(head) // 100):
-        raise MotionIdError(f"{path}: looks like a binary file, expected {what}")
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        try:
-            text = raw.decode("latin-1")
-        except UnicodeDecodeError:  # pragma: no cover - latin-1 decodes every byte
-            raise MotionIdError(f"{path}: not a text file ({exc})") from None
-        if sum(1 for ch in text[:8192] if 0x80 <= ord(ch) < 0xA0) > 8:
-            raise MotionIdError(f"{path}: looks like a binary file, expected {what}") from None
-        return text
+    """Read a text file (UTF-8, UTF-16, Latin-1; :mod:`motionid.io.text_decode`); a folder, a
+    missing, empty or binary file is a :class:`MotionIdError`."""
+    return read_text_file(path, what)
 
 
 def _split(line: str, delimiter: str | None) -> list[str]:
@@ -94,16 +77,22 @@ def _split(line: str, delimiter: str | None) -> list[str]:
     return [t.strip() for t in line.split(delimiter)]
 
 
+#: How messages name a delimiter.
+DELIMITER_NAMES = {"\t": "tabs", ",": "commas", ";": "semicolons", None: "whitespace"}
+
+
 def _detect_delimiter(path: Path, header: str, lineno: int) -> str | None:
     if "\t" in header:
         return "\t"
+    if ";" in header:
+        return ";"  # European spreadsheet export: ';' between cells, ',' as decimal mark
     if "," in header:
         return ","
-    for odd in (";", "|"):
+    for odd in ("|",):
         if odd in header:
             raise MotionIdError(
                 f"{path}, line {lineno}: the header is separated by {odd!r}; expected tabs, "
-                f"commas or spaces (header: {header.strip()[:80]!r})"
+                f"commas, semicolons or spaces (header: {header.strip()[:80]!r})"
             )
     return None
 
@@ -134,8 +123,9 @@ def parse_delimited(path: str | Path, *, delimiter: str | None = "auto", comment
     path : str or Path
         The file.
     delimiter : str, None or "auto"
-        Column separator; ``None`` means any run of whitespace; ``"auto"`` picks tab, comma or
-        whitespace from the header line.
+        Column separator; ``None`` means any run of whitespace; ``"auto"`` picks tab, semicolon,
+        comma or whitespace from the header line. With semicolons (a European spreadsheet
+        export) a comma in a cell is the decimal mark.
     comment : str
         Lines starting with this are comments (kept in :attr:`ParsedTable.comments`).
     header_prefix : str
@@ -199,9 +189,12 @@ def parse_delimited(path: str | Path, *, delimiter: str | None = "auto", comment
             last = lineno == linenos[-1]
             raise MotionIdError(
                 f"{path}, line {lineno}: {len(fields)} fields, the header (line {header_line}) "
-                f"has {width}{' (truncated file?)' if last and len(fields) < width else ''}"
+                f"has {width}{' (truncated file?)' if last and len(fields) < width else ''} "
+                f"(cells separated by {DELIMITER_NAMES.get(sep, repr(sep))})"
             )
-    values = _to_float(path, header, rows, linenos, allow_missing)
+    if sep == ";":
+        rows = [[t.replace(",", ".") for t in r] for r in rows]  # decimal commas
+    values = _to_float(path, header, rows, linenos, allow_missing, sep)
     return ParsedTable(path=path, header=header, values=values,
                        lines=np.asarray(linenos, dtype=int), comments=comments,
                        delimiter=sep, header_line=header_line)
@@ -228,7 +221,7 @@ def _check_header(path: Path, header: list[str], lineno: int) -> None:
 
 
 def _to_float(path: Path, header: list[str], rows: list[list[str]], linenos: list[int],
-              allow_missing: bool) -> np.ndarray:
+              allow_missing: bool, sep: str | None = "\t") -> np.ndarray:
     if allow_missing:
         rows = [["nan" if t in MISSING_TOKENS else t for t in r] for r in rows]
     try:
@@ -239,7 +232,8 @@ def _to_float(path: Path, header: list[str], rows: list[list[str]], linenos: lis
                 if not is_number(token):
                     shown = "an empty cell" if token == "" else repr(token[:40])
                     raise MotionIdError(
-                        f"{path}, line {lineno}, column {header[j]!r}: {shown} is not a number"
+                        f"{path}, line {lineno}, column {header[j]!r}: {shown} is not a number "
+                        f"(cells separated by {DELIMITER_NAMES.get(sep, repr(sep))})"
                     ) from None
         raise  # pragma: no cover - every cell parsed one by one
     if not allow_missing:
@@ -247,7 +241,8 @@ def _to_float(path: Path, header: list[str], rows: list[list[str]], linenos: lis
         if bad.size:
             i, j = bad[0]
             raise MotionIdError(
-                f"{path}, line {linenos[i]}, column {header[j]!r}: {rows[i][j]!r} is not a number"
+                f"{path}, line {linenos[i]}, column {header[j]!r}: {rows[i][j]!r} is not a number "
+                f"(a missing value; this file may have none)"
             )
     bad = np.argwhere(np.isinf(values))
     if bad.size:

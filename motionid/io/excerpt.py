@@ -17,6 +17,7 @@ with this sign, 1.35 deg with the other). Degrees are converted to radians here.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,21 @@ def _one(folder: Path, pattern: str) -> Path | None:
         names = ", ".join(h.name for h in hits)
         raise MotionIdError(f"{folder}: several files match {pattern!r} ({names}); keep one")
     return hits[0] if hits else None
+
+
+def trial_number(path: Path) -> str | None:
+    """The trial number in a file name (``JointsGF0003.txt`` -> ``"0003"``), or None."""
+    m = re.search(r"(\d+)\D*$", path.stem)
+    return m.group(1) if m else None
+
+
+def _same_trial(folder: Path, joints_file: Path, sway_file: Path) -> None:
+    a, b = trial_number(joints_file), trial_number(sway_file)
+    if a is not None and b is not None and int(a) != int(b):
+        raise MotionIdError(
+            f"{folder}: {joints_file.name} is trial {a} but {sway_file.name} is trial {b}; the "
+            f"angles and the platform motion must come from the same trial (keep one pair)"
+        )
 
 
 def is_excerpt_folder(path: str | Path) -> bool:
@@ -68,6 +84,7 @@ def read_excerpt(folder: str | Path, rate: str = "auto") -> Recording:
             f"{folder}: needs a JointsGF*.txt and a Sway*.txt file of the same rate "
             f"(found {[p.name for p in folder.iterdir()]})"
         )
+    _same_trial(folder, joints_file, sway_file)
     joints = read_numeric_table(joints_file, n_columns=5)
     sway = read_numeric_table(sway_file, n_columns=4)
     if joints.shape[0] != sway.shape[0] or not np.allclose(joints[:, 0], sway[:, 0]):

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from motionid.errors import MotionIdError
+from motionid.io.text_decode import text_encoding
 from motionid.signal_table import SignalTable
 
 FORMATS = ("dflow-mocap", "dflow-record", "dflow-meta", "motion", "c3d", "trc", "mot", "csv")
@@ -18,6 +19,11 @@ FORMATS = ("dflow-mocap", "dflow-record", "dflow-meta", "motion", "c3d", "trc", 
 def detect_format(path: str | Path) -> str:
     """The format of ``path``: one of :data:`FORMATS`."""
     p = Path(path)
+    if p.is_dir():
+        raise MotionIdError(
+            f"{p}: is a folder; give a lab file (or, for 'motionid identify' and "
+            f"'motionid inspect', a processed excerpt folder with JointsGF*.txt and Sway*.txt)"
+        )
     if not p.is_file():
         raise MotionIdError(f"{p}: file does not exist")
     suffix = p.suffix.lower()
@@ -27,9 +33,10 @@ def detect_format(path: str | Path) -> str:
         return by_suffix[suffix]
     with p.open("rb") as fh:
         head = fh.read(4096)
-    if b"\x00" in head:
+    encoding, skip = text_encoding(head)
+    if encoding is None and b"\x00" in head:
         raise MotionIdError(f"{p}: looks like a binary file and its name does not end in .c3d")
-    text = head.decode("utf-8", errors="replace")
+    text = head[skip:].decode(encoding or "utf-8", errors="replace")
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     if not lines:
         raise MotionIdError(f"{p}: file is empty")

@@ -29,7 +29,7 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.io.delimited import parse_delimited, read_text
-from motionid.signal_table import SignalTable
+from motionid.signal_table import SignalTable, is_marker_column
 from motionid.timeseries import check_time
 
 _TRC_UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
@@ -147,7 +147,14 @@ def write_trc(table: SignalTable, path: str | Path) -> Path:
 
 
 def read_mot(path: str | Path) -> SignalTable:
-    """Read an OpenSim ``.mot`` or ``.sto`` file (layout in the module docstring)."""
+    """Read an OpenSim ``.mot`` or ``.sto`` file (layout in the module docstring).
+
+    Units: a ``motionid_units=`` header line (written by :func:`write_mot`) gives every column's
+    unit; without it the unit follows from the name (:func:`mot_unit`: markers ``*.PosX`` and
+    ``*_tx`` in m, forces in N, moments in N*m, anything else a rotational coordinate). Angles
+    (rad) and angular velocities (rad/s) are converted from degrees when ``inDegrees=yes``.
+    Empty and ``NaN`` cells are allowed in marker columns only.
+    """
     path = Path(path)
     lines = read_text(path, "a .mot/.sto file").splitlines()
     end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
@@ -160,7 +167,7 @@ def read_mot(path: str | Path) -> SignalTable:
             settings[k.strip()] = v.strip()
     in_degrees = settings.get("inDegrees", "no").lower() == "yes"
     parsed = parse_delimited(path, delimiter="auto", comment="#", header_prefix="",
-                             skip_lines=end + 1)
+                             skip_lines=end + 1, allow_missing=True)
     if parsed.header[0].lower() != "time":
         raise MotionIdError(f"{path}, line {parsed.header_line}: the first column must be "
                             f"'time', found {parsed.header[0]!r}")
@@ -170,25 +177,54 @@ def read_mot(path: str | Path) -> SignalTable:
                             f"{parsed.values.shape[0]} rows (truncated?)")
     t = parsed.values[:, 0]
     check_time(path, t, parsed.lines, parsed.header[0])
+    given = _recorded_units(path, settings, parsed.header)
     data, units = {}, {}
     for j, h in enumerate(parsed.header[1:], start=1):
         v = parsed.values[:, j]
-        kind = _mot_kind(h)
-        if kind == "angle":
-            data[h], units[h] = (np.deg2rad(v), "rad") if in_degrees else (v, "rad")
-        elif kind == "speed" and in_degrees:
-            data[h], units[h] = np.deg2rad(v), "rad/s"
-        else:
-            data[h], units[h] = v, {"moment": "N*m", "force": "N", "position": "m",
-                                    "speed": "rad/s", "acceleration": "m/s^2",
-                                    "linear velocity": "m/s"}.get(kind, "?")
+        bad = np.flatnonzero(np.isnan(v))
+        if bad.size and not is_marker_column(h):
+            raise MotionIdError(f"{path}, line {parsed.lines[bad[0]]}, column {h!r}: missing "
+                                f"value (only marker columns may have missing samples)")
+        unit = given[h] if given else mot_unit(h)
+        if in_degrees and unit in ("rad", "rad/s"):
+            v = np.deg2rad(v)
+        data[h], units[h] = v, unit
     return SignalTable(time=t, data=data, units=units, source=str(path), frame="opensim",
                        meta={"format": "mot", "header": settings})
 
 
+def _recorded_units(path: Path, settings: dict, header: list[str]) -> dict[str, str] | None:
+    text = settings.get("motionid_units")
+    if text is None:
+        return None
+    units = [u.strip() for u in text.split(",")]
+    if len(units) != len(header):
+        raise MotionIdError(f"{path}: motionid_units names {len(units)} units for "
+                            f"{len(header)} columns")
+    return dict(zip(header, units, strict=True))
+
+
+def mot_unit(name: str) -> str:
+    """Unit of a ``.mot``/``.sto`` column from its name, as stored in motionid (SI).
+
+    Marker coordinates (``NAME.PosX``), OpenSim translations (``pelvis_tx``), centres of
+    pressure and ``*_px`` points are m; forces (``*_vx``, ``*force*``, ``*.ForX``) N; moments
+    and torques N*m; ``*_acceleration`` m/s^2, ``*_linear_velocity`` m/s; ``*_speed``/
+    ``*_velocity``/``*_u`` rad/s; analog ``*.Anlg`` V; anything
+    else is a rotational coordinate (OpenSim IK: ``hip_flexion_r``, ``ankle_angle_r`` ...), rad.
+    """
+    from motionid.io.dflow import dflow_unit
+
+    known = dflow_unit(name)
+    if known in ("m", "N", "N*m", "V", "W", "1", "m/s", "m/s^2"):
+        return known
+    return {"moment": "N*m", "force": "N", "position": "m", "speed": "rad/s",
+            "acceleration": "m/s^2", "linear velocity": "m/s"}.get(_mot_kind(name), "rad")
+
+
 def _mot_kind(name: str) -> str:
     low = name.lower()
-    if low.endswith(("_moment", "_torque")) or "moment" in low:
+    if low.endswith(("_moment", "_torque")) or "moment" in low or "torque" in low:
         return "moment"
     if low.endswith(("_force", "_vx", "_vy", "_vz")) or "force" in low:
         return "force"
@@ -204,31 +240,52 @@ def _mot_kind(name: str) -> str:
 
 
 def write_mot(columns: dict[str, np.ndarray], path: str | Path, name: str = "motionid",
-              comment: str | None = None) -> Path:
-    """Write columns (``time`` first, SI units, angles in radians) as an OpenSim ``.mot``.
+              comment: str | None = None, units: dict[str, str] | None = None) -> Path:
+    """Write columns (``time`` first, SI units) as an OpenSim ``.mot`` that OpenSim reads.
 
-    Angle columns (``*_angle``) are written in degrees with ``inDegrees=yes`` so that OpenSim
-    shows them as coordinates; velocities in deg/s; moments [N*m or N*m/kg] unchanged.
+    Parameters
+    ----------
+    columns : dict of str to ndarray
+        Equal-length columns including ``time`` [s].
+    path : str or Path
+    name : str
+        The file's name line.
+    comment : str, optional
+        Written as ``#`` lines in the header.
+    units : dict, optional
+        Unit of each column (default: :func:`mot_unit` of its name). Only angles (``rad``) and
+        angular velocities (``rad/s``) are written in degrees (deg/s); ``inDegrees=yes`` when
+        the file holds any, every other column is written as it is. The units go into a
+        ``motionid_units=`` header line, so that :func:`read_mot` reads the file back equal.
+        Missing values (NaN) are written ``NaN`` (OpenSim's TimeSeriesTable reads them; the
+        legacy ``Storage`` reader does not).
     """
     path = Path(path)
     if "time" not in columns:
         raise MotionIdError("write_mot: columns must include 'time'")
     names = ["time"] + [c for c in columns if c != "time"]
     n = len(columns["time"])
+    given = {"time": "s", **(units or {})}
+    col_units = [given.get(c) or mot_unit(c) for c in names]
+    for c, u in zip(names, col_units, strict=True):
+        if "," in u or "\t" in c:
+            raise MotionIdError(f"write_mot: column {c!r} or its unit {u!r} holds a comma or tab")
     out = []
-    for c in names:
+    for c, u in zip(names, col_units, strict=True):
         v = np.asarray(columns[c], dtype=float)
         if v.shape != (n,):
             raise MotionIdError(f"write_mot: column {c!r} has shape {v.shape}, time has ({n},)")
-        kind = _mot_kind(c) if c != "time" else "time"
-        out.append(np.rad2deg(v) if kind in ("angle", "speed") else v)
+        out.append(np.rad2deg(v) if u in ("rad", "rad/s") else v)
+    in_degrees = "yes" if any(u in ("rad", "rad/s", "deg", "deg/s") for u in col_units) else "no"
     with path.open("w") as fh:
-        fh.write(f"{name}\nversion=1\nnRows={n}\nnColumns={len(names)}\ninDegrees=yes\n")
+        fh.write(f"{name}\nversion=1\nnRows={n}\nnColumns={len(names)}\n"
+                 f"inDegrees={in_degrees}\nmotionid_units={','.join(col_units)}\n")
         if comment:
             for line in comment.splitlines():
                 fh.write(f"# {line}\n")
         fh.write("endheader\n")
         fh.write("\t".join(names) + "\n")
         for i in range(n):
-            fh.write("\t".join(f"{col[i]:.8g}" for col in out) + "\n")
+            fh.write("\t".join("NaN" if np.isnan(col[i]) else f"{col[i]:.12g}" for col in out)
+                     + "\n")
     return path

@@ -26,15 +26,13 @@ def read_numeric_table(path: str | Path, n_columns: int | None = None,
     -------
     ndarray, shape (rows, columns)
     """
+    from motionid.io.text_decode import read_text_file
+
     path = Path(path)
-    if not path.is_file():
-        raise MotionIdError(f"{path}: file does not exist")
-    raw = path.read_bytes()
-    if b"\x00" in raw[:4096]:
-        raise MotionIdError(f"{path}: looks like a binary file, expected numeric text")
+    text = read_text_file(path, "numeric text")
     rows: list[list[float]] = []
     width = n_columns
-    for lineno, line in enumerate(raw.decode("utf-8", errors="replace").split("\n"), start=1):
+    for lineno, line in enumerate(text.split("\n"), start=1):
         line = line.rstrip("\r")
         if not line.strip() or line.lstrip().startswith("#"):
             continue
