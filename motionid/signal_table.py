@@ -3,11 +3,9 @@
 Markers are stored as three (or two) columns named ``NAME.PosX``, ``NAME.PosY`` (and
 ``NAME.PosZ``) in metres, whatever the source format called them. Missing marker samples are NaN
 (readers of formats that write missing markers as zeros keep the zeros; :mod:`motionid.markers`
-treats both as gaps). ``frame`` names the axis convention of the coordinates:
-
-* ``"dflow"`` — D-Flow / Cortex treadmill frame: X to the right, Y up, Z backwards;
-* ``"opensim"`` — OpenSim / ISB: X forwards, Y up, Z to the right;
-* ``"sagittal"`` — already two-dimensional: X forwards, Y up (``rawdata.txt``).
+treats both as gaps). ``frame`` names the axis convention
+of the coordinates (:mod:`motionid.frames`: ``"dflow"``, ``"opensim"``, ``"sagittal"``,
+``"zup"``, a description such as ``"x forward, z up"``, or ``"unknown"``).
 """
 
 from __future__ import annotations
@@ -18,12 +16,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.frames import NAMED_FRAMES, UNKNOWN, check_frame, parse_frame
 from motionid.timeseries import TimeSeries
 
-FRAMES = ("dflow", "opensim", "sagittal", "unknown")
-#: For each frame: (column of the forward axis, its sign) and the column of the up axis.
-_SAGITTAL_AXES = {"dflow": (("PosZ", -1.0), "PosY"), "opensim": (("PosX", 1.0), "PosY"),
-                  "sagittal": (("PosX", 1.0), "PosY")}
+#: The named frames (any description :func:`motionid.frames.parse_frame` reads is accepted too).
+FRAMES = (*NAMED_FRAMES, UNKNOWN)
 #: Largest believable marker coordinate [m]; larger values are millimetres or garbage.
 MAX_MARKER_M = 20.0
 
@@ -62,10 +59,10 @@ class SignalTable(TimeSeries):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.frame not in FRAMES:
-            raise MotionIdError(
-                f"{self.label()}: frame must be one of {FRAMES}, got {self.frame!r}"
-            )
+        try:
+            object.__setattr__(self, "frame", check_frame(self.frame))
+        except MotionIdError as exc:
+            raise MotionIdError(f"{self.label()}: {exc}") from None
         hint = "; only marker columns may have missing values"
         data = {name: self.column(name, v, finite=not is_marker_column(name), hint=hint)
                 for name, v in self.data.items()}
@@ -125,17 +122,15 @@ class SignalTable(TimeSeries):
         return np.column_stack([self.data[c] for c in self.marker_columns(name)])
 
     def sagittal(self, name: str) -> np.ndarray:
-        """Marker ``name`` in the sagittal plane [m], shape (n, 2): (forward, up)."""
-        if self.frame not in _SAGITTAL_AXES:
+        """Marker ``name`` in the sagittal plane [m], shape (n, 2): (forward, up), by the
+        table's :attr:`frame`."""
+        if self.frame == UNKNOWN:
             raise MotionIdError(
-                f"{self.source}: axis convention unknown (frame {self.frame!r}); cannot tell "
-                f"the sagittal plane"
+                f"{self.source}: axis convention unknown (frame 'unknown'); cannot tell the "
+                f"sagittal plane: give the lab frame (--frame zup, dflow, opensim, or "
+                f"'x forward, z up')"
             )
-        (fwd, sign), up = _SAGITTAL_AXES[self.frame]
-        cols = {c[-4:]: self.data[c] for c in self.marker_columns(name)}
-        if fwd not in cols or up not in cols:
-            raise MotionIdError(f"{self.source}: marker {name!r} has no {fwd} and {up} columns")
-        return np.column_stack([sign * cols[fwd], cols[up]])
+        return parse_frame(self.frame).sagittal(self.marker(name))
 
     def channel(self, name: str) -> np.ndarray:
         """Column ``name``."""

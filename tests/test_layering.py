@@ -184,7 +184,8 @@ def test_no_subcommand_module_imports_another():
 
 #: The layers of the package, lowest first: a part imports only from its own layer or below.
 LAYERS = [
-    {"motionid.errors", "motionid.filters", "motionid.timeseries", "motionid.swing_path"},
+    {"motionid.errors", "motionid.filters", "motionid.timeseries", "motionid.swing_path",
+     "motionid.frames"},
     {"motionid.recording", "motionid.signal_table", "motionid.plants", "motionid.controllers",
      "motionid.core"},
     {"motionid.lab"},

@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from motionid.errors import MotionIdError
+from motionid.frames import check_frame
 from motionid.io.delimited import parse_delimited
-from motionid.signal_table import FRAMES, SignalTable
+from motionid.signal_table import SignalTable
 from motionid.timeseries import check_time
 
 _TIME_NAMES = ("time", "time_s", "Time", "TimeStamp")
@@ -53,8 +54,10 @@ def read_table_csv(path: str | Path) -> SignalTable:
     for _, text in parsed.comments:
         if text.lower().startswith("frame:"):
             frame = text.split(":", 1)[1].strip()
-            if frame not in FRAMES:
-                raise MotionIdError(f"{parsed.path}: '# frame: {frame}' is not one of {FRAMES}")
+            try:
+                frame = check_frame(frame)
+            except MotionIdError as exc:
+                raise MotionIdError(f"{parsed.path}: '# frame: {frame}': {exc}") from None
     time_col = next((h for h in parsed.header if _name_unit(h)[0] in _TIME_NAMES), None)
     if time_col is None:
         raise MotionIdError(
