@@ -7,6 +7,7 @@ Registered into the main parser by :func:`register`; the work is done by the lib
 from __future__ import annotations
 
 import argparse
+import re
 from pathlib import Path
 
 import numpy as np
@@ -14,12 +15,15 @@ import numpy as np
 from motionid.errors import MotionIdError
 
 PLATFORM_MARKERS = ("T1", "T2", "T3", "T4", "T5")
+#: Force-plate analog channels as C3D files name them (Fx1, Force.Fz2, Moment.Mx1, COP.Px1 ...).
+_FORCE_CHANNEL = re.compile(r"^(Force\.|Moment\.|COP\.)?([FMP][xyz]|[FM][XYZ])\d+$")
+_FORCE_UNITS = ("N", "N*m", "Nmm", "N.mm", "Nm", "N.m")
 
 
-def _read(path: str):
+def _read(path: str, frame: str | None = None):
     from motionid.io import read_table
 
-    return read_table(path)
+    return read_table(path, frame=frame)
 
 
 def _groups(table) -> dict[str, list[str]]:
@@ -28,7 +32,8 @@ def _groups(table) -> dict[str, list[str]]:
     for c in table.columns:
         if c.endswith((".PosX", ".PosY", ".PosZ")):
             continue
-        if c.startswith(("FP1.", "FP2.", "FP")) and c[:3] in ("FP1", "FP2"):
+        if (c.startswith(("FP1.", "FP2.", "FP")) and c[:3] in ("FP1", "FP2")) \
+                or _FORCE_CHANNEL.match(c) or table.units.get(c) in _FORCE_UNITS:
             groups["force plates"].append(c)
         elif c.endswith(".Anlg") or table.units.get(c) == "V":
             groups["analog"].append(c)
@@ -43,10 +48,20 @@ def cmd_inspect(args) -> int:
 
     if Path(args.file).is_dir():
         return _inspect_folder(args.file)
-    table = _read(args.file)
+    table = _read(args.file, args.frame)
     fmt = detect_format(args.file)
     dt = np.diff(table.time)
     print(f"{args.file}: {fmt}, axes {table.frame}")
+    if table.meta.get("label_prefix"):
+        print(f"  subject prefix {table.meta['label_prefix']!r} removed from the labels")
+    if table.meta.get("resampled"):
+        r = table.meta["resampled"]
+        print(f"  resampled to {r['rate_hz']:g} Hz (steps were {r['steps_before_ms'][0]:.3g}-"
+              f"{r['steps_before_ms'][1]:.3g} ms): {r['method']}")
+    subject = table.meta.get("subject") or {}
+    if subject:
+        print("  subject: " + ", ".join(f"{k} {v}" for k, v in subject.items()
+                                        if k in ("id", "mass", "height", "gender", "sex", "age")))
     print(f"  {table.time.size} samples, {table.rate_hz:.4g} Hz (steps {dt.min() * 1e3:.3g}-"
           f"{dt.max() * 1e3:.3g} ms), {table.time[0]:g}-{table.time[-1]:g} s "
           f"({table.duration:.4g} s)")
@@ -99,13 +114,15 @@ def _inspect_folder(folder: str) -> int:
 def cmd_convert(args) -> int:
     from motionid.io import write_mot, write_signal_table, write_table_csv, write_trc
 
-    table = _read(args.file)
-    if args.window is not None:
-        table = table.window(*args.window)
     out = Path(args.to)
     suffix = out.suffix.lower()
     if suffix not in (".csv", ".mot", ".trc"):
         raise MotionIdError(f"--to {args.to}: the output must end in .csv, .mot or .trc")
+    if args.columns or args.angle_units:
+        return _convert_angle_table(args, out)
+    table = _read(args.file, args.frame)
+    if args.window is not None:
+        table = table.window(*args.window)
     if args.inverse_dynamics and args.angles_from_markers:
         raise MotionIdError("give --inverse-dynamics or --angles-from-markers, not both")
     if args.inverse_dynamics:
@@ -148,49 +165,38 @@ def _convert_inverse_dynamics(table, args, out, write_table_csv, write_mot) -> i
     return 0
 
 
+def _convert_angle_table(args, out: Path) -> int:
+    """A table of processed angles (``--columns``/``--angle-units``) -> recording file."""
+    from motionid.cli.lab_input import recording_options
+    from motionid.io import read_recording, write_recording
+
+    rec = read_recording(args.file, **recording_options(args))
+    if args.window is not None:
+        rec = rec.window(*args.window)
+    used = ", ".join(f"{k}={v}" for k, v in rec.meta.get("columns", {}).items())
+    print(f"wrote {write_recording(rec, out, comment=f'from {args.file}: {used}')}")
+    return 0
+
+
 def _convert_angles(table, args, out) -> int:
-    from motionid.io import write_csv, write_table_csv
-    from motionid.lab.markers import fill_gaps, platform_motion, sagittal_angles
-    from motionid.recording import Recording
+    from motionid.cli.lab_input import lab_options
+    from motionid.io import write_recording, write_table_csv
+    from motionid.lab.standing_recording import standing_recording
 
-    filled, report = fill_gaps(table, args.max_gap)
-    markers = {"shoulder": args.shoulder} if args.shoulder else None
-    angles = sagittal_angles(filled, side=args.side, markers=markers,
-                             zero_window=args.zero_window)
-    unfilled = [r.marker for r in report if r.unfilled]
-    if unfilled:
-        print(f"note: gaps not filled in {unfilled} (limit {args.max_gap} frames)")
-    names = [m.strip() for m in args.platform_markers.split(",") if m.strip()]
-    present = [m for m in names if m in filled.markers]
-    plat = platform_motion(filled, present, args.filter_hz)[1:] if present else None
-    if plat is None and not args.static_platform:
-        raise MotionIdError(
-            f"{args.file}: no platform markers ({', '.join(names)}) to measure the platform "
-            f"motion; name them with --platform-markers, or give --static-platform for a "
-            f"platform that did not move"
-        )
-    if out.suffix.lower() != ".csv":
-        cols = {"time": filled.time, **{f"{k}_angle": v for k, v in angles.items()}}
-        from motionid.io import write_mot
-
-        print(f"wrote {write_mot(cols, out, name='angles')}")
-        return 0
-    if plat is None:
-        vel = acc = np.zeros_like(filled.time)
-    else:
-        vel, acc, used = plat
-        print(f"platform motion from markers {', '.join(used)} (forward axis, {args.filter_hz:g}"
-              f" Hz low-pass)")
-    rec = Recording(time=filled.time, angles={"ankle": angles["ankle"], "hip": angles["hip"]},
-                    platform_acceleration=acc, platform_velocity=vel,
-                    meta={"source": args.file})
+    if out.suffix.lower() == ".trc":
+        raise MotionIdError("--angles-from-markers writes a recording (.csv or .mot), not .trc")
+    made = standing_recording(table, lab_options(args, args.filter_hz))
+    for line in made.notes:
+        print(line)
+    rec = made.recording
     comment = (f"angles from markers of {args.file} (side {args.side}; ankle = leg from "
-               f"vertical, hip = trunk relative to leg, counter-clockwise positive)")
-    print(f"wrote {write_csv(rec, out, comment=comment)}")
-    extra = {k: v for k, v in angles.items() if k not in ("ankle", "hip")}
+               f"vertical, hip = trunk relative to leg, counter-clockwise positive)\n"
+               + "\n".join(made.notes))
+    print(f"wrote {write_recording(rec, out, comment=comment)}")
+    extra = {k: v for k, v in made.angles.items() if k not in ("ankle", "hip")}
     if extra and args.all_angles:
         side_path = out.with_name(out.stem + "_angles.csv")
-        cols = {"time": filled.time, **{f"{k}_angle": v for k, v in angles.items()}}
+        cols = {"time": rec.time, **{f"{k}_angle": v for k, v in made.angles.items()}}
         write_table_csv(cols, side_path, units={c: "rad" for c in cols} | {"time": "s"})
         print(f"wrote {side_path}")
     return 0
@@ -198,12 +204,15 @@ def _convert_angles(table, args, out) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``inspect`` and ``convert`` subcommands to the main parser."""
+    from motionid.cli.lab_input import add_frame_argument, add_marker_arguments, add_table_arguments
+
     p = sub.add_parser("inspect", help="channels, rate, duration, units and gaps of a lab file")
     p.add_argument("file", help="D-Flow mocap/record .txt, meta .yml, .c3d, .trc, .mot/.sto, .csv")
     p.add_argument("--plot", metavar="PNG", help="also write a quick-look figure")
     p.add_argument("--max-gap", type=int, default=200,
                    help="longest gap [frames] that would be filled [200]")
     p.add_argument("--max-columns", type=int, default=12, help="columns listed per group [12]")
+    add_frame_argument(p)
     p.set_defaults(func=cmd_inspect)
 
     c = sub.add_parser("convert", help="convert a lab file: table, angles, inverse dynamics",
@@ -237,4 +246,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="no platform markers: write zero platform motion")
     c.add_argument("--all-angles", action="store_true",
                    help="with --angles-from-markers, also write knee and trunk angles")
+    add_frame_argument(c)
+    add_marker_arguments(c)
+    add_table_arguments(c)
     c.set_defaults(func=cmd_convert)

@@ -41,11 +41,11 @@ def cmd_identify(args) -> int:
         return cmd_identify_gait(args)
     if args.controller in ("foot-placement", "impedance"):
         raise MotionIdError(f"--controller {args.controller} needs --plant gait")
+    from motionid.cli.lab_input import lab_recording
     from motionid.identify import identify
-    from motionid.io import read_recording
 
     _check_export(args)
-    rec = _prepare(read_recording(args.recording), args)
+    rec = _prepare(lab_recording(args.recording, args), args)
     plant = plant_from_args(args, rec)
     chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
               if v is not None}
@@ -150,11 +150,14 @@ def _gait_summary(result: dict) -> None:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``identify`` to the ``motionid`` parser."""
+    from motionid.cli.lab_input import add_identify_arguments
     from motionid.controllers import CONTROLLERS
     from motionid.core.schemes import SCHEMES
 
     i = sub.add_parser("identify", help="identify a controller from a recording")
-    i.add_argument("recording", help="recording CSV or excerpt folder (JointsGF*/Sway*)")
+    i.add_argument("recording", help="recording CSV, excerpt folder (JointsGF*/Sway*), table "
+                   "of processed angles, OpenSim .mot/.sto, or a lab file (C3D, D-Flow meta "
+                   ".yml or mocap .txt, .trc) converted on the way (see 'lab files' below)")
     i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement", "impedance"],
                    default="pd")
     i.add_argument("--plant", choices=["standing", "gait"], default="standing",
@@ -184,6 +187,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="torque noise std per episode [N m] [0.25]")
     i.add_argument("--noise-seed", type=int, default=0, help="seed of the episodes' noise [0]")
     i.add_argument("--output", required=True, help="result JSON")
+    add_identify_arguments(i)
     i.add_argument("--plot", help="also write a measured-vs-model PNG")
     i.add_argument("--export", metavar="FIT.csv|FIT.sto|FIT.mat",
                    help="also write the fit (time, measured and model angles, rates, the law's "

@@ -25,6 +25,7 @@ and in Wang 2020, section 3.3):
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +41,7 @@ _UNIT_RULES = (
     (r"\.Mom[XYZ]$", "N*m"), (r"\.Anlg$", "V"), (r"\.Ang$", "deg"), (r"\.Mom$", "N*m"),
     (r"\.Pow$", "W"), (r"\.Rot[XYZ]$", "deg"), (r"^\s?[LR]_", "N"), (r"\.COM\.[XYZ]$", "m"),
     (r"^FrameNumber$", "1"), (r"BeltSpeed$", "m/s"), (r"Acc[XYZ]?$", "m/s^2"),
+    (r"Sway(Pos|Position)?$", "m"), (r"Sway(Vel|Velocity)$", "m/s"),
 )
 _EVENT = re.compile(r"^EVENT\s+([A-Za-z0-9_]+)\s*-\s*COUNT\s+(\d+)\s*$")
 _TIME_COLUMNS = ("TimeStamp", "Time")
@@ -195,8 +197,6 @@ def read_dflow_trial(meta_path: str | Path) -> tuple[SignalTable, SignalTable | 
     if len(renamed) != len(mocap.data):
         raise MotionIdError(f"{meta_path}: analog-channel-map gives two columns the same name")
     units = {cmap.get(k, k): u for k, u in mocap.units.items()}
-    from dataclasses import replace
-
     mocap = replace(mocap, data=renamed, units=units, meta={**mocap.meta, "trial": meta})
     record = None
     if "record" in files:
@@ -236,3 +236,33 @@ def read_motion(path: str | Path) -> SignalTable:
             data[h], units[h] = v, "?"
     return SignalTable(time=t, data=data, units=units, source=str(parsed.path), frame="sagittal",
                        meta={"format": "motion"})
+
+
+def trial_table(mocap: SignalTable, record: SignalTable | None, meta: dict) -> SignalTable:
+    """One table of a D-Flow trial: the mocap columns and the record module's channels (belt
+    speeds, sway ...) on one uniform time grid at the mocap's nominal rate, over the span both
+    files cover (:func:`motionid.lab.resampling.uniform`: linear interpolation, marker gaps kept
+    as gaps; the method is in ``meta["resampled"]``). A record channel whose name the mocap
+    file also has is called ``record.NAME``. The record's events and the meta file's
+    ``subject`` (mass, height, sex, age) are kept.
+    """
+    from motionid.lab.resampling import uniform
+
+    subject = meta.get("subject") or {}
+    if record is None:
+        table = uniform(mocap)
+        return replace(table, meta={**table.meta, "subject": subject})
+    t0 = max(float(mocap.time[0]), float(record.time[0]))
+    t1 = min(float(mocap.time[-1]), float(record.time[-1]))
+    if not t1 > t0:
+        raise MotionIdError(
+            f"{record.source}: the record file ({record.time[0]:g}-{record.time[-1]:g} s) and "
+            f"the mocap file ({mocap.time[0]:g}-{mocap.time[-1]:g} s) do not overlap in time"
+        )
+    extra = {}
+    for name, v in record.data.items():
+        key = f"record.{name}" if name in mocap.data else name
+        extra[key] = (record.time, v, record.units[name])
+    table = uniform(mocap, span=(t0, t1), extra=extra)
+    return replace(table, events=record.events,
+                   meta={**table.meta, "subject": subject, "record_channels": list(extra)})

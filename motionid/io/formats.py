@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from motionid.errors import MotionIdError
+from motionid.frames import check_frame
 from motionid.io.text_decode import text_encoding
 from motionid.signal_table import SignalTable
 
@@ -62,11 +63,12 @@ def detect_format(path: str | Path) -> str:
     )
 
 
-def read_table(path: str | Path, fmt: str | None = None) -> SignalTable:
+def read_table(path: str | Path, fmt: str | None = None, frame: str | None = None) -> SignalTable:
     """Read any supported lab file into a :class:`SignalTable`.
 
-    A D-Flow meta file (``.yml``) reads the trial's mocap file, with the events of its record
-    file attached.
+    A D-Flow meta file (``.yml``) reads the whole trial (:func:`motionid.io.dflow.trial_table`:
+    mocap and record channels on one uniform grid, events, the subject). ``frame``
+    (:mod:`motionid.frames`) replaces the frame the reader assumed.
     """
     from dataclasses import replace
 
@@ -77,9 +79,12 @@ def read_table(path: str | Path, fmt: str | None = None) -> SignalTable:
     if fmt not in FORMATS:
         raise MotionIdError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
     if fmt == "dflow-meta":
-        mocap, record, _ = dflow.read_dflow_trial(p)
-        return replace(mocap, events=record.events) if record is not None else mocap
-    readers = {"dflow-mocap": dflow.read_dflow_mocap, "dflow-record": dflow.read_dflow_record,
-               "motion": dflow.read_motion, "c3d": c3d.read_c3d, "trc": opensim.read_trc,
-               "mot": opensim.read_mot, "csv": plain.read_table_csv}
-    return readers[fmt](p)
+        table = dflow.trial_table(*dflow.read_dflow_trial(p))
+    else:
+        readers = {"dflow-mocap": dflow.read_dflow_mocap, "dflow-record": dflow.read_dflow_record,
+                   "motion": dflow.read_motion, "c3d": c3d.read_c3d, "trc": opensim.read_trc,
+                   "mot": opensim.read_mot, "csv": plain.read_table_csv}
+        table = readers[fmt](p)
+    if frame is not None:
+        table = replace(table, frame=check_frame(frame))
+    return table

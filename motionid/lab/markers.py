@@ -28,6 +28,13 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from motionid.errors import MotionIdError
+from motionid.lab.marker_maps import (
+    BUILTIN,
+    ROLES,
+    MarkerMap,
+    guess_marker_map,
+    load_marker_map,
+)
 from motionid.signal_table import SignalTable
 
 #: Default marker names (D-Flow Human Body Model lower set, standing dataset Table II) per side.
@@ -175,20 +182,44 @@ def segment_angle(proximal: np.ndarray, distal: np.ndarray) -> np.ndarray:
     return np.unwrap(np.arctan2(-d[:, 0], d[:, 1]))
 
 
-def sagittal_angles(table: SignalTable, side: str = "R", markers: dict[str, str] | None = None,
+def as_marker_map(table: SignalTable, side: str,
+                  markers: str | dict | MarkerMap | None = None) -> MarkerMap:
+    """The :class:`~motionid.lab.marker_maps.MarkerMap` that ``markers`` stands for: None
+    guesses a built-in map from the table's labels; a name or ``.yml`` path is loaded; a dict
+    of role -> label pattern overrides roles of the ``hbm`` map (``{s}`` = side letter)."""
+    if isinstance(markers, MarkerMap):
+        return markers
+    if markers is None:
+        first = "R" if side == "both" else side
+        return guess_marker_map(table.markers, first, table.source)
+    if isinstance(markers, dict):
+        unknown = set(markers) - set(ROLES)
+        if unknown:
+            raise MotionIdError(f"unknown marker role(s) {sorted(unknown)}; roles: "
+                                f"{sorted(ROLES)}")
+        roles = dict(BUILTIN["hbm"])
+        roles |= {k: (v,) if isinstance(v, str) else tuple(v) for k, v in markers.items()}
+        return MarkerMap("hbm (with " + ", ".join(sorted(markers)) + " given)", roles)
+    return load_marker_map(markers)
+
+
+def sagittal_angles(table: SignalTable, side: str = "R",
+                    markers: str | dict | MarkerMap | None = None,
                     zero_window: tuple[float, float] | None = None) -> dict[str, np.ndarray]:
     """Sagittal joint angles [rad] from markers, in the plants' convention (module docstring).
 
     Parameters
     ----------
     table : SignalTable
-        Markers without gaps (see :func:`fill_gaps`).
+        Markers without gaps (see :func:`fill_gaps`), in a known frame.
     side : {"R", "L", "both"}
         Which leg's markers; ``"both"`` averages the left and right angles.
-    markers : dict, optional
-        Marker names for ``shoulder``, ``hip``, ``knee``, ``ankle`` with ``{s}`` for the side
-        letter (default :data:`DEFAULT_MARKERS`; ``{s}SHO`` stands in for a missing
-        ``{s}ACR``). A missing knee marker drops ``knee``.
+    markers : str, dict or MarkerMap, optional
+        The marker map (:mod:`motionid.lab.marker_maps`): a built-in name (``"hbm"``,
+        ``"plug-in-gait"``), a YAML file, roles -> labels (``{s}`` for the side letter; roles
+        not given keep the ``hbm`` labels), or None to pick the built-in map the labels fit.
+        A missing knee drops ``knee``; a missing shoulder, hip or ankle is an error naming the
+        labels the file has.
     zero_window : (float, float), optional
         Quiet-stance window [s]; the mean over it is subtracted from every angle.
 
@@ -199,19 +230,10 @@ def sagittal_angles(table: SignalTable, side: str = "R", markers: dict[str, str]
     """
     if side not in ("R", "L", "both"):
         raise MotionIdError(f"side must be 'R', 'L' or 'both', got {side!r}")
-    names = {**DEFAULT_MARKERS, **(markers or {})}
-    unknown = set(names) - set(DEFAULT_MARKERS)
-    if unknown:
-        raise MotionIdError(f"unknown marker role(s) {sorted(unknown)}; roles: "
-                            f"{sorted(DEFAULT_MARKERS)}")
+    marker_map = as_marker_map(table, side, markers)
     sides = ("L", "R") if side == "both" else (side,)
-    per_side = []
-    for s in sides:
-        named = {k: v.format(s=s) for k, v in names.items()}
-        if "shoulder" not in (markers or {}) and named["shoulder"] not in table.markers \
-                and f"{s}SHO" in table.markers:
-            named["shoulder"] = f"{s}SHO"  # full marker set: shoulder instead of acromion
-        per_side.append(_one_side(table, named))
+    per_side = [_one_side(table, marker_map.resolve(table.markers, s, table.source))
+                for s in sides]
     keys = set.intersection(*(set(p) for p in per_side))
     out = {k: np.mean([p[k] for p in per_side], axis=0) for k in sorted(keys)}
     if zero_window is not None:
@@ -226,19 +248,23 @@ def sagittal_angles(table: SignalTable, side: str = "R", markers: dict[str, str]
     return out
 
 
-def _one_side(table: SignalTable, names: dict[str, str]) -> dict[str, np.ndarray]:
+def _one_side(table: SignalTable, names: dict[str, list[str]]) -> dict[str, np.ndarray]:
     pos = {}
-    for role, name in names.items():
-        if role == "knee" and name not in table.markers:
+    for role, labels in names.items():
+        if role not in ("shoulder", "hip", "knee", "ankle"):
             continue
-        p = table.sagittal(name)
-        bad = np.flatnonzero(np.isnan(p).any(axis=1))
-        if bad.size:
-            raise MotionIdError(
-                f"{table.source}: marker {name!r} is missing at t = {table.time[bad[0]]:g} s "
-                f"({bad.size} samples); fill the gaps first (or give a larger gap limit)"
-            )
-        pos[role] = p
+        points = []
+        for name in labels:
+            p = table.sagittal(name)
+            bad = np.flatnonzero(np.isnan(p).any(axis=1))
+            if bad.size:
+                raise MotionIdError(
+                    f"{table.source}: marker {name!r} is missing at t = "
+                    f"{table.time[bad[0]]:g} s ({bad.size} samples); fill the gaps first (or "
+                    f"give a larger gap limit)"
+                )
+            points.append(p)
+        pos[role] = np.mean(points, axis=0)
     leg = segment_angle(pos["hip"], pos["ankle"])
     trunk = segment_angle(pos["shoulder"], pos["hip"])
     out = {"ankle": leg, "hip": trunk - leg, "trunk": trunk}
