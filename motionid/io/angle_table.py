@@ -175,7 +175,8 @@ def recording_from_columns(where: str, time: np.ndarray, columns: dict[str, np.n
             angles={"ankle": values["ankle_angle"], "hip": values["hip_angle"]},
             platform_acceleration=values["platform_acceleration"],
             platform_velocity=values.get("platform_velocity"), rates=rates,
-            meta={"source": where, "columns": used, **(meta or {})})
+            meta={"source": where, "columns": used, **(meta or {}),
+                  **({"static_platform": True} if static_platform else {})})
     except MotionIdError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
 

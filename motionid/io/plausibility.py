@@ -141,6 +141,8 @@ def _check_platform(rec: Recording, where: str) -> None:
             f"leave it out"
         )
     if not acc_moves and (vel is None or np.ptp(vel) == 0.0):
+        if rec.meta.get("static_platform"):
+            return  # said so (--static-platform)
         _warn(f"{where}, column 'platform_acceleration': constant ({acc[0]:g} m/s^2): the "
               f"platform does not move, so the controller is identified from sway alone")
         return

@@ -28,9 +28,18 @@ def is_uniform(time: np.ndarray) -> bool:
     return bool(np.all(np.abs(steps - median) <= UNIFORM_TOLERANCE * median))
 
 
+#: Usual motion-capture rates [Hz]; a measured rate within 3 % of one is taken to be it.
+COMMON_RATES = (25, 30, 50, 60, 100, 120, 150, 200, 240, 250, 300, 360, 400, 480, 500, 960,
+                1000, 2000)
+
+
 def nominal_rate(time: np.ndarray) -> float:
-    """The sample rate [Hz] the median step stands for, rounded to a whole number of Hz."""
-    return float(max(1, round(1.0 / float(np.median(np.diff(time))))))
+    """The sample rate [Hz] the mean step stands for: the nearest of :data:`COMMON_RATES` when
+    within 3 %, else rounded to a whole number of Hz."""
+    t = np.asarray(time, dtype=float)
+    rate = (t.size - 1) / float(t[-1] - t[0])
+    near = min(COMMON_RATES, key=lambda r: abs(r - rate))
+    return float(near) if abs(near - rate) <= 0.03 * near else float(max(1, round(rate)))
 
 
 def _interp_with_gaps(t: np.ndarray, v: np.ndarray, tu: np.ndarray) -> np.ndarray:

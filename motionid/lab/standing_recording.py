@@ -206,6 +206,7 @@ def standing_recording(table: SignalTable, opts: LabOptions | None = None) -> La
     elif opts.static_platform:
         vel = acc = np.zeros_like(filled.time)
         text = "static platform: acceleration 0"
+        meta["static_platform"] = True
     else:
         raise MotionIdError(
             f"{table.source}: no platform markers ({', '.join(opts.platform_markers)}) nor a "
