@@ -104,7 +104,8 @@ def test_bad_input_gives_one_line_error_and_exit_2(tmp_path, capsys, args, needl
     csv = tmp_path / "rec.csv"
     t = np.arange(200) / 100
     csv.write_text("time,ankle_angle,hip_angle,platform_acceleration\n"
-                   + "\n".join(f"{x},0.01,0.02,0.0" for x in t))
+                   + "\n".join(f"{x},{0.01 * np.sin(x)},{0.02 * np.cos(x)},{np.sin(3 * x)}"
+                                for x in t))  # a plausible recording (no constant channels)
     args = [a.format(folder=folder, csv=csv) for a in args]
     code, stdout, err = run(args, capsys)
     assert code == 2

@@ -4,7 +4,9 @@ One module per subcommand (:mod:`~motionid.cli.identify`, :mod:`~motionid.cli.si
 :mod:`~motionid.cli.stability`, :mod:`~motionid.cli.validate`, :mod:`~motionid.cli.demo`,
 :mod:`~motionid.cli.data` for ``inspect``/``convert``, :mod:`~motionid.cli.study`), each with a
 ``register(subparsers)`` that :func:`~motionid.cli.parser.build_parser` calls; helpers they share
-are in :mod:`~motionid.cli.options` and :mod:`~motionid.cli.types`. Imports go downward only: no
+are in :mod:`~motionid.cli.options`, :mod:`~motionid.cli.types` and
+:mod:`~motionid.cli.lab_input` (reading lab files for ``convert`` and ``identify``). Imports go
+downward only: no
 subcommand module imports another, and nothing outside this package imports it.
 
 Every user error is a :class:`~motionid.errors.MotionIdError`; it is printed as one line and the

@@ -72,7 +72,7 @@ def read_recording(path: str | Path, columns: dict[str, str] | None = None,
     if p.is_dir():
         raise MotionIdError(f"{p}: folder has no JointsGF*.txt file (excerpt layout)")
     if not p.is_file():
-        raise MotionIdError(f"{p}: no such file or folder")
+        raise MotionIdError(f"{p}: {'file does not exist' if p.suffix else 'no such file or folder'}")
     if p.suffix.lower() in (".mot", ".sto"):
         from motionid.io.opensim import read_mot
 

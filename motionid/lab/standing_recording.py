@@ -184,6 +184,12 @@ def standing_recording(table: SignalTable, opts: LabOptions | None = None) -> La
         notes.append(f"resampled to {r['rate_hz']:g} Hz (steps were {r['steps_before_ms'][0]:.3g}"
                      f"-{r['steps_before_ms'][1]:.3g} ms): {r['method']}")
         meta["resampled"] = r
+    elif "resampled" in table.meta:  # by the reader (a D-Flow trial's mocap and record files)
+        r = table.meta["resampled"]
+        notes.append(f"resampled to {r['rate_hz']:g} Hz by the reader (steps were "
+                     f"{r['steps_before_ms'][0]:.3g}-{r['steps_before_ms'][1]:.3g} ms): "
+                     f"{r['method']}")
+        meta["resampled"] = r
     filled, report = fill_gaps(table, opts.max_gap_frames)
     unfilled = [r.marker for r in report if r.unfilled]
     if unfilled:
