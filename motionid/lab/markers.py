@@ -18,6 +18,9 @@ angle tilts the segment's top backwards).
 * ``knee`` — thigh (trochanter to knee) angle relative to the shank (knee to malleolus),
   counting up the chain from the ground (knee flexion in stance is positive);
 * ``trunk`` — trunk angle from vertical.
+
+Which of a file's labels play these points is a marker map (:mod:`motionid.lab.marker_maps`);
+the sagittal plane is the table's frame (:mod:`motionid.frames`).
 """
 
 from __future__ import annotations
@@ -36,9 +39,6 @@ from motionid.lab.marker_maps import (
     load_marker_map,
 )
 from motionid.signal_table import SignalTable
-
-#: Default marker names (D-Flow Human Body Model lower set, standing dataset Table II) per side.
-DEFAULT_MARKERS = {"shoulder": "{s}ACR", "hip": "{s}GTRO", "knee": "{s}LEK", "ankle": "{s}LM"}
 
 
 @dataclass(frozen=True)
