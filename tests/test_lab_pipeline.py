@@ -139,7 +139,11 @@ def test_vicon_zup_c3d_with_plug_in_gait_labels_and_a_subject_prefix(tmp_path, c
 
 
 def test_inspect_c3d_names_prefix_and_force_plate_channels(tmp_path, capsys):
-    p = write_c3d_file(tmp_path / "trial.c3d", lab_markers(T, "zup", PIG), prefix="P01:")
+    p = write_c3d_file(tmp_path / "trial.c3d", lab_markers(T, "zup", PIG), prefix="P01:",
+                       screen=("+X", "+Z"))
+    assert main(["inspect", str(p)]) == 0
+    assert "c3d, axes unknown\n  the file shows X_SCREEN +X, Y_SCREEN +Z (Z probably up): " \
+           "give --frame" in capsys.readouterr().out
     assert main(["inspect", str(p), "--frame", "vicon"]) == 0
     out = capsys.readouterr().out
     assert "c3d, axes zup" in out and "subject prefix 'P01:' removed" in out

@@ -227,6 +227,15 @@ def test_a_constant_velocity_column_is_refused_a_still_platform_warned(tmp_path)
         _read(tmp_path, _recording(t, acc=np.zeros_like(t), vel=np.zeros_like(t)))
 
 
+def test_constant_angle_or_rate_columns_are_warned_about(tmp_path):
+    t = np.linspace(0, 10, 1001)
+    with pytest.warns(MotionIdWarning, match=r"column 'hip_angle': constant \(0\.02 rad\)"):
+        _read(tmp_path, _recording(t, hip=0.02 + 0 * t))
+    rates = {"ankle": np.zeros_like(t), "hip": np.gradient(-0.03 * np.sin(3 * t), t)}
+    with pytest.warns(MotionIdWarning, match=r"column 'ankle_rate': constant \(0 rad/s\)"):
+        _read(tmp_path, _recording(t, rates=rates))
+
+
 def test_a_velocity_of_the_wrong_sign_is_warned_about(tmp_path):
     t = np.linspace(0, 10, 1001)
     with pytest.warns(MotionIdWarning, match="one of them has the wrong sign"):

@@ -52,6 +52,11 @@ def cmd_inspect(args) -> int:
     fmt = detect_format(args.file)
     dt = np.diff(table.time)
     print(f"{args.file}: {fmt}, axes {table.frame}")
+    screen = table.meta.get("screen_axes") or {}
+    if table.frame == "unknown" and screen.get("Y_SCREEN"):
+        print(f"  the file shows X_SCREEN {screen.get('X_SCREEN')}, Y_SCREEN "
+              f"{screen['Y_SCREEN']} ({screen['Y_SCREEN'].lstrip('+-')} probably up): give "
+              f"--frame, e.g. zup or 'y forward, z up'")
     if table.meta.get("label_prefix"):
         print(f"  subject prefix {table.meta['label_prefix']!r} removed from the labels")
     if table.meta.get("resampled"):
