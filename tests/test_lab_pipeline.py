@@ -252,7 +252,7 @@ def test_dflow_trial_keeps_record_channels_on_a_uniform_grid(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "resampled to 100 Hz (steps were 8" in out
     assert "subject: id 7, age 31, mass 64.5, height 1.71, gender female" in out
-    assert "SwayPosition [m]" in out
+    assert "record module (3): LeftBeltSpeed [m/s], RightBeltSpeed [m/s], SwayPosition [m]" in out
 
 
 def test_dflow_sway_channel_is_the_platform_input_with_the_frames_sign(tmp_path, capsys):

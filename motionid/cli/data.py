@@ -28,9 +28,13 @@ def _read(path: str, frame: str | None = None):
 
 def _groups(table) -> dict[str, list[str]]:
     groups: dict[str, list[str]] = {"markers": table.markers, "force plates": [],
-                                    "analog": [], "other": []}
+                                    "analog": [], "record module": [], "other": []}
+    record = set(table.meta.get("record_channels", ()))
     for c in table.columns:
         if c.endswith((".PosX", ".PosY", ".PosZ")):
+            continue
+        if c in record:
+            groups["record module"].append(c)
             continue
         if (c.startswith(("FP1.", "FP2.", "FP")) and c[:3] in ("FP1", "FP2")) \
                 or _FORCE_CHANNEL.match(c) or table.units.get(c) in _FORCE_UNITS:
