@@ -209,7 +209,7 @@ def mot_unit(name: str) -> str:
 
     Marker coordinates (``NAME.PosX``), OpenSim translations (``pelvis_tx``), centres of
     pressure and ``*_px`` points are m; forces (``*_vx``, ``*force*``, ``*.ForX``) N; moments
-    and torques N*m; ``*_acceleration`` m/s^2, ``*_linear_velocity`` m/s; ``*_speed``/
+    and torques N*m; ``*_acceleration`` m/s^2, ``*_linear_velocity`` m/s; ``*_speed``, ``*_rate``/
     ``*_velocity``/``*_u`` rad/s; analog ``*.Anlg`` V; anything
     else is a rotational coordinate (OpenSim IK: ``hip_flexion_r``, ``ankle_angle_r`` ...), rad.
     """
@@ -234,7 +234,7 @@ def _mot_kind(name: str) -> str:
         return "acceleration"
     if low.endswith("_linear_velocity"):
         return "linear velocity"
-    if low.endswith(("_speed", "_velocity", "_u")):
+    if low.endswith(("_speed", "_velocity", "_u", "_rate")):
         return "speed"
     return "angle"
 
