@@ -51,6 +51,10 @@ def main() -> None:
                                            solver_options=so)
     gen_seconds = time.perf_counter() - t0
     info = generated[1]
+    stem = Path(args.output).with_suffix("")
+    generated[0].write_csv(f"{stem}_walk.csv")  # kept whatever happens next
+    Path(f"{stem}_truth.json").write_text(json.dumps(
+        {"true": info["true"], "reference_cycle": generated[0].meta["reference_cycle"]}))
     gen = info["identification"]
     rows = []
     for name in args.variants:

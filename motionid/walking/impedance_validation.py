@@ -156,7 +156,7 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                          "start_seconds": [st.seconds for st in res.starts],
                          "identified": {g: p[g] for g in law.gain_names}, "abs_error": ab,
                          "rel_error": rel, "baseline_rms_error_percent": baseline_error(p, true, law),
-                         "r2": res.r2()[0], "seconds": sum(s.seconds for s in res.starts)})
+                         "r2": res.r2[0], "seconds": sum(s.seconds for s in res.starts)})
         ok = [r for r in runs if "identified" in r]
         base = [max(r["baseline_rms_error_percent"].values()) for r in ok]
         out["conditions"][str(c)] = {
