@@ -3,6 +3,7 @@ blocks (what the solver uses) against CasADi's own AD of the same objective and 
 graph (what the first version used), on windows of the bundled walk.
 
     python benchmarks/impedance_derivatives.py --windows 3 6 --repeat 5
+    python benchmarks/impedance_derivatives.py --windows 3.1 --init   # also the initialization
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ def main() -> None:
     ap.add_argument("--windows", type=float, nargs="+", default=[3.0, 6.0],
                     help="window lengths from 0.5 s [s]")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--init", action="store_true",
+                    help="also run the open-loop initialization and print its iterations, seconds")
     args = ap.parse_args()
     rec, _ = bundled_walk()
     print("| window [s] | nodes | unknowns | build [s] | Jacobian assembled / AD [s] | "
@@ -59,6 +62,11 @@ def main() -> None:
         hd = median_seconds(hess_ad, [z, lam], args.repeat)
         print(f"| {length:g} | {pb.n_nodes} | {tw.layout.size} | {build:.1f} | {ja:.3f} / {jd:.3f} "
               f"| {ha:.3f} / {hd:.3f} | {derive:.1f} |", flush=True)
+        if args.init:
+            t = time.perf_counter()
+            init = tw.prepare().open_loop
+            print(f"initialization: {init.status}, {init.iterations} iterations, "
+                  f"{time.perf_counter() - t:.0f} s", flush=True)
 
 
 if __name__ == "__main__":
