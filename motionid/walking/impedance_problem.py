@@ -29,14 +29,13 @@ impedance", measures how the weights move the optimum).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
 from motionid.controllers.impedance import ImpedanceController
 from motionid.core.bounds import resolve_bounds
 from motionid.core.families import register_family
-from motionid.core.schemes import BACKWARD_EULER, Scheme
 from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking.gait_cycle import (
@@ -47,7 +46,7 @@ from motionid.walking.gait_cycle import (
     event_window,
     leg_events,
 )
-from motionid.walking.problem import NODE_SPACING, r_squared
+from motionid.walking.problem import NODE_SPACING, GaitGrid, r_squared
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
 
 #: The source's Table VIII; ``effort`` and ``acceleration`` (not the source's) are the
@@ -81,7 +80,7 @@ def check_weights(weights: dict[str, float] | None) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class ImpedanceProblem:
+class ImpedanceProblem(GaitGrid):
     """Everything one impedance NLP needs.
 
     Attributes
@@ -126,7 +125,6 @@ class ImpedanceProblem:
     pelvis_weight: float = 0.0
     start_nodes: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
-    family: ClassVar[str] = "walking"
 
     def __post_init__(self) -> None:
         n = self.n_nodes
@@ -140,31 +138,6 @@ class ImpedanceProblem:
                                 f"{self.controller.leg} leg have no node in "
                                 f"{self.time[0]:.2f}-{self.time[-1]:.2f} s: their gains are "
                                 f"not identifiable; use a longer window or fewer phases")
-
-    @property
-    def n_nodes(self) -> int:
-        """Number of nodes N."""
-        return int(self.time.size)
-
-    @property
-    def h(self) -> float:
-        """Node spacing [s]."""
-        return float(np.mean(np.diff(self.time)))
-
-    @property
-    def episodes(self) -> int:
-        """Deterministic: one episode."""
-        return 1
-
-    @property
-    def tracked(self) -> tuple[str, ...]:
-        """The tracked angles."""
-        return ANGLE_NAMES
-
-    @property
-    def scheme(self) -> Scheme:
-        """Backward Euler."""
-        return BACKWARD_EULER
 
     def coordinate(self, joint: str) -> int:
         """Coordinate index of a controlled joint."""
@@ -197,10 +170,6 @@ class ImpedanceProblem:
         """``S`` (N x phases): one-hot phase of each node."""
         ph = self.cycles.phase(self.controller.phases)
         return np.eye(self.controller.phases)[ph]
-
-    def tracking_errors(self, nodes: np.ndarray) -> np.ndarray:
-        """Model minus measured angles, shape ``(1, N, 7)`` [rad]."""
-        return np.asarray(nodes)[:, :, 2:NQ] - self.measured[None, :, :]
 
     def result_record(self, best: Any, trajectories: bool = True) -> dict[str, Any]:
         """``problem`` (window, nodes, weights, phases, bounds of the gains), ``recording``

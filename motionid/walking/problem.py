@@ -38,8 +38,47 @@ def r_squared(model: np.ndarray, measured: np.ndarray) -> tuple[float, dict[str,
     return float(1 - np.sum(err ** 2) / np.sum(dev ** 2)), per
 
 
+class GaitGrid:
+    """What every problem of the gait model on its node grid has, whatever the law: nodes,
+    spacing, one episode, the tracked angles, backward Euler, tracking errors. A subclass
+    gives ``time`` (node times [s]) and ``measured`` (N x 7 [rad])."""
+
+    #: the family whose result files these problems write
+    family: ClassVar[str] = "walking"
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes N."""
+        return int(np.asarray(self.time).size)
+
+    @property
+    def h(self) -> float:
+        """Node spacing [s]."""
+        return float(np.mean(np.diff(self.time)))
+
+    @property
+    def episodes(self) -> int:
+        """One episode: walking identification is deterministic."""
+        return 1
+
+    @property
+    def tracked(self) -> tuple[str, ...]:
+        """The tracked angles (trunk, hips, knees, ankles)."""
+        return ANGLE_NAMES
+
+    @property
+    def scheme(self) -> Scheme:
+        """Backward Euler (SPEC §8)."""
+        return BACKWARD_EULER
+
+    def tracking_errors(self, nodes: np.ndarray) -> np.ndarray:
+        """Model minus measured angles, shape ``(1, N, 7)`` [rad], of per-node unknowns or
+        states of shape ``(1, N, >= 18)``."""
+        return np.asarray(nodes)[:, :, 2:NQ] - self.measured[None, :, :]
+
+
 @dataclass(frozen=True)
-class WalkingProblem:
+class WalkingProblem(GaitGrid):
     """Everything one walking NLP needs.
 
     Attributes
@@ -90,8 +129,6 @@ class WalkingProblem:
     init: str = "open_loop"
     two_stage: bool = True
     start_nodes: np.ndarray | None = None
-    #: the family whose result files this problem writes
-    family: ClassVar[str] = "walking"
 
     def __post_init__(self) -> None:
         if self.init not in ("open_loop", "data"):
@@ -108,36 +145,6 @@ class WalkingProblem:
     def time(self) -> np.ndarray:
         """Node times [s]."""
         return self.schedule.time
-
-    @property
-    def n_nodes(self) -> int:
-        """Number of nodes N."""
-        return int(self.schedule.time.size)
-
-    @property
-    def h(self) -> float:
-        """Node spacing [s]."""
-        return float(np.mean(np.diff(self.schedule.time)))
-
-    @property
-    def episodes(self) -> int:
-        """One episode: walking identification is deterministic."""
-        return 1
-
-    @property
-    def tracked(self) -> tuple[str, ...]:
-        """The tracked angles (trunk, hips, knees, ankles)."""
-        return ANGLE_NAMES
-
-    @property
-    def scheme(self) -> Scheme:
-        """Backward Euler (SPEC §8)."""
-        return BACKWARD_EULER
-
-    def tracking_errors(self, nodes: np.ndarray) -> np.ndarray:
-        """Model minus measured angles, shape ``(1, N, 7)`` [rad], of per-node unknowns or
-        states of shape ``(1, N, >= 18)``."""
-        return np.asarray(nodes)[:, :, 2:NQ] - self.measured[None, :, :]
 
     def trajectory_record(self, nodes: np.ndarray, torques: np.ndarray | None = None
                           ) -> dict[str, Any]:
