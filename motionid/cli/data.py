@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from motionid.cli.outputs import FIGURE_SUFFIXES, check_output
 from motionid.errors import MotionIdError
 
 PLATFORM_MARKERS = ("T1", "T2", "T3", "T4", "T5")
@@ -50,6 +51,8 @@ def cmd_inspect(args) -> int:
     from motionid.io import detect_format
     from motionid.lab.markers import format_gap_report, gap_report
 
+    if args.plot:
+        check_output(args.plot, "--plot", suffixes=FIGURE_SUFFIXES, inputs=(args.file,))
     if Path(args.file).is_dir():
         return _inspect_folder(args.file)
     table = _read(args.file, args.frame)
@@ -123,6 +126,7 @@ def _inspect_folder(folder: str) -> int:
 def cmd_convert(args) -> int:
     from motionid.io import write_mot, write_signal_table, write_table_csv, write_trc
 
+    check_output(args.to, "--to", suffixes=(".csv", ".mot", ".trc"), inputs=(args.file,))
     out = Path(args.to)
     suffix = out.suffix.lower()
     if suffix not in (".csv", ".mot", ".trc"):

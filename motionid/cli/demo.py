@@ -5,11 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from motionid.cli.outputs import check_folder
+
 
 def cmd_demo(args) -> int:
     """``motionid demo``: run :func:`motionid.demo.run_demo` into ``--output``."""
     from motionid.demo import run_demo
 
+    check_folder(args.output, "--output")
     run_demo(Path(args.output), starts=args.starts, workers=args.workers, quick=args.quick)
     return 0
 

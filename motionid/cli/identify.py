@@ -13,6 +13,7 @@ from motionid.cli.options import (
     solver_options_from_args,
     walking_printer,
 )
+from motionid.cli.outputs import FIGURE_SUFFIXES, check_distinct, check_output, write_or_keep
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
 
@@ -37,6 +38,7 @@ def _controller_from_args(args, recording=None):
 def cmd_identify(args) -> int:
     """``motionid identify RECORDING``: write the result JSON, print the parameter table; exit 1
     when no start succeeded."""
+    _check_outputs(args)
     if args.plant == "gait":
         return cmd_identify_gait(args)
     if args.controller in ("foot-placement", "impedance"):
@@ -56,10 +58,10 @@ def cmd_identify(args) -> int:
         solver_options=solver_options_from_args(args),
         progress=start_printer(args.controller),
     )
-    path = res.save(args.output)
+    path = _save(res, args.output)
     _print_table({args.controller: res.to_dict(trajectories=False)})
     print(f"wrote {path}")
-    if args.plot:
+    if args.plot and _can_plot(res):
         from motionid.report import plot_fit
 
         print(f"wrote {plot_fit(res.to_dict(), args.plot)}")
@@ -80,6 +82,32 @@ def _export(res, args) -> None:
         from motionid.results.export import export_fit
 
         print(f"wrote {export_fit(res.to_dict(), args.export)}")
+
+
+def _check_outputs(args) -> None:
+    """``--output`` and ``--plot`` checked before the recording is read or anything solved."""
+    inputs = (args.recording, args.start_from)
+    check_output(args.output, "--output", suffixes=(".json",), inputs=inputs)
+    if args.plot:
+        check_output(args.plot, "--plot", suffixes=FIGURE_SUFFIXES, inputs=inputs)
+    check_distinct(output=args.output, plot=args.plot)
+
+
+def _save(res, output: str):
+    """Write the result; when that fails after the solve, keep it and say where."""
+    import json
+
+    return write_or_keep(res.save, output, lambda: json.dumps(res.to_dict(), indent=1))
+
+
+def _can_plot(res) -> bool:
+    """A figure needs a successful start; without one say so (the result is still written)."""
+    import sys
+
+    if res.best is None:
+        print("no figure: every start failed, there is no model trajectory to draw",
+              file=sys.stderr)
+    return res.best is not None
 
 
 def _print_table(results: dict[str, dict]) -> None:
@@ -129,10 +157,10 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
                    window=tuple(args.window) if args.window else None,
                    solver_options=solver_options_from_args(args),
                    progress=walking_printer("foot-placement"))
-    path = res.save(args.output)
+    path = _save(res, args.output)
     _gait_summary(res.to_dict(trajectories=False))
     print(f"wrote {path}")
-    if getattr(args, "plot", None):
+    if getattr(args, "plot", None) and _can_plot(res):
         from motionid.report.walking_figures import plot_angles
 
         print(f"wrote {plot_angles(res.to_dict(), args.plot)}")

@@ -7,6 +7,7 @@ import json
 
 from motionid.cli import types
 from motionid.cli.options import add_body_arguments, plant_from_args
+from motionid.cli.outputs import check_output
 from motionid.errors import MotionIdError
 
 
@@ -39,6 +40,7 @@ def cmd_simulate(args) -> int:
     from motionid.standing.simulate import synthetic_recording
 
     check_recording_name(args.output)
+    check_output(args.output, "--output", inputs=(args.segments,))
     ctrl = make_controller(args.controller)
     params = _parameters(args.controller, ctrl, args.param)
     plant = plant_from_args(args, bundled_recording())

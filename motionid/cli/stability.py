@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from motionid.cli import types
+from motionid.cli.outputs import FIGURE_SUFFIXES, check_distinct, check_output, write_or_keep
 from motionid.errors import MotionIdError
 
 
@@ -58,6 +59,12 @@ def cmd_stability(args) -> int:
     )
 
     path = Path(args.result)
+    inputs = (args.result, args.recording)
+    if args.output:
+        check_output(args.output, "--output", suffixes=(".json",), inputs=inputs)
+    if args.plot:
+        check_output(args.plot, "--plot", suffixes=FIGURE_SUFFIXES, inputs=inputs)
+    check_distinct(output=args.output, plot=args.plot)
     result = _read_result(path)
     ctrl = controller_from_dict(result["controller_config"])
     plant = StandingPlant.from_dict(result["plant"])
@@ -81,9 +88,14 @@ def cmd_stability(args) -> int:
     out.update({"controller": ctrl.name, "result": str(path), "fit_window": list(fit)})
     _print_report(out, args)
     if args.output:
-        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.output).write_text(json.dumps(out, indent=1))
-        print(f"wrote {args.output}")
+        text = json.dumps(out, indent=1)
+
+        def write(p: Path) -> Path:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_text(text)
+            return p
+
+        print(f"wrote {write_or_keep(write, args.output, lambda: text, 'report')}")
     if args.plot:
         from motionid.report.stability_plots import plot_stability
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from motionid.cli.outputs import check_folder
 from motionid.errors import MotionIdError
 
 
@@ -14,7 +15,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise MotionIdError(f"--workers must be >= 1, got {args.workers}")
+    if args.output is not None:
+        check_folder(args.output, "--output", inputs=(args.study,))
     spec = load_study(args.study, output=args.output)
+    check_folder(spec.output, "the study's output", inputs=(args.study,))
     run = run_study(spec, workers=args.workers, scheduler=args.scheduler,
                     progress=not args.quiet, retry_crashed=not args.keep_crashed)
     print(f"study {spec.name!r}: {run.total} starts, {run.skipped} already done, {run.ran} run now "
@@ -28,6 +32,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     """Print how far a study has got (works while it runs)."""
     from motionid.study import format_status, study_status
 
+    _study_folder(args.output)
     st = study_status(args.output)
     print(json.dumps(st, indent=1) if args.json else format_status(st))
     return 0
@@ -37,9 +42,21 @@ def cmd_report(args: argparse.Namespace) -> int:
     """Write the study's tables, figures and HTML page."""
     from motionid.study import write_report
 
+    _study_folder(args.output)
+    if args.to is not None:
+        check_folder(args.to, "--to")
     files = write_report(args.output, args.to)
     print(f"wrote {files['report.html']} ({len(files)} files)")
     return 0
+
+
+def _study_folder(output: str) -> None:
+    """The study folder read by ``status`` and ``report``: a folder, not a file."""
+    from pathlib import Path
+
+    if Path(output).is_file():
+        raise MotionIdError(f"{output} is a file; give the study's output folder (the one "
+                            "holding study.json)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

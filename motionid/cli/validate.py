@@ -14,6 +14,7 @@ import numpy as np
 
 from motionid.cli import types
 from motionid.cli.options import add_body_arguments, plant_from_args, walking_printer
+from motionid.cli.outputs import check_distinct, check_folder, check_output
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
 
@@ -24,6 +25,7 @@ def cmd_validate_standing(args) -> int:
     from motionid.report.validation_plots import plot_validation
     from motionid.standing.validation import run_standing_validation
 
+    check_folder(args.output, "--output", inputs=(args.segments,))
     plant = plant_from_args(args, bundled_recording())
     summary = run_standing_validation(
         args.output, plant, realizations=args.realizations, lengths=args.lengths,
@@ -43,6 +45,12 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
 
     if args.starts < 1:
         raise MotionIdError(f"--starts must be at least 1, got {args.starts}")
+    check_output(args.output, "--output", suffixes=(".json",))
+    if args.result:
+        check_output(args.result, "--result", suffixes=(".json",))
+    if args.figures:
+        check_folder(args.figures, "--figures")
+    check_distinct(output=args.output, result=args.result)
     out, full, info = run_validation(args.speed, args.duration, args.starts, args.seed,
                                      args.noise_deg, args.max_iter, walking_printer("walking"))
     path = Path(args.output)
