@@ -28,8 +28,14 @@ def lowpass(x: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 2) -> 
             f"filter cut-off {cutoff_hz} Hz must be between 0 and half the sampling rate "
             f"({rate_hz / 2:g} Hz)"
         )
-    sos = signal.butter(order, cutoff_hz, btype="low", fs=rate_hz, output="sos")
     n = np.asarray(x).shape[0]
+    if cutoff_hz * n / rate_hz < 1.0:
+        raise MotionIdError(
+            f"filter cut-off {cutoff_hz:g} Hz is below one cycle per record ({rate_hz / n:.3g} Hz "
+            f"for {n} samples at {rate_hz:g} Hz): such a filter flattens the whole record; "
+            "give a higher cut-off, or 0 to turn the filter off"
+        )
+    sos = signal.butter(order, cutoff_hz, btype="low", fs=rate_hz, output="sos")
     padlen = min(3 * (2 * len(sos) + 1), n - 1)
     return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0, padlen=padlen)
 

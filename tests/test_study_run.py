@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from motionid import cli
+from motionid.errors import MotionIdError
 from motionid.study import load_study, run_study, study_status
 from motionid.study.plan import plan_study
 from motionid.study.runner import expected_starts
@@ -188,12 +189,44 @@ def test_corrupt_partial_and_foreign_records_are_detected_and_redone(reference, 
                                rtol=1e-9)
 
 
-def test_records_of_a_changed_problem_are_redone(tmp_path):
+def test_an_edited_study_is_refused_in_the_same_output_and_redone_with_replace(tmp_path):
+    """Re-running an edited study into its output silently replaced the earlier records."""
     path = write_study(tmp_path, [(170, 180)], starts=2)
     run_study(load_study(path), workers=1, progress=False)
+    before = records(tmp_path / "out")
     text = path.read_text().replace("max_iter = 200", "max_iter = 150")
     path.write_text(text)
-    assert run_study(load_study(path), workers=1, progress=False).ran == 2
+    with pytest.raises(MotionIdError, match="another version of this study.*--replace"):
+        run_study(load_study(path), workers=1, progress=False)
+    assert records(tmp_path / "out") == before  # nothing replaced, study.json kept
+    assert run_study(load_study(path), workers=1, progress=False, replace=True).ran == 2
+
+
+def test_a_study_that_only_grows_reuses_its_records(tmp_path):
+    path = write_study(tmp_path, [(170, 180)], starts=1)
+    run_study(load_study(path), workers=1, progress=False)
+    path = write_study(tmp_path, [(170, 180)], starts=1,
+                       controllers=('name = "pd"', 'name = "pd"\nlabel = "pd2"'))
+    run = run_study(load_study(path), workers=1, progress=False)
+    assert (run.skipped, run.ran) == (1, 1)
+
+
+def test_cli_study_output_flag_typo_in_solver_and_all_failed_problems(tmp_path, capsys):
+    """--output used to fail with "unknown key 'output'" for a study file that has one; a typo
+    in [solver] passed, every start failed, and the run exited 0."""
+    path = write_study(tmp_path, [(170, 180)], starts=1)
+    assert cli.main(["study", "run", str(path), "--output", str(tmp_path / "elsewhere"),
+                     "--workers", "1", "-q"]) == 0
+    assert (tmp_path / "elsewhere" / "study.json").is_file()
+    capsys.readouterr()
+    path.write_text(path.read_text().replace("max_iter = 200", "max_itr = 200"))
+    assert cli.main(["study", "run", str(path), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "solver" in err and "max_itr" in err and err.count("\n") == 1
+    path.write_text(path.read_text().replace("max_itr = 200", "max_iter = 1"))
+    assert cli.main(["study", "run", str(path), "--output", str(tmp_path / "o2"),
+                     "--workers", "1", "-q"]) == 1
+    assert "every start failed in 1 problem(s): p5__pd__e1" in capsys.readouterr().err
 
 
 def test_cli_run_status_report_and_errors(tmp_path, capsys):

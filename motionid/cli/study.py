@@ -20,12 +20,29 @@ def cmd_run(args: argparse.Namespace) -> int:
     spec = load_study(args.study, output=args.output)
     check_folder(spec.output, "the study's output", inputs=(args.study,))
     run = run_study(spec, workers=args.workers, scheduler=args.scheduler,
-                    progress=not args.quiet, retry_crashed=not args.keep_crashed)
+                    progress=not args.quiet, retry_crashed=not args.keep_crashed,
+                    replace=args.replace)
     print(f"study {spec.name!r}: {run.total} starts, {run.skipped} already done, {run.ran} run now "
           f"({run.done} succeeded, {run.failed} failed in all"
           + (f"; {run.redone_corrupt} corrupt records redone" if run.redone_corrupt else "")
           + f") in {run.seconds:.1f} s; results in {run.output}")
-    return 0
+    return _all_failed(run.output)
+
+
+def _all_failed(output) -> int:
+    """1 (and a line naming them) when every start of some problem failed, else 0."""
+    import sys
+
+    from motionid.study import study_status
+
+    dead = [r for r in study_status(output)["problems"]
+            if r["missing"] == 0 and r["done"] == 0 and r["starts"] > 0]
+    if not dead:
+        return 0
+    print(f"motionid: every start failed in {len(dead)} problem(s): "
+          f"{', '.join(r['id'] for r in dead[:5])}{', ...' if len(dead) > 5 else ''} "
+          "(see the records' status and message in OUT/starts/)", file=sys.stderr)
+    return 1
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -72,7 +89,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--output", default=None, help="output folder [the study file's `output`]")
     r.add_argument("--keep-crashed", action="store_true",
                    help="do not redo starts recorded as Exception/WorkerDied/Timeout")
-    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--replace", action="store_true",
+                   help="redo problems the edited study file solves differently over the earlier "
+                        "records in OUTPUT (refused without it)")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=cmd_run)
 
     s = ss.add_parser("status", help="how far a study has got (also while it runs)")

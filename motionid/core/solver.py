@@ -47,6 +47,20 @@ def ipopt_nlpsol(name: str, nlp: dict, options: dict) -> ca.Function:
                             f"were {given}") from None
 
 
+def check_ipopt_options(options: SolverOptions) -> None:
+    """Let IPOPT refuse ``options`` now (an unknown name, a value of the wrong type), on a
+    one-unknown problem (milliseconds), instead of in every start of a long run.
+
+    Raises
+    ------
+    MotionIdError
+        Naming the option IPOPT refused (see :func:`ipopt_nlpsol`).
+    """
+    x = ca.MX.sym("x")
+    ipopt_nlpsol("check_options", {"x": x, "f": x**2},
+                 {"ipopt": options.ipopt(), "print_time": False})
+
+
 def with_probe(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, n_probe: int
                ) -> dict[str, np.ndarray]:
     """``x0``, ``lbx`` and ``ubx`` of a solver whose unknowns end with ``n_probe`` probes

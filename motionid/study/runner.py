@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+from motionid.errors import MotionIdError
 from motionid.study.executors import DaskExecutor, LocalExecutor, make_executor
 from motionid.study.methods import software_versions
 from motionid.study.plan import PlannedProblem, StartTask, plan_study, start_tasks
@@ -76,9 +77,20 @@ def expected_starts(plan: dict[str, Any]) -> dict[tuple[str, int], tuple[str, in
             for i in range(p["starts"])}
 
 
+def changed_problems(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
+    """The problems of the ``study.json`` ``old`` that ``new`` solves differently (another key,
+    i.e. other data, law, bounds or settings), or all of them when the seed changed; problems
+    only one of them has are no change (a study may grow)."""
+    if old.get("seed") != new.get("seed"):
+        return [p["id"] for p in old.get("problems", [])]
+    keys = {p["id"]: p["key"] for p in new["problems"]}
+    return [p["id"] for p in old.get("problems", []) if keys.get(p["id"], p["key"]) != p["key"]]
+
+
 def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | None = None,
               executor: LocalExecutor | DaskExecutor | None = None, progress: bool = True,
-              retry_crashed: bool = True, stream: TextIO | None = None) -> StudyRun:
+              retry_crashed: bool = True, stream: TextIO | None = None,
+              replace: bool = False) -> StudyRun:
     """Run (or resume) a study until every start has a record.
 
     Parameters
@@ -95,6 +107,10 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
         Draw the progress bar on ``stream`` (default stderr).
     retry_crashed : bool
         Redo starts recorded as ``Exception``, ``WorkerDied`` or ``Timeout`` (default True).
+    replace : bool
+        When the output holds an earlier version of the study whose problems are now solved
+        differently (:func:`changed_problems`), redo those problems over the earlier records;
+        by default (False) that is refused, so two specs' results never mix in one folder.
 
     Returns
     -------
@@ -106,6 +122,13 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
     with store.lock():
         store.clean_temporary()
         plan = plan_document(spec, problems)
+        old = store.read_json("study.json")
+        changed = changed_problems(old, plan) if old is not None and not replace else []
+        if changed:
+            raise MotionIdError(
+                f"{store.root} holds results of another version of this study ({len(changed)} "
+                f"problem(s) changed, e.g. {changed[0]}); give another output folder, or "
+                "--replace to redo them over the earlier records")
         store.write_json("study.json", plan)
         scan = store.scan(expected_starts(plan), fix=True)
         todo = set(scan.todo(retry_crashed))

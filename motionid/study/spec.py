@@ -271,7 +271,8 @@ def parse_study(data: Any, base: Path, where: str = "study", output: str | Path 
     """Validate an already-parsed study mapping; relative paths are taken from ``base``."""
     top = _Table(data, where)
     name = top.get("name", "str", "study")
-    out = Path(output) if output is not None else base / top.get("output", "str", required=True)
+    file_output = top.get("output", "str", required=output is None)  # checked even if overridden
+    out = Path(output) if output is not None else base / file_output
     starts = top.get("starts", "int>=1", 10)
     seed = top.get("seed", "int", 0)
     nps = top.get("nodes_per_second", "number>0", 50.0)
@@ -321,9 +322,10 @@ def parse_study(data: Any, base: Path, where: str = "study", output: str | Path 
 
 def _check_solver(solver: dict, where: str) -> None:
     from motionid.core.monitors import split_settings
+    from motionid.core.solver import check_ipopt_options
 
     try:
-        split_settings(solver)
+        check_ipopt_options(split_settings(solver)[0])
     except TypeError as exc:
         raise MotionIdError(f"{where}: {exc}") from None
     except MotionIdError as exc:
