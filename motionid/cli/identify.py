@@ -116,6 +116,7 @@ def _print_table(results: dict[str, dict]) -> None:
               f"{_deg(r, 'hip')}, total {r['rms_total_deg'] or float('nan'):.3f} deg; "
               f"{r['agreeing_starts']}/{len(r['starts'])} starts within 5 % of the best; "
               f"{sum(s['seconds'] for s in r['starts']):.1f} s of solver time")
+        _print_trust(r)
         if r["parameters"] is None:
             continue
         units = r["parameter_units"]
@@ -123,6 +124,14 @@ def _print_table(results: dict[str, dict]) -> None:
         for n, v in r["parameters"].items():
             sp = r["spread"].get(n, {}).get("percent", float("nan"))
             print(f"  {n:<16}{v:>12.4f}  {sp:>9.2f}  {units[n]}")
+
+
+def _print_trust(result: dict) -> None:
+    """How far to trust the result (:mod:`motionid.core.diagnostics`), one line each."""
+    from motionid.core.diagnostics import format_diagnostics
+
+    for line in format_diagnostics(result.get("diagnostics") or {}):
+        print(f"  {line}")
 
 
 def _deg(r: dict, j: str) -> str:
@@ -171,6 +180,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
 def _gait_summary(result: dict) -> None:
     print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
           f"{len(result['starts'])} starts within 5 % of the best")
+    _print_trust(result)
     for n, v in (result["parameters"] or {}).items():
         sp = result["spread"].get(n, {}).get("percent", float("nan"))
         print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")

@@ -32,7 +32,10 @@ def _read_result(path: Path) -> dict:
 def _print_report(out: dict, args) -> None:
     ev = ", ".join(f"{re:.3f}{im:+.3f}i" for re, im in out["upright_eigenvalues"] or [])
     step = out["upright_eigen_step"]
-    print(f"upright eigenvalues [1/s]: {ev}"
+    from motionid.core.diagnostics import eigenvalue_verdict
+
+    verdict = eigenvalue_verdict(out["upright_eigenvalues"]) or "unknown"
+    print(f"upright eigenvalues [1/s]: {ev}; closed loop at upright: {verdict}"
           + ("" if step is None else f" (delays discretized with {1e3 * step:g} ms steps"
              + ("" if out["upright_eigen_converged"] else ", still moving at the finest step")
              + ")"))

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from motionid.core.diagnostics import diagnose
 from motionid.core.result_file import RESULT_FORMAT, RESULT_VERSION
 from motionid.core.solution import Solution
 from motionid.core.status import Status
@@ -137,6 +138,7 @@ class Identification:
         }
         out.update(pb.result_record(best, trajectories))
         out.update(self.family_fields)
+        out["diagnostics"] = diagnose(self)
         for name, value in self.extras.items():
             out[name] = value.summary() if isinstance(value, Solution) else value
         return out

@@ -10,6 +10,7 @@ import numpy as np
 
 from motionid.controllers.base import Controller
 from motionid.core.bounds import resolve_bounds
+from motionid.core.diagnostics import eigenvalue_verdict
 from motionid.core.families import register_family
 from motionid.core.schemes import Scheme, get_scheme
 from motionid.errors import MotionIdError
@@ -149,15 +150,17 @@ class IdentificationProblem:
 
     def result_fields(self, best: Any) -> dict[str, Any]:
         """``upright_eigenvalues``: [[real, imag], ...] [1/s] of the best start's closed loop
-        at its equilibrium near upright (None where it cannot be computed; nothing without
-        a best start)."""
+        at its equilibrium near upright, and ``upright_verdict`` (``"stable"`` or
+        ``"unstable"``, :func:`~motionid.core.diagnostics.eigenvalue_verdict`); None where they
+        cannot be computed, nothing without a best start."""
         if best is None:
             return {}
         try:
             ev = upright_eigenvalues(self.plant, self.controller, best.parameters)
         except (MotionIdError, np.linalg.LinAlgError):
-            return {"upright_eigenvalues": None}
-        return {"upright_eigenvalues": [[float(z.real), float(z.imag)] for z in ev]}
+            return {"upright_eigenvalues": None, "upright_verdict": None}
+        listed = [[float(z.real), float(z.imag)] for z in ev]
+        return {"upright_eigenvalues": listed, "upright_verdict": eigenvalue_verdict(listed)}
 
     @classmethod
     def from_recording(

@@ -1,0 +1,78 @@
+"""Every identification says how far to trust it: explained variance per joint, parameters at a
+bound, the agreement of the starts and the closed-loop verdict, in the JSON and the summary."""
+
+import json
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+
+from motionid.bundled import bundled_recording
+from motionid.cli import main
+from motionid.core.diagnostics import (
+    eigenvalue_verdict,
+    parameters_at_bounds,
+    start_spread,
+    variance_explained,
+)
+from motionid.io import write_csv
+
+
+def test_variance_explained_is_one_minus_sse_over_sst_per_angle():
+    t = np.linspace(0, 1, 101)
+    measured = np.column_stack([np.sin(6 * t), np.cos(6 * t)])
+    model = measured + np.column_stack([0.1 * np.ones_like(t), np.zeros_like(t)])
+    problem = SimpleNamespace(tracked=("ankle", "hip"), measured=measured,
+                              tracking_errors=lambda states: states - measured[None])
+    got = variance_explained(problem, SimpleNamespace(states=model[None]))
+    sst = np.sum((measured[:, 0] - measured[:, 0].mean()) ** 2)
+    assert np.isclose(got["ankle"], 1 - 101 * 0.01 / sst) and got["hip"] == 1.0
+    mean_only = np.broadcast_to(measured.mean(axis=0), measured.shape)
+    assert np.allclose(list(variance_explained(problem, SimpleNamespace(
+        states=mean_only[None])).values()), 0.0)
+
+
+def test_parameters_at_bounds_verdicts_and_spread():
+    at = parameters_at_bounds(("a", "b", "c"), np.array([0.0, 0.0, 1.0]),
+                              np.array([10.0, 10.0, 1.0]), {"a": 1e-9, "b": 5.0, "c": 1.0})
+    assert at == [{"parameter": "a", "bound": "lower", "value": 1e-9, "limit": 0.0}]
+    assert eigenvalue_verdict([[-0.5, 1.0], [-2.0, 0.0]]) == "stable"
+    assert eigenvalue_verdict([[-0.5, 1.0], [0.01, 0.0]]) == "unstable"
+    assert eigenvalue_verdict(None) is None
+    s = start_spread({"a": {"percent": 1.0}, "b": {"percent": 7.0}}, 3, 4, 5)
+    assert (s["parameter"], s["largest_percent"], s["agreeing"]) == ("b", 7.0, 3)
+
+
+def identify(args, capsys):
+    code = main([str(a) for a in args])
+    return code, capsys.readouterr()
+
+
+def test_the_summary_and_json_say_how_far_to_trust_a_fit_and_flag_a_flipped_platform(
+        tmp_path, capsys):
+    """A fit with the platform's sign flipped exited 0 with nothing in the summary to tell it
+    from a good one; now its explained variance and a warning give it away."""
+    rec = bundled_recording().window(170, 180)
+    flipped = tmp_path / "flipped.csv"
+    write_csv(replace(rec, platform_acceleration=-rec.platform_acceleration,
+                      platform_velocity=None if rec.platform_velocity is None
+                      else -rec.platform_velocity), flipped)
+    good = tmp_path / "good.csv"
+    write_csv(rec, good)
+    out = {}
+    for name, path in (("good", good), ("flipped", flipped)):
+        code, cap = identify(["identify", path, "--starts", "2", "--workers", "1",
+                              "--mass", "70.56", "--height", "1.79", "--progress-every", "0",
+                              "--output", tmp_path / f"{name}.json"], capsys)
+        assert code == 0, cap.err
+        out[name] = (json.loads((tmp_path / f"{name}.json").read_text())["diagnostics"],
+                     cap.out)
+    good_d, good_text = out["good"]
+    bad_d, bad_text = out["flipped"]
+    assert good_d["variance_explained"]["ankle"] > 0.4 and good_d["variance_explained"]["hip"] > 0.7
+    assert bad_d["variance_explained"]["ankle"] < 0.2
+    assert "variance explained: ankle" in good_text and "closed loop at upright: " in good_text
+    assert good_d["closed_loop"] in ("stable", "unstable")
+    assert "warning: the model explains" in bad_text and "ankle angle's variance" in bad_text
+    assert "the model explains" not in good_text
+    assert {"agreeing", "successful", "largest_percent"} <= set(good_d["starts"])
