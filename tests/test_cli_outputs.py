@@ -107,12 +107,12 @@ def test_bad_outputs_are_refused_before_any_work(tmp_path, capsys, monkeypatch, 
 def test_a_result_that_cannot_be_written_after_the_solve_is_kept_and_its_place_named(
         tmp_path, capsys, monkeypatch):
     """A full disk after an hour's solve used to lose the result with a traceback."""
-    from motionid.core.identification import Identification
+    import motionid.core.identification
 
-    def full_disk(self, path):
+    def full_disk(data, path):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(Identification, "save", full_disk)
+    monkeypatch.setattr(motionid.core.identification, "write_json", full_disk)
     folder = str(bundled_recording().meta["source"])
     code, _, err = run(["identify", folder, "--window", "170", "172", "--starts", "1",
                         "--workers", "1", "--progress-every", "0",

@@ -76,3 +76,24 @@ def test_the_summary_and_json_say_how_far_to_trust_a_fit_and_flag_a_flipped_plat
     assert "warning: the model explains" in bad_text and "ankle angle's variance" in bad_text
     assert "the model explains" not in good_text
     assert {"agreeing", "successful", "largest_percent"} <= set(good_d["starts"])
+
+
+def test_every_result_json_records_seed_command_versions_and_solver_options(tmp_path, capsys):
+    rec = bundled_recording().window(170, 172)
+    csv = tmp_path / "r.csv"
+    write_csv(rec, csv)
+    out = tmp_path / "r.json"
+    args = ["identify", csv, "--starts", "1", "--workers", "1", "--seed", "7", "--mass", "70",
+            "--height", "1.8", "--progress-every", "0", "--solver-option", "tol=1e-7",
+            "--output", out]
+    code, cap = identify(args, capsys)
+    assert code == 0, cap.err
+    prov = json.loads(out.read_text())["provenance"]
+    assert prov["seed"] == 7 and prov["command"] == ["motionid", *map(str, args)]
+    assert prov["solver_options"]["tol"] == 1e-7
+    assert prov["solver_options"]["max_iter"] == 1000
+    soft = prov["software"]
+    import casadi
+
+    assert soft["casadi"] == casadi.__version__ and soft["numpy"] == np.__version__
+    assert soft["ipopt"].count(".") == 2 and soft["motionid"]

@@ -41,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     141 when the reader of the output closed the pipe (some commands return 1 when nothing
     succeeded)."""
     args = build_parser().parse_args(argv)
+    args.command_line = ["motionid", *(sys.argv[1:] if argv is None else argv)]
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         return _run(args)

@@ -58,7 +58,7 @@ def cmd_identify(args) -> int:
         solver_options=solver_options_from_args(args),
         progress=start_printer(args.controller),
     )
-    path = _save(res, args.output)
+    path = _save(res, args)
     _print_table({args.controller: res.to_dict(trajectories=False)})
     print(f"wrote {path}")
     if args.plot and _can_plot(res):
@@ -93,11 +93,17 @@ def _check_outputs(args) -> None:
     check_distinct(output=args.output, plot=args.plot)
 
 
-def _save(res, output: str):
-    """Write the result; when that fails after the solve, keep it and say where."""
+def _save(res, args):
+    """Write the result with the command line in its provenance; when that fails after the
+    solve, keep it and say where."""
     import json
 
-    return write_or_keep(res.save, output, lambda: json.dumps(res.to_dict(), indent=1))
+    from motionid.core.identification import write_json
+
+    data = res.to_dict()
+    data.setdefault("provenance", {})["command"] = args.command_line
+    return write_or_keep(lambda p: write_json(data, p), args.output,
+                         lambda: json.dumps(data, indent=1))
 
 
 def _can_plot(res) -> bool:
@@ -166,7 +172,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
                    window=tuple(args.window) if args.window else None,
                    solver_options=solver_options_from_args(args),
                    progress=walking_printer("foot-placement"))
-    path = _save(res, args.output)
+    path = _save(res, args)
     _gait_summary(res.to_dict(trajectories=False))
     print(f"wrote {path}")
     if getattr(args, "plot", None) and _can_plot(res):

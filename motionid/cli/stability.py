@@ -53,6 +53,7 @@ def cmd_stability(args) -> int:
     """``motionid stability RESULT``: eigenvalues over a grid spanning the fit's data and
     simulations under held-out platform motion; optionally a JSON and a PNG."""
     from motionid.controllers import controller_from_dict
+    from motionid.core.provenance import provenance
     from motionid.io import read_recording
     from motionid.plants import StandingPlant
     from motionid.standing.practical_stability import (
@@ -88,7 +89,8 @@ def cmd_stability(args) -> int:
                                 points=args.points, duration=args.duration, dt=args.dt,
                                 eigen_step=args.eigen_step)
     out = report.to_dict()
-    out.update({"controller": ctrl.name, "result": str(path), "fit_window": list(fit)})
+    out.update({"controller": ctrl.name, "result": str(path), "fit_window": list(fit),
+                "provenance": provenance(command=args.command_line)})
     _print_report(out, args)
     if args.output:
         text = json.dumps(out, indent=1)

@@ -53,6 +53,9 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
     check_distinct(output=args.output, result=args.result)
     out, full, info = run_validation(args.speed, args.duration, args.starts, args.seed,
                                      args.noise_deg, args.max_iter, walking_printer("walking"))
+    from motionid.core.provenance import provenance
+
+    out["provenance"] = provenance(args.seed, command=args.command_line)
     path = Path(args.output)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1))

@@ -15,6 +15,7 @@ from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import ProgressCallback, run_starts, start_count, start_guesses
+from motionid.core.provenance import provenance
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
 from motionid.plants import Plant, SegmentParameters, StandingPlant
@@ -105,7 +106,8 @@ def identify_standing(
     tasks = start_guesses(problem, guesses, starts, seed, watch.checkpoint)
     solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress,
                            monitors=watch)
-    return Identification.from_starts(problem, solutions)
+    return Identification.from_starts(problem, solutions,
+                                      provenance=provenance(seed, solver, watch))
 
 
 def _start_from(source: Any, ctrl: Controller, problem: IdentificationProblem):

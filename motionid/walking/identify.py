@@ -24,6 +24,7 @@ from motionid.controllers.footplacement import FootPlacementController
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
 from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_count, start_guesses
+from motionid.core.provenance import provenance
 from motionid.core.result_file import read_result, trajectory_on
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
@@ -131,7 +132,8 @@ def identify_walking(
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,
                            transcribed=tw, monitors=watch)
     extras = {} if tw.open_loop is None else {"open_loop_initialization": tw.open_loop}
-    return Identification.from_starts(pb, solutions, **extras)
+    return Identification.from_starts(pb, solutions, provenance=provenance(seed, solver, watch),
+                                      **extras)
 
 
 def _resumed(source: Any, problem: WalkingProblem, two_stage: bool | None
