@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import make_controller
+from motionid.core.provenance import provenance
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
@@ -67,10 +68,11 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
 
     For every noise realization and data length, the FPDTD is identified from the first
     ``length`` seconds after :data:`WINDOW_START` with bounds 0...2x true and ``starts`` random
-    starts; each finished problem is saved at once as ``problems/r<k>_L<length>.json`` and
-    skipped when the study is run again. Bias (mean error over realizations) and spread
-    (standard deviation over realizations), both in % of the true value, are tabulated per
-    parameter and length in ``validation.json`` and ``validation.md``.
+    starts; each finished problem is saved at once as ``problems/r<k>_L<length>_<key>.json``,
+    ``key`` a hash of every setting it depends on (:func:`problem_settings`), and skipped when
+    the study is run again with the same settings (a truncated file is redone). Bias (mean
+    error over realizations) and spread (standard deviation over realizations), both in % of
+    the true value, are tabulated per parameter and length in ``validation.json`` and ``validation.md``.
 
     ``progress``, given a problem's label (``"r3 50 s"``), returns the per-start callback of
     :func:`motionid.identify` for that problem (e.g. :func:`motionid.progress.start_printer`),
@@ -104,10 +106,13 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
     for r in range(realizations):
         rec = None
         for length in lengths:
-            path = out / "problems" / f"r{r}_L{length:g}.json"
-            if path.exists():
-                d = json.loads(path.read_text())
-            else:
+            settings = problem_settings(plant, r, length, starts=starts, seed=seed,
+                                        nodes_per_second=nodes_per_second,
+                                        sensor_noise=sensor_noise, solver_options=solver_options)
+            key = settings_key(settings)
+            path = out / "problems" / f"r{r}_L{length:g}_{key}.json"
+            d = cached_problem(path, key, log)
+            if d is None:
                 if rec is None:
                     rec = validation_recording(plant, r, sensor_noise=sensor_noise, seed=seed)
                 t0 = time.perf_counter()
@@ -119,6 +124,7 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                 d = res.to_dict(trajectories=False)
                 d["true_parameters"] = TRUE_FPDTD
                 d["wall_seconds"] = time.perf_counter() - t0
+                d["settings"], d["settings_key"] = settings, key
                 tmp = path.with_suffix(".tmp")
                 tmp.write_text(json.dumps(d, indent=1))
                 tmp.replace(path)
@@ -132,10 +138,47 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
     summary.update({"realizations": realizations, "starts": starts,
                     "nodes_per_second": nodes_per_second, "sensor_noise_rad": sensor_noise,
                     "window_start": WINDOW_START, "seconds": time.perf_counter() - t_all,
-                    "problem_seconds": problem_seconds, "agreeing_random_starts": agreeing})
+                    "problem_seconds": problem_seconds, "agreeing_random_starts": agreeing,
+                    "provenance": provenance(seed, solver_options)})
     (out / "validation.json").write_text(json.dumps(summary, indent=1))
     (out / "validation.md").write_text(markdown_table(summary))
     return summary
+
+
+def problem_settings(plant: Plant, realization: int, length: float, **settings: Any
+                     ) -> dict[str, Any]:
+    """Everything a validation problem's numbers depend on: the body, the realization, the data
+    length [s], the truth, the window start [s] and the ``settings`` (starts, seed, nodes per
+    second, sensor noise [rad], solver options); :func:`settings_key` of it names the cache
+    file, so a run with other settings never reuses another run's numbers."""
+    return {"plant": plant.to_dict(), "realization": realization, "length": float(length),
+            "true": TRUE_FPDTD, "window_start": WINDOW_START, **settings}
+
+
+def settings_key(settings: dict[str, Any]) -> str:
+    """A short hash (12 hex digits) of :func:`problem_settings`."""
+    import hashlib
+
+    text = json.dumps(settings, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def cached_problem(path: Path, key: str, log: Callable[[str], None] = print
+                   ) -> dict[str, Any] | None:
+    """The finished problem saved at ``path`` for settings ``key``, or None when it is to be
+    (re)done: absent, or unreadable (a run killed mid-write), which is moved aside to
+    ``*.corrupt`` and reported through ``log``, or made with other settings."""
+    try:
+        d = json.loads(path.read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as exc:
+        path.replace(path.with_name(path.name + ".corrupt"))
+        log(f"{path}: unreadable ({exc}); moved aside and redone")
+        return None
+    if not isinstance(d, dict) or d.get("settings_key") != key or "parameters" not in d:
+        return None
+    return d
 
 
 def summarize(identified: dict[str, list], lengths: Sequence[float]) -> dict[str, Any]:
