@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from motionid.controllers import Controller, make_controller
+from motionid.core.bounds import resolve_bounds
 from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
@@ -20,6 +21,7 @@ from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError, MotionIdWarning
 from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.recording import Recording
+from motionid.standing.memory_estimate import check_identification
 from motionid.standing.nesting import nested_start_name, start_from
 from motionid.standing.problem import IdentificationProblem
 
@@ -92,6 +94,8 @@ def identify_standing(
     starts = start_count(starts, start_from is not None)
     _warn_random_network_starts(ctrl, starts, start_from is not None)
     solver, watch = split_settings(solver_options, monitors)
+    check_identification(recording.duration, nodes_per_second, episodes, ctrl,
+                         resolve_bounds(ctrl, bounds)[1], starts + len(initial or []), workers)
     problem = IdentificationProblem.from_recording(
         recording, plant, ctrl, nodes_per_second=nodes_per_second, scheme=scheme,
         episodes=episodes, process_noise=process_noise, noise_seed=noise_seed, bounds=bounds)

@@ -27,6 +27,7 @@ from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
 from motionid.standing.batch_simulate import simulate_batch
+from motionid.standing.memory_estimate import check_grid
 from motionid.standing.stability import (
     EIGEN_STEP,
     eigenvalues_at,
@@ -154,6 +155,7 @@ def evaluate_stability(plant: Plant, controller: Controller, parameters, *,
     if held_out.duration + 1e-9 < duration:
         raise MotionIdError(f"held-out recording lasts {held_out.duration:.1f} s, shorter than the "
                             f"{duration:.1f} s simulation")
+    check_grid(points, np.asarray(ranges).shape[0])
     grid = operating_grid(ranges, points)
     joints = plant.coordinate_names
     n = int(round(duration / dt))
