@@ -171,12 +171,12 @@ def test_only_the_command_line_imports_the_command_line():
 
 def test_no_subcommand_module_imports_another():
     """A subcommand module of ``motionid.cli`` imports only the shared helpers
-    (``options``, ``types``, ``impedance``: the impedance law's flags and commands, which
-    ``identify`` and ``validate`` both take, and ``lab_input``: reading lab files, which
-    ``convert`` and ``identify`` both do); ``parser`` and the package itself gather the
-    subcommands."""
+    (``options``, ``types``, ``outputs``: the checks of what a command writes, ``impedance``:
+    the impedance law's flags and commands, which ``identify`` and ``validate`` both take, and
+    ``lab_input``: reading lab files, which ``convert`` and ``identify`` both do); ``parser``
+    and the package itself gather the subcommands."""
     shared = {"motionid.cli.options", "motionid.cli.types", "motionid.cli.impedance",
-              "motionid.cli.lab_input"}
+              "motionid.cli.lab_input", "motionid.cli.outputs"}
     gatherers = {"motionid.cli", "motionid.cli.parser"}
     for m, imported in GRAPH.items():
         if m.startswith("motionid.cli.") and m not in gatherers | shared:
