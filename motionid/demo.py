@@ -47,7 +47,7 @@ SOURCE_DET = {
 
 
 def run_demo(output: Path, starts: int = 10, workers: int | None = None,
-             quick: bool = False) -> dict:
+             quick: bool = False, quiet: bool = False, solver_log: bool = False) -> dict:
     """Run the demo and write ``results.json`` and figures into ``output``.
 
     Parameters
@@ -60,6 +60,10 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
         Worker processes (default: one per core).
     quick : bool
         30 s of real data and at most 4 starts (for a fast look).
+    quiet : bool
+        No progress lines (default False).
+    solver_log : bool
+        IPOPT's iteration log (``print_level`` 5; default False).
     """
     from motionid.report import plot_fit, plot_standing_gains
 
@@ -70,18 +74,19 @@ def run_demo(output: Path, starts: int = 10, workers: int | None = None,
     plant = StandingPlant(SegmentParameters(**real.meta["segments"]))
     t1 = 190.0 if quick else 260.0
     real = real.window(160.0, t1).filtered(6.0)
-    solver = {"max_iter": 300, "max_wall_time": 120.0}
+    solver = {"max_iter": 300, "max_wall_time": 120.0, **({"print_level": 5} if solver_log else {})}
     results: dict[str, dict] = {}
     timings: dict[str, float] = {}
 
     def run(label: str, rec: Recording, name: str, initial=None) -> Identification:
         extra = " + the PD optimum as a nested start" if initial else ""
-        print(f"{label}: {name.upper()} on {rec.duration:g} s, {starts} random starts{extra}",
-              file=sys.stderr)
+        if not quiet:
+            print(f"{label}: {name.upper()} on {rec.duration:g} s, {starts} random starts{extra}",
+                  file=sys.stderr)
         t = time.perf_counter()
         res = identify(rec, name, plant=plant, starts=starts, workers=workers,
                        solver_options=solver, initial=initial,
-                       progress=start_printer(f"{label} {name}"))
+                       progress=None if quiet else start_printer(f"{label} {name}"))
         timings[f"{label}_{name}"] = time.perf_counter() - t
         return res
 

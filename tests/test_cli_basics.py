@@ -26,3 +26,42 @@ def test_a_cutoff_below_one_cycle_per_record_is_refused_not_a_traceback(tmp_path
     err = capsys.readouterr().err
     assert code == 2 and "cut-off 1e-09 Hz is below one cycle per record" in err
     assert err.count("\n") == 1
+
+
+def _long_commands():
+    """Every long-running command and its parser."""
+    from motionid.cli.parser import build_parser
+
+    ap = build_parser()
+    sub = next(a for a in ap._actions if a.dest == "command").choices
+    yield "identify", sub["identify"]
+    yield "stability", sub["stability"]
+    yield "demo", sub["demo"]
+    for name in ("standing", "walking"):
+        v = next(a for a in sub["validate"]._actions if a.dest == "study").choices[name]
+        yield f"validate {name}", v
+    yield "study run", next(a for a in sub["study"]._actions
+                            if a.dest == "study_command").choices["run"]
+
+
+def test_every_long_command_takes_quiet_and_verbose():
+    for name, parser in _long_commands():
+        flags = {s for a in parser._actions for s in a.option_strings}
+        assert {"-q", "--quiet", "-v", "--verbose"} <= flags, name
+
+
+def test_quiet_identify_prints_no_progress_and_verbose_shows_the_solver_log(tmp_path, capfd):
+    from motionid.bundled import bundled_recording
+    from motionid.io import write_csv
+
+    csv = tmp_path / "r.csv"
+    write_csv(bundled_recording().window(170, 172), csv)
+    base = ["identify", str(csv), "--starts", "1", "--workers", "1", "--mass", "70",
+            "--height", "1.8", "--output", str(tmp_path / "r.json")]
+    assert main([*base, "-q"]) == 0
+    quiet = capfd.readouterr()
+    assert "start 1/1" not in quiet.err and "variance explained" in quiet.out
+    assert main(base) == 0
+    assert "start 1/1" in capfd.readouterr().err
+    assert main([*base, "-v"]) == 0
+    assert "iter    objective" in capfd.readouterr().out  # IPOPT's iteration log

@@ -216,9 +216,9 @@ def test_cli_study_output_flag_typo_in_solver_and_all_failed_problems(tmp_path, 
     in [solver] passed, every start failed, and the run exited 0."""
     path = write_study(tmp_path, [(170, 180)], starts=1)
     assert cli.main(["study", "run", str(path), "--output", str(tmp_path / "elsewhere"),
-                     "--workers", "1", "-q"]) == 0
+                     "--workers", "1", "-v"]) == 0
     assert (tmp_path / "elsewhere" / "study.json").is_file()
-    capsys.readouterr()
+    assert "p5__pd__e1 start 0: Solve_Succeeded, objective" in capsys.readouterr().out
     path.write_text(path.read_text().replace("max_iter = 200", "max_itr = 200"))
     assert cli.main(["study", "run", str(path), "-q"]) == 2
     err = capsys.readouterr().err

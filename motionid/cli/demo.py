@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from motionid.cli.options import add_verbosity
 from motionid.cli.outputs import check_folder
 
 
@@ -13,7 +14,8 @@ def cmd_demo(args) -> int:
     from motionid.demo import run_demo
 
     check_folder(args.output, "--output")
-    run_demo(Path(args.output), starts=args.starts, workers=args.workers, quick=args.quick)
+    run_demo(Path(args.output), starts=args.starts, workers=args.workers, quick=args.quick,
+             quiet=args.quiet, solver_log=args.verbose)
     return 0
 
 
@@ -24,4 +26,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--starts", type=int, default=10, help="random starts per problem [10]")
     d.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     d.add_argument("--quick", action="store_true", help="30 s of real data, 4 starts")
+    add_verbosity(d)
     d.set_defaults(func=cmd_demo)

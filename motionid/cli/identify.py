@@ -8,6 +8,7 @@ from motionid.cli import types
 from motionid.cli.impedance import add_law_arguments
 from motionid.cli.options import (
     add_body_arguments,
+    add_verbosity,
     assignments,
     plant_from_args,
     solver_options_from_args,
@@ -56,7 +57,7 @@ def cmd_identify(args) -> int:
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
         episodes=args.episodes, process_noise=args.process_noise, noise_seed=args.noise_seed,
         solver_options=solver_options_from_args(args),
-        progress=start_printer(args.controller),
+        progress=None if args.quiet else start_printer(args.controller),
     )
     path = _save(res, args)
     _print_table({args.controller: res.to_dict(trajectories=False)})
@@ -171,7 +172,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     res = identify(rec, "foot-placement", **chosen, seed=args.seed, workers=args.workers,
                    window=tuple(args.window) if args.window else None,
                    solver_options=solver_options_from_args(args),
-                   progress=walking_printer("foot-placement"))
+                   progress=None if args.quiet else walking_printer("foot-placement"))
     path = _save(res, args)
     _gait_summary(res.to_dict(trajectories=False))
     print(f"wrote {path}")
@@ -237,6 +238,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also write the fit (time, measured and model angles, rates, the law's "
                         "torques, the input) as CSV, OpenSim .sto or MATLAB .mat")
     add_law_arguments(i)
+    add_verbosity(i)
     i.set_defaults(func=cmd_identify)
 
 

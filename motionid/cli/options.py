@@ -71,7 +71,7 @@ def solver_options_from_args(args) -> dict:
     for k in given:
         if k in SOLVER_FLAGS:
             raise MotionIdError(f"--solver-option {k}: use {SOLVER_FLAGS[k]} for this setting")
-    return {**out, **given}
+    return verbose_solver(args, {**out, **given})
 
 
 def walking_printer(label: str):
@@ -82,3 +82,24 @@ def walking_printer(label: str):
         print(f"{label}: start {done}/{total} (seed {sol.seed}) {sol.status}, {sol.iterations} "
               f"iterations, {sol.seconds:.1f} s, objective {sol.objective:.4g}; {p}", flush=True)
     return progress
+
+
+def add_verbosity(p: argparse.ArgumentParser) -> None:
+    """``-q/--quiet`` (no progress lines; results, warnings and errors only) and ``-v/--verbose``
+    (also the solver's own iteration log: IPOPT ``print_level`` 5), for the long commands."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress lines: only results, warnings and errors")
+    g.add_argument("-v", "--verbose", action="store_true",
+                   help="more detail: the solver's iteration log (IPOPT print_level 5)")
+
+
+def verbose_solver(args, options: dict) -> dict:
+    """``options`` with IPOPT's iteration log on for ``--verbose`` (unless a print level was
+    given) and the in-solve progress lines off for ``--quiet``."""
+    out = dict(options)
+    if getattr(args, "verbose", False):
+        out.setdefault("print_level", 5)
+    if getattr(args, "quiet", False):
+        out["progress_every"] = None
+    return out

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from motionid.cli import types
+from motionid.cli.options import add_verbosity
 from motionid.cli.outputs import FIGURE_SUFFIXES, check_distinct, check_output, write_or_keep
 from motionid.errors import MotionIdError
 
@@ -82,9 +83,13 @@ def cmd_stability(args) -> int:
     ranges = data_ranges(rec.window(*fit), plant.coordinate_names)
     held = (rec.window(*args.window) if args.window else
             held_out_window(rec, fit, args.duration))
-    print(f"stability of {ctrl.name} from {path.name}: {args.points}^4 grid over the data of "
-          f"{fit[0]:.0f}-{fit[1]:.0f} s, {args.duration:.0f} s simulations on "
-          f"{held.time[0]:.0f}-{held.time[-1]:.0f} s ...", flush=True)
+    if not args.quiet:
+        print(f"stability of {ctrl.name} from {path.name}: {args.points}^4 grid over the data "
+              f"of {fit[0]:.0f}-{fit[1]:.0f} s, {args.duration:.0f} s simulations on "
+              f"{held.time[0]:.0f}-{held.time[-1]:.0f} s ...", file=sys.stderr, flush=True)
+    if args.verbose:
+        for name, (lo, hi) in zip(plant.state_names, ranges, strict=True):
+            print(f"  grid of {name}: {lo:.4g} ... {hi:.4g} (SI units)", file=sys.stderr)
     report = evaluate_stability(plant, ctrl, result["parameters"], ranges=ranges, held_out=held,
                                 points=args.points, duration=args.duration, dt=args.dt,
                                 eigen_step=args.eigen_step)
@@ -128,4 +133,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="low-pass of the data [6 Hz]")
     st.add_argument("--output", help="JSON to write")
     st.add_argument("--plot", help="PNG to write")
+    add_verbosity(st)
     st.set_defaults(func=cmd_stability)

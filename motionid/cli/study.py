@@ -21,7 +21,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     check_folder(spec.output, "the study's output", inputs=(args.study,))
     run = run_study(spec, workers=args.workers, scheduler=args.scheduler,
                     progress=not args.quiet, retry_crashed=not args.keep_crashed,
-                    replace=args.replace)
+                    replace=args.replace, log=print if args.verbose else None)
     print(f"study {spec.name!r}: {run.total} starts, {run.skipped} already done, {run.ran} run now "
           f"({run.done} succeeded, {run.failed} failed in all"
           + (f"; {run.redone_corrupt} corrupt records redone" if run.redone_corrupt else "")
@@ -92,7 +92,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--replace", action="store_true",
                    help="redo problems the edited study file solves differently over the earlier "
                         "records in OUTPUT (refused without it)")
-    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    g.add_argument("-v", "--verbose", action="store_true",
+                   help="also one line per finished start (problem, start, status, objective)")
     r.set_defaults(func=cmd_run)
 
     s = ss.add_parser("status", help="how far a study has got (also while it runs)")

@@ -13,7 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from motionid.cli import types
-from motionid.cli.options import add_body_arguments, plant_from_args, walking_printer
+from motionid.cli.options import (
+    add_body_arguments,
+    add_verbosity,
+    plant_from_args,
+    verbose_solver,
+    walking_printer,
+)
 from motionid.cli.outputs import check_distinct, check_folder, check_output
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
@@ -31,8 +37,10 @@ def cmd_validate_standing(args) -> int:
         args.output, plant, realizations=args.realizations, lengths=args.lengths,
         starts=args.starts, workers=args.workers, nodes_per_second=args.nodes_per_second,
         sensor_noise=args.sensor_noise, seed=args.seed,
-        solver_options={"max_iter": args.max_iter, "max_wall_time": args.max_wall_time},
-        progress=start_printer,
+        solver_options=verbose_solver(args, {"max_iter": args.max_iter,
+                                             "max_wall_time": args.max_wall_time}),
+        progress=None if args.quiet else start_printer,
+        log=(lambda line: None) if args.quiet else print,
     )
     print((Path(args.output) / "validation.md").read_text())
     print(f"wrote {plot_validation(summary, Path(args.output) / 'validation.png')}")
@@ -52,7 +60,8 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
         check_folder(args.figures, "--figures")
     check_distinct(output=args.output, result=args.result)
     out, full, info = run_validation(args.speed, args.duration, args.starts, args.seed,
-                                     args.noise_deg, args.max_iter, walking_printer("walking"))
+                                     args.noise_deg, args.max_iter,
+                                     None if args.quiet else walking_printer("walking"))
     from motionid.core.provenance import provenance
 
     out["provenance"] = provenance(args.seed, command=args.command_line)
@@ -89,6 +98,7 @@ def _register_standing(vsub: argparse._SubParsersAction) -> None:
     vs.add_argument("--max-iter", type=int, default=500, help="IPOPT iteration limit [500]")
     vs.add_argument("--max-wall-time", type=float, default=900.0, help="per start [s] [900]")
     add_body_arguments(vs)
+    add_verbosity(vs)
     vs.set_defaults(func=cmd_validate_standing)
 
 
@@ -109,6 +119,7 @@ def _register_walking(vsub: argparse._SubParsersAction) -> None:
     w.add_argument("--output", required=True, help="validation JSON")
     w.add_argument("--result", help="also write the full identification result JSON")
     w.add_argument("--figures", help="folder for the PNG figures")
+    add_verbosity(w)
     w.set_defaults(func=cmd_validate_walking)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import socket
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -90,7 +91,7 @@ def changed_problems(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
 def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | None = None,
               executor: LocalExecutor | DaskExecutor | None = None, progress: bool = True,
               retry_crashed: bool = True, stream: TextIO | None = None,
-              replace: bool = False) -> StudyRun:
+              replace: bool = False, log: Callable[[str], None] | None = None) -> StudyRun:
     """Run (or resume) a study until every start has a record.
 
     Parameters
@@ -111,6 +112,8 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
         When the output holds an earlier version of the study whose problems are now solved
         differently (:func:`changed_problems`), redo those problems over the earlier records;
         by default (False) that is refused, so two specs' results never mix in one folder.
+    log : callable, optional
+        Called with one line per finished start (problem, start, status, objective, seconds).
 
     Returns
     -------
@@ -165,6 +168,10 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
 
         def finish(task: StartTask, rec: dict) -> None:
             store.write(rec)
+            if log is not None:
+                obj = rec["objective"]
+                log(f"{rec['problem_id']} start {rec['start']}: {rec['status']}, objective "
+                    f"{'none' if obj is None else format(obj, '.4g')}, {rec['seconds']:.1f} s")
             counts["ran"] += 1
             counts["done" if rec["success"] else "failed"] += 1
             if bar is not None:
