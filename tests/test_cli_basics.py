@@ -65,3 +65,11 @@ def test_quiet_identify_prints_no_progress_and_verbose_shows_the_solver_log(tmp_
     assert "start 1/1" in capfd.readouterr().err
     assert main([*base, "-v"]) == 0
     assert "iter    objective" in capfd.readouterr().out  # IPOPT's iteration log
+
+
+def test_the_readme_says_which_operating_systems_are_supported():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("Operating systems:"))
+    assert "Linux" in line and "Windows is not supported" in text and "fcntl" in text
