@@ -134,3 +134,27 @@ def test_the_figure_of_a_run_whose_starts_all_failed_is_skipped_not_a_crash(tmp_
     assert code == 1 and "Traceback" not in err
     assert "every start failed" in err and not fig.exists()
     assert json.loads(out.read_text())["parameters"] is None
+
+
+def test_validate_walking_keeps_its_results_when_the_output_place_vanished(tmp_path, capsys,
+                                                                           monkeypatch):
+    import motionid.walking.validation as wv
+
+    sub = tmp_path / "sub"
+    sub.mkdir()
+
+    def fake_validation(*args):
+        sub.rmdir()
+        sub.write_text("a file now stands where the folder was")
+        return {"true": {"p1": 1.0}, "identified": {"p1": 1.1}, "r2": 0.9}, {"full": 1}, None
+
+    monkeypatch.setattr(wv, "run_validation", fake_validation)
+    code, _, err = run(["validate", "walking", "--starts", "1", "-q", "--output",
+                        sub / "w.json", "--result", tmp_path / "full.json"], capsys)
+    assert code == 2 and "the validation record is kept in" in err and "Traceback" not in err
+    kept = Path(err.rsplit("kept in ", 1)[1].strip())
+    try:
+        assert json.loads(kept.read_text())["r2"] == 0.9
+    finally:
+        kept.unlink()
+    assert json.loads((tmp_path / "full.json").read_text()) == {"full": 1}
