@@ -124,7 +124,9 @@ def diagnose(identification: Any) -> dict[str, Any]:
         return {"variance_explained": None, "at_bounds": [], "starts": spread,
                 "closed_loop": None, "warnings": ["every start failed: there is no result"]}
     explained = variance_explained(pb, best)
-    at = parameters_at_bounds(pb.controller.parameter_names, pb.lower, pb.upper, best.parameters)
+    names = tuple(pb.controller.parameter_names)  # bounds may go on past the law's parameters
+    at = parameters_at_bounds(names, np.asarray(pb.lower)[:len(names)],
+                              np.asarray(pb.upper)[:len(names)], best.parameters)
     verdict = ident.family_fields.get("upright_verdict")
     warnings = [f"the model explains {100 * v:.0f} % of the {name} angle's variance (below "
                 f"{100 * EXPLAINED_WARNING:.0f} %): check the window, the platform's sign and "

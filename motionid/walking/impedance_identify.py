@@ -20,6 +20,7 @@ from motionid.controllers.impedance import ImpedanceController
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import ProgressCallback, hard_timeout, run_starts, start_count, start_guesses
+from motionid.core.provenance import provenance
 from motionid.core.solver import SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants.gait import GaitPlant
@@ -99,7 +100,8 @@ def identify_impedance(
     extras: dict[str, Any] = {}
     if tw.open_loop is not None:
         extras["open_loop_initialization"] = tw.open_loop
-    return Identification.from_starts(pb, solutions, **extras)
+    return Identification.from_starts(pb, solutions, provenance=provenance(seed, solver, watch),
+                                      **extras)
 
 
 def _nodes_of(source: np.ndarray | Identification, problem: ImpedanceProblem) -> np.ndarray:
