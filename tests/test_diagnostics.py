@@ -97,3 +97,23 @@ def test_every_result_json_records_seed_command_versions_and_solver_options(tmp_
 
     assert soft["casadi"] == casadi.__version__ and soft["numpy"] == np.__version__
     assert soft["ipopt"].count(".") == 2 and soft["motionid"]
+
+
+def test_diagnose_reads_only_the_laws_own_bounds_and_reports_a_failed_run():
+    """The impedance problem's bounds go on past its gains (the baseline torques)."""
+    from motionid.core.diagnostics import diagnose
+
+    measured = np.linspace(0, 1, 11)[:, None]
+    problem = SimpleNamespace(controller=SimpleNamespace(parameter_names=("a",)),
+                              lower=np.zeros(3), upper=np.ones(3), tracked=("knee",),
+                              measured=measured,
+                              tracking_errors=lambda states: states - measured[None])
+    best = SimpleNamespace(parameters={"a": 1.0}, states=measured[None], success=True)
+    ident = SimpleNamespace(problem=problem, starts=[best, best], best=best, agreeing_starts=2,
+                            spread={"a": {"percent": 0.0}}, family_fields={})
+    d = diagnose(ident)
+    assert d["variance_explained"] == {"knee": 1.0} and d["closed_loop"] is None
+    assert d["warnings"] == ["a = 1 is at its upper bound 1: the optimum may lie beyond it"]
+    failed = diagnose(SimpleNamespace(**{**vars(ident), "best": None, "agreeing_starts": 0,
+                                         "spread": {}}))
+    assert failed["warnings"] == ["every start failed: there is no result"]
