@@ -37,7 +37,7 @@ def _long_commands():
     yield "identify", sub["identify"]
     yield "stability", sub["stability"]
     yield "demo", sub["demo"]
-    for name in ("standing", "walking"):
+    for name in ("standing", "walking", "impedance"):
         v = next(a for a in sub["validate"]._actions if a.dest == "study").choices[name]
         yield f"validate {name}", v
     yield "study run", next(a for a in sub["study"]._actions

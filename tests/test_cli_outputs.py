@@ -81,6 +81,7 @@ def test_an_output_equal_to_an_input_is_refused_and_the_input_kept(tmp_path, cap
     (["demo", "--output", "{csv}"], "is a file; give a folder"),
     (["validate", "standing", "--output", "{csv}"], "is a file; give a folder"),
     (["validate", "walking", "--output", "{tmp}"], "is a folder"),
+    (["validate", "impedance", "--output", "{tmp}/v.txt"], "must end in .json"),
     (["validate", "walking", "--output", "{tmp}/w.json", "--result", "{tmp}/w.json"],
      "name the same file"),
     (["stability", "{result}", "--plot", "{tmp}/s.json"], "must end in .png"),

@@ -11,10 +11,11 @@ from motionid.cli.options import (
     add_verbosity,
     assignments,
     plant_from_args,
+    print_trust,
     solver_options_from_args,
     walking_printer,
 )
-from motionid.cli.outputs import FIGURE_SUFFIXES, check_distinct, check_output, write_or_keep
+from motionid.cli.outputs import FIGURE_SUFFIXES, check_distinct, check_output, save_result
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
 
@@ -59,7 +60,7 @@ def cmd_identify(args) -> int:
         solver_options=solver_options_from_args(args),
         progress=None if args.quiet else start_printer(args.controller),
     )
-    path = _save(res, args)
+    path = save_result(res, args)
     _print_table({args.controller: res.to_dict(trajectories=False)})
     print(f"wrote {path}")
     if args.plot and _can_plot(res):
@@ -94,19 +95,6 @@ def _check_outputs(args) -> None:
     check_distinct(output=args.output, plot=args.plot)
 
 
-def _save(res, args):
-    """Write the result with the command line in its provenance; when that fails after the
-    solve, keep it and say where."""
-    import json
-
-    from motionid.core.identification import write_json
-
-    data = res.to_dict()
-    data.setdefault("provenance", {})["command"] = args.command_line
-    return write_or_keep(lambda p: write_json(data, p), args.output,
-                         lambda: json.dumps(data, indent=1))
-
-
 def _can_plot(res) -> bool:
     """A figure needs a successful start; without one say so (the result is still written)."""
     import sys
@@ -123,7 +111,7 @@ def _print_table(results: dict[str, dict]) -> None:
               f"{_deg(r, 'hip')}, total {r['rms_total_deg'] or float('nan'):.3f} deg; "
               f"{r['agreeing_starts']}/{len(r['starts'])} starts within 5 % of the best; "
               f"{sum(s['seconds'] for s in r['starts']):.1f} s of solver time")
-        _print_trust(r)
+        print_trust(r)
         if r["parameters"] is None:
             continue
         units = r["parameter_units"]
@@ -131,14 +119,6 @@ def _print_table(results: dict[str, dict]) -> None:
         for n, v in r["parameters"].items():
             sp = r["spread"].get(n, {}).get("percent", float("nan"))
             print(f"  {n:<16}{v:>12.4f}  {sp:>9.2f}  {units[n]}")
-
-
-def _print_trust(result: dict) -> None:
-    """How far to trust the result (:mod:`motionid.core.diagnostics`), one line each."""
-    from motionid.core.diagnostics import format_diagnostics
-
-    for line in format_diagnostics(result.get("diagnostics") or {}):
-        print(f"  {line}")
 
 
 def _deg(r: dict, j: str) -> str:
@@ -173,7 +153,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
                    window=tuple(args.window) if args.window else None,
                    solver_options=solver_options_from_args(args),
                    progress=None if args.quiet else walking_printer("foot-placement"))
-    path = _save(res, args)
+    path = save_result(res, args)
     _gait_summary(res.to_dict(trajectories=False))
     print(f"wrote {path}")
     if getattr(args, "plot", None) and _can_plot(res):
@@ -187,7 +167,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
 def _gait_summary(result: dict) -> None:
     print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
           f"{len(result['starts'])} starts within 5 % of the best")
-    _print_trust(result)
+    print_trust(result)
     for n, v in (result["parameters"] or {}).items():
         sp = result["spread"].get(n, {}).get("percent", float("nan"))
         print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")

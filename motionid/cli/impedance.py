@@ -4,10 +4,16 @@ impedance``: joint impedance in walking (source chapter VIII)."""
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 
-from motionid.cli.options import assignments, solver_options_from_args, walking_printer
+from motionid.cli.options import (
+    add_verbosity,
+    assignments,
+    print_trust,
+    solver_options_from_args,
+    verbose_solver,
+    walking_printer,
+)
+from motionid.cli.outputs import check_output, save_result, write_json_or_keep
 from motionid.errors import MotionIdError
 
 
@@ -56,8 +62,8 @@ def cmd_identify_impedance(args: argparse.Namespace) -> int:
     res = identify(rec, law_from_args(args), starts=args.starts, seed=args.seed,
                    workers=args.workers, window=tuple(args.window) if args.window else None,
                    weights=weights, solver_options=solver_options_from_args(args),
-                   progress=walking_printer("impedance"))
-    path = res.save(args.output)
+                   progress=None if args.quiet else walking_printer("impedance"))
+    path = save_result(res, args)
     print_gains(res.to_dict(trajectories=False))
     print(f"wrote {path}")
     return 0 if res.best is not None else 1
@@ -67,6 +73,7 @@ def print_gains(result: dict) -> None:
     """The status, R^2 and the gains (the baseline samples are in the JSON)."""
     print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
           f"{len(result['starts'])} starts within 5 % of the best")
+    print_trust(result)
     for n, v in (result["parameters"] or {}).items():
         if n.startswith("tb_"):
             continue
@@ -77,17 +84,19 @@ def print_gains(result: dict) -> None:
 def cmd_validate_impedance(args: argparse.Namespace) -> int:
     """``motionid validate impedance``: generate, identify in the chosen conditions, write
     V.json (true, identified, absolute and relative errors per gain and condition)."""
+    from motionid.core.provenance import provenance
     from motionid.walking.impedance_validation import run_impedance_validation
 
+    check_output(args.output, "--output", suffixes=(".json",))
     out = run_impedance_validation(
         speed=args.speed, duration=args.duration, seed=args.seed, starts=args.starts,
         generation_starts=args.generation_starts, conditions=tuple(args.conditions),
         instances=args.instances, workers=args.workers, noise_deg=args.noise_deg,
-        progress=walking_printer("impedance"),
-        solver_options={"max_iter": args.max_iter, "progress_every": args.progress_every})
-    path = Path(args.output)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=1))
+        progress=None if args.quiet else walking_printer("impedance"),
+        solver_options=verbose_solver(args, {"max_iter": args.max_iter,
+                                             "progress_every": args.progress_every}))
+    out["provenance"] = provenance(args.seed, command=getattr(args, "command_line", None))
+    path = write_json_or_keep(out, args.output, "validation record")
     for c, r in out["conditions"].items():
         worst = max(r["rel_error"].values(), default=float("nan"))
         print(f"condition {c}: {r['instances']} instance(s), largest relative gain error "
@@ -120,6 +129,7 @@ def register_validate(sub: argparse._SubParsersAction) -> None:
     v.add_argument("--progress-every", type=float, default=30.0,
                    help="a progress line at most every this many seconds [30]")
     v.add_argument("--output", required=True, help="V.json")
+    add_verbosity(v)
     v.set_defaults(func=cmd_validate_impedance)
 
 

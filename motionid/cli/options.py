@@ -103,3 +103,12 @@ def verbose_solver(args, options: dict) -> dict:
     if getattr(args, "quiet", False):
         out["progress_every"] = None
     return out
+
+
+def print_trust(result: dict) -> None:
+    """How far to trust a result (its ``diagnostics``, :mod:`motionid.core.diagnostics`):
+    explained variance, closed-loop verdict and warnings, one indented line each."""
+    from motionid.core.diagnostics import format_diagnostics
+
+    for line in format_diagnostics(result.get("diagnostics") or {}):
+        print(f"  {line}")

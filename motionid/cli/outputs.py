@@ -179,3 +179,32 @@ def write_or_keep(write: Callable[[Path], Path], path: str | Path, text: Callabl
         reason = exc.strerror or errno.errorcode.get(exc.errno or 0, str(exc))
         raise MotionIdError(f"could not write {path} ({reason}); the {what} is kept in "
                             f"{kept}") from None
+
+
+def save_result(identification, args) -> Path:
+    """Write an identification's result JSON at ``args.output`` with the command line
+    (``args.command_line``) in its provenance; when that fails after the solve, keep it in the
+    temporary folder and say where (:func:`write_or_keep`)."""
+    import json
+
+    from motionid.core.identification import write_json
+
+    data = identification.to_dict()
+    data.setdefault("provenance", {})["command"] = getattr(args, "command_line", None)
+    return write_or_keep(lambda p: write_json(data, p), args.output,
+                         lambda: json.dumps(data, indent=1))
+
+
+def write_json_or_keep(data: dict, path: str | Path, what: str = "result") -> Path:
+    """Write ``data`` as indented JSON at ``path`` (creating its folder); if that fails, keep
+    it in the temporary folder and say where."""
+    import json
+
+    text = json.dumps(data, indent=1)
+
+    def write(p: Path) -> Path:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+        return p
+
+    return write_or_keep(write, path, lambda: text, what)

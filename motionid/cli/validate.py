@@ -7,7 +7,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +19,7 @@ from motionid.cli.options import (
     verbose_solver,
     walking_printer,
 )
-from motionid.cli.outputs import check_distinct, check_folder, check_output, write_or_keep
+from motionid.cli.outputs import check_distinct, check_folder, check_output, write_json_or_keep
 from motionid.errors import MotionIdError
 from motionid.progress import start_printer
 
@@ -67,26 +66,14 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
     out["provenance"] = provenance(args.seed, command=args.command_line)
     print(f"true {out['true']}\nidentified {out['identified']}\nR^2 {out['r2']}")
     if args.result:  # the full result first: it is what an hour of solving made
-        print(f"wrote {_write_json(full, args.result, 'identification result')}")
-    print(f"wrote {_write_json(out, args.output, 'validation record')}")
+        print(f"wrote {write_json_or_keep(full, args.result, 'identification result')}")
+    print(f"wrote {write_json_or_keep(out, args.output, 'validation record')}")
     if args.figures:
         from motionid.report.walking_figures import write_figures
 
         for f in write_figures(full, args.figures, true=out["true"]):
             print(f"wrote {f}")
     return 0 if np.isfinite(out["r2"] or np.nan) else 1
-
-
-def _write_json(data: dict, path: str, what: str) -> Path:
-    """Write ``data`` as JSON at ``path``; if that fails, keep it and say where."""
-    text = json.dumps(data, indent=1)
-
-    def write(p: Path) -> Path:
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text)
-        return p
-
-    return write_or_keep(write, path, lambda: text, what)
 
 
 def _register_standing(vsub: argparse._SubParsersAction) -> None:
