@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from motionid.cli import main
@@ -122,4 +122,32 @@ def test_bad_arguments_are_refused_in_one_line_before_any_solve(bad):
         extra = [a.format(input=rec, dir=folder) for arg in bad for a in arg]
         args = ["identify", str(rec), "--mass", "70", "--height", "1.8", "--starts", "1",
                 "--output", str(folder / "out.json"), *extra]
+        _check(folder, args)
+
+
+#: Output paths no command may write ({input}: the command's own input).
+BAD_OUTPUTS = ["{input}", "{dir}", "{dir}/x.unknown", "{dir}/" + "n" * 300 + ".json",
+               "/proc/motionid-test.json", "{input}/x.json"]
+RESULT = Path(__file__).parent / "data" / "result_v1_standing_pd.json"
+
+
+@SETTINGS
+@given(command=st.sampled_from(["simulate", "stability", "convert", "inspect", "identify"]),
+       bad=st.sampled_from(BAD_OUTPUTS))
+def test_every_command_refuses_a_bad_output_before_working(command, bad):
+    # simulate reads no file: writing over rec.csv is what it was asked to do
+    assume(not (command == "simulate" and bad == "{input}"))
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        rec = _good(folder)
+        result = folder / "R.json"
+        result.write_bytes(RESULT.read_bytes())
+        source = result if command == "stability" else rec
+        out = bad.format(input=source, dir=folder)
+        args = {"simulate": ["simulate", "--duration", "2", "--output", out],
+                "stability": ["stability", str(result), "--output", out],
+                "convert": ["convert", str(rec), "--to", out],
+                "inspect": ["inspect", str(rec), "--plot", out],
+                "identify": ["identify", str(rec), "--mass", "70", "--height", "1.8",
+                             "--output", out]}[command]
         _check(folder, args)
