@@ -73,6 +73,8 @@ def test_an_output_equal_to_an_input_is_refused_and_the_input_kept(tmp_path, cap
     (["identify", "{csv}", "--output", "{tmp}/" + LONG + ".json"], "at most"),
     (["identify", "{csv}", "--output", "{csv}/r.json"], "is a file, not a folder"),
     (["identify", "{csv}", "--output", "{tmp}/r.json", "--plot", "{tmp}/r.json"], "must end in"),
+    (["identify", "{csv}", "--output", "{tmp}/r.json", "--export", "{csv}"], "is the input"),
+    (["identify", "{csv}", "--output", "{tmp}/r.json", "--export", "{tmp}"], "unknown"),
     (["simulate", "--output", "{tmp}"], "a recording is written as"),
     (["simulate", "--output", "{tmp}/sim.txt"], "a recording is written as"),
     (["convert", "{csv}", "--to", "{tmp}/" + LONG + ".csv"], "at most"),

@@ -219,9 +219,9 @@ def test_cli_study_output_flag_typo_in_solver_and_all_failed_problems(tmp_path, 
                      "--workers", "1", "-v"]) == 0
     assert (tmp_path / "elsewhere" / "study.json").is_file()
     assert "p5__pd__e1 start 0: Solve_Succeeded, objective" in capsys.readouterr().out
-    prov = json.loads((tmp_path / "elsewhere" / "study.json").read_text())["provenance"]
-    assert prov["seed"] == 3 and prov["solver_options"]["max_iter"] == 200
-    assert prov["software"]["ipopt"] and prov["software"]["casadi"]
+    plan = json.loads((tmp_path / "elsewhere" / "study.json").read_text())
+    assert plan["seed"] == 3 and plan["problems"][0]["description"]["solver"]["max_iter"] == 200
+    assert plan["software"]["ipopt"].count(".") == 2 and plan["software"]["casadi"]
     path.write_text(path.read_text().replace("max_iter = 200", "max_itr = 200"))
     assert cli.main(["study", "run", str(path), "-q"]) == 2
     err = capsys.readouterr().err

@@ -87,12 +87,16 @@ def _export(res, args) -> None:
 
 
 def _check_outputs(args) -> None:
-    """``--output`` and ``--plot`` checked before the recording is read or anything solved."""
+    """``--output``, ``--plot`` and ``--export`` checked before the recording is read or
+    anything solved."""
     inputs = (args.recording, args.start_from)
     check_output(args.output, "--output", suffixes=(".json",), inputs=inputs)
     if args.plot:
         check_output(args.plot, "--plot", suffixes=FIGURE_SUFFIXES, inputs=inputs)
-    check_distinct(output=args.output, plot=args.plot)
+    if getattr(args, "export", None):
+        _check_export(args)
+        check_output(args.export, "--export", inputs=inputs)
+    check_distinct(output=args.output, plot=args.plot, export=getattr(args, "export", None))
 
 
 def _can_plot(res) -> bool:

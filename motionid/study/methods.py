@@ -8,7 +8,6 @@ the values are listed. Software versions are those recorded when the study was p
 
 from __future__ import annotations
 
-import platform
 from importlib import metadata
 from typing import Any
 
@@ -21,14 +20,18 @@ SOFTWARE = ("motionid", "casadi", "numpy", "scipy", "pandas")
 
 
 def software_versions() -> dict[str, str]:
-    """``{package: version}`` of Python, motionid, CasADi (with its IPOPT), NumPy, SciPy,
-    pandas in this process (``"not installed"`` where one is missing)."""
-    out = {"python": platform.python_version()}
+    """``{package: version}`` of Python, motionid, CasADi, IPOPT, NumPy, SciPy
+    (:func:`motionid.core.provenance.software_versions`) and pandas in this process
+    (``"not installed"`` where one is missing)."""
+    from motionid.core.provenance import software_versions as engine_versions
+
+    out = {k: v or "not installed" for k, v in engine_versions().items() if k != "platform"}
     for name in SOFTWARE:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
+        if name not in out:
+            try:
+                out[name] = metadata.version(name)
+            except metadata.PackageNotFoundError:
+                out[name] = "not installed"
     return out
 
 

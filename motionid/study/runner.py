@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from motionid.core.provenance import provenance
 from motionid.errors import MotionIdError
 from motionid.study.executors import DaskExecutor, LocalExecutor, make_executor
 from motionid.study.methods import software_versions
@@ -70,7 +69,6 @@ def plan_document(spec: StudySpec, problems: list[PlannedProblem]) -> dict[str, 
         "software": software_versions(),
         "problems": [{"id": p.id, "key": p.key, "starts": p.starts, "labels": p.labels,
                       "description": p.description} for p in problems],
-        "provenance": provenance(spec.seed, spec.solver),
     }
 
 
