@@ -20,7 +20,7 @@ def test_a_cutoff_below_one_cycle_per_record_is_refused_not_a_traceback(tmp_path
     csv = tmp_path / "rec.csv"
     t = np.arange(200) / 100
     csv.write_text("time,ankle_angle,hip_angle,platform_acceleration\n"
-                   + "\n".join(f"{x},{0.01 * np.sin(x)},0.02,0.0" for x in t))
+                   + "\n".join(f"{x},{0.01 * np.sin(x)},{0.02 * np.cos(3 * x)},{0.1 * np.cos(x)}" for x in t))
     code = main(["identify", str(csv), "--filter-hz", "1e-9", "--output",
                  str(tmp_path / "r.json")])
     err = capsys.readouterr().err

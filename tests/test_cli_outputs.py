@@ -32,7 +32,8 @@ def csv(tmp_path):
     path = tmp_path / "in.csv"
     t = np.arange(200) / 100
     path.write_text("time,ankle_angle,hip_angle,platform_acceleration\n"
-                    + "\n".join(f"{x},{0.01 * np.sin(x)},0.02,0.0" for x in t))
+                    + "\n".join(f"{x},{0.01 * np.sin(x)},{0.02 * np.cos(3 * x)},{0.1 * np.cos(x)}"
+                                for x in t))
     return path
 
 

@@ -25,7 +25,8 @@ SETTINGS = settings(max_examples=40, deadline=None, derandomize=True,
 
 def _rows(n: int) -> list[list[str]]:
     t = np.arange(n) / 100.0
-    return [[f"{x:.3f}", f"{0.01 * np.sin(x):.6f}", "0.02", f"{0.1 * np.cos(x):.5f}"] for x in t]
+    return [[f"{x:.3f}", f"{0.01 * np.sin(x):.6f}", f"{0.02 * np.cos(3 * x):.6f}",
+             f"{0.1 * np.cos(x):.5f}"] for x in t]
 
 
 def _text(header: list[str], rows: list[list[str]]) -> str:
