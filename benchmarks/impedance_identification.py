@@ -42,13 +42,17 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=2)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--generation-weights", type=json.loads, default={},
+                    help='JSON over Table VIII for the generation, e.g. \'{"impedance": 1e-4}\'; '
+                         "the variants change these")
     ap.add_argument("--output", default="benchmarks/impedance_identification.json")
     args = ap.parse_args()
     so = {"progress_every": 60}
     t0 = time.perf_counter()
+    gen_weights = {**DEFAULT_WEIGHTS, **args.generation_weights}
     generated = generate_impedance_walking(args.speed, args.duration, args.seed,
-                                           args.generation_starts, workers=args.workers,
-                                           solver_options=so)
+                                           args.generation_starts, weights=gen_weights,
+                                           workers=args.workers, solver_options=so)
     gen_seconds = time.perf_counter() - t0
     info = generated[1]
     stem = Path(args.output).with_suffix("")
@@ -58,7 +62,7 @@ def main() -> None:
     gen = info["identification"]
     rows = []
     for name in args.variants:
-        w = {**DEFAULT_WEIGHTS, **VARIANTS[name]}
+        w = {**gen_weights, **VARIANTS[name]}
         t1 = time.perf_counter()
         out = run_impedance_validation(args.speed, args.duration, args.seed, args.starts,
                                        conditions=(1,), workers=args.workers, solver_options=so,
@@ -74,6 +78,7 @@ def main() -> None:
         print(json.dumps(rows[-1]), flush=True)
     law = gen.problem.controller
     report = {"speed": args.speed, "duration": args.duration, "seed": args.seed,
+              "generation_weights": gen_weights,
               "nodes": gen.problem.n_nodes, "generation_seconds": gen_seconds,
               "generation_iterations": [s.iterations for s in gen.starts],
               "true": {g: info["true"][g] for g in law.gain_names}, "variants": rows}
