@@ -10,15 +10,7 @@ from motionid.errors import MotionIdError
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
 
 
-def read_walking_csv(path: str | Path) -> WalkingRecording:
-    """Read a walking recording (layout in the module docstring).
-
-    Raises
-    ------
-    MotionIdError
-        For a missing file, a missing column (angles, belt speed, gait events) or bad values.
-    """
-    path = Path(path)
+def _table(path: Path) -> dict[str, np.ndarray]:
     if not path.is_file():
         raise MotionIdError(f"walking recording {path} does not exist")
     lines = [ln for ln in path.read_text(errors="replace").splitlines()
@@ -32,7 +24,28 @@ def read_walking_csv(path: str | Path) -> WalkingRecording:
         raise MotionIdError(f"{path}: non-numeric value ({exc})") from None
     if data.shape[1] != len(header):
         raise MotionIdError(f"{path}: {data.shape[1]} values per line, {len(header)} header names")
-    col = {h: data[:, i] for i, h in enumerate(header)}
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def read_extra_columns(path: str | Path, names: tuple[str, ...]) -> dict[str, np.ndarray] | None:
+    """Columns ``names`` of a walking CSV beyond its layout (e.g. marker positions ``com_x``,
+    ``right_foot_x`` [m]); None when any of them is absent."""
+    col = _table(Path(path))
+    if not all(n in col for n in names):
+        return None
+    return {n: col[n] for n in names}
+
+
+def read_walking_csv(path: str | Path) -> WalkingRecording:
+    """Read a walking recording (layout in the module docstring).
+
+    Raises
+    ------
+    MotionIdError
+        For a missing file, a missing column (angles, belt speed, gait events) or bad values.
+    """
+    path = Path(path)
+    col = _table(path)
     if "time" not in col:
         raise MotionIdError(f"{path}: no time column")
     angles = {}

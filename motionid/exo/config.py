@@ -1,0 +1,218 @@
+"""Settings of the exoskeleton controller (SPEC §9): gains, geometry, swing paths, safety limits.
+
+All values SI (m, s, rad, N, N m), flexion positive. The JSON form (:meth:`ExoConfig.to_dict`,
+:func:`load_config`) is what ``motionid exo personalise`` writes and ``replay``/``codegen`` read.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from motionid.errors import MotionIdError
+from motionid.swing_path import SwingPath
+
+#: Ranges (low, high) among the settings; each must hold low < high.
+RANGE_FIELDS = ("hip_sensor_range", "knee_sensor_range", "trunk_sensor_range", "grf_sensor_range",
+                "hip_ref_range", "knee_ref_range", "step_range")
+
+
+@dataclass(frozen=True)
+class ExoConfig:
+    """Everything the 200 Hz step needs.
+
+    Parameters
+    ----------
+    p1, p2 : float
+        Foot-placement gains on pelvis position and velocity (source eq. 7.1; 1.4 and 1.2 for
+        the source's two participants). Default 1.0 (capture point).
+    path_x, path_y : tuple of float
+        Swing-path coefficients ``A_1..A_N`` (sum 1, SPEC §9) of the horizontal and vertical
+        swing-ankle motion relative to the stance ankle. Defaults: the source's participant two
+        (appendix E.3, eqs. 9-10) with the last coefficient set so the sum is 1.
+    thigh, shank : float
+        Segment lengths [m] (default Winter's proportions of a 1.8 m person).
+    leg_length : float
+        Pendulum length of ``omega0 = sqrt(g / leg_length)`` [m].
+    gravity : float
+        [m/s^2] (9.81).
+    swing_duration : float
+        Planned swing duration ``T`` of the path [s] (0.6 s in the source).
+    landing_height : float
+        Swing-ankle height at landing relative to the stance ankle [m] (0).
+    kp_hip, kd_hip, kp_knee, kd_knee : float
+        PD tracking gains in swing [N m/rad, N m s/rad] (source: 1600, 120, 1200, 80); zero in
+        stance.
+    rate_hz : float
+        Control rate [Hz] (200).
+    grf_threshold, grf_hysteresis : float
+        Stance ends below ``grf_threshold`` and starts above threshold + hysteresis [N]
+        (30, 20).
+    min_stance, min_swing : float
+        Shortest phase before a switch is accepted [s] (0.2, 0.1).
+    max_stance, max_swing : float
+        A longer phase is a fault [s] (3.0, 1.2).
+    stale_after : float
+        A sensor packet whose time is not later than the last one, or later by more than this,
+        is stale [s] (0.02 = 4 ticks at 200 Hz).
+    hip_sensor_range, knee_sensor_range, trunk_sensor_range : (float, float)
+        Plausible measured angles [rad]; outside is a sensor fault.
+    rate_sensor_max : float
+        Largest plausible measured joint rate [rad/s] (25).
+    grf_sensor_range : (float, float)
+        Plausible vertical force [N].
+    hip_ref_range, knee_ref_range : (float, float)
+        Commanded angles are clamped to these [rad].
+    ref_rate_max : float
+        Commanded joint rates are clamped to +- this [rad/s] (12).
+    hip_torque_max, knee_torque_max : float
+        Commanded torques are clamped to +- these [N m] (100, 100).
+    step_range : (float, float)
+        The landing target is clamped to this range of x relative to the stance ankle [m].
+    reach_fraction : float
+        The swing-ankle target is pulled towards the hip to at most this fraction of
+        ``thigh + shank`` (0.999, a knee of about 5 degrees), so the IK is asked only reachable
+        points.
+    ik_max_iter : int
+        Newton iterations per attempt (8); ``ik_tol`` the residual that ends them [m] (1e-10).
+    """
+
+    p1: float = 1.0
+    p2: float = 1.0
+    path_x: tuple[float, ...] = (0.3836, 1.6011, 1.0 - 0.3836 - 1.6011)
+    path_y: tuple[float, ...] = (-4.8123, -19.2268, 107.6261, -138.1750,
+                                 1.0 + 4.8123 + 19.2268 - 107.6261 + 138.1750)
+    thigh: float = 0.441
+    shank: float = 0.4428
+    leg_length: float = 0.9538
+    gravity: float = 9.81
+    swing_duration: float = 0.6
+    landing_height: float = 0.0
+    kp_hip: float = 1600.0
+    kd_hip: float = 120.0
+    kp_knee: float = 1200.0
+    kd_knee: float = 80.0
+    rate_hz: float = 200.0
+    grf_threshold: float = 30.0
+    grf_hysteresis: float = 20.0
+    min_stance: float = 0.2
+    min_swing: float = 0.1
+    max_stance: float = 3.0
+    max_swing: float = 1.2
+    stale_after: float = 0.02
+    hip_sensor_range: tuple[float, float] = (-1.0, 2.2)
+    knee_sensor_range: tuple[float, float] = (-0.4, 2.6)
+    trunk_sensor_range: tuple[float, float] = (-1.0, 1.0)
+    rate_sensor_max: float = 25.0
+    grf_sensor_range: tuple[float, float] = (-300.0, 5000.0)
+    hip_ref_range: tuple[float, float] = (-0.6, 1.3)
+    knee_ref_range: tuple[float, float] = (0.0, 1.8)
+    ref_rate_max: float = 12.0
+    hip_torque_max: float = 100.0
+    knee_torque_max: float = 100.0
+    step_range: tuple[float, float] = (-0.3, 0.9)
+    reach_fraction: float = 0.999
+    ik_max_iter: int = 8
+    ik_tol: float = 1e-10
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "meta":
+                if not isinstance(v, dict):
+                    raise MotionIdError(f"exo setting meta must be a mapping, got {v!r}")
+            elif f.name in ("path_x", "path_y"):
+                object.__setattr__(self, f.name, SwingPath(tuple(v)).coefficients)
+            elif f.name in RANGE_FIELDS:
+                if (not isinstance(v, list | tuple) or len(v) != 2
+                        or not all(_finite(x) for x in v) or not v[0] < v[1]):
+                    raise MotionIdError(f"exo setting {f.name} must be [low, high] with low < high, "
+                                        f"got {v!r}")
+                object.__setattr__(self, f.name, (float(v[0]), float(v[1])))
+            elif f.name == "ik_max_iter":
+                if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 50:
+                    raise MotionIdError(f"exo setting ik_max_iter must be an integer from 1 to 50, "
+                                        f"got {v!r}")
+            elif f.name in ("p1", "p2", "landing_height"):
+                if not _finite(v):
+                    raise MotionIdError(f"exo setting {f.name} must be a finite number, got {v!r}")
+                object.__setattr__(self, f.name, float(v))
+            else:
+                if not _finite(v) or v < 0 or (v == 0 and not f.name.startswith("k")
+                                               and f.name != "grf_hysteresis"):
+                    raise MotionIdError(f"exo setting {f.name} must be a positive number, got {v!r}")
+                object.__setattr__(self, f.name, float(v))
+        if self.leg_length < max(self.thigh, self.shank):
+            raise MotionIdError(f"exo setting leg_length = {self.leg_length} m is shorter than a "
+                                f"segment (thigh {self.thigh} m, shank {self.shank} m)")
+        if self.reach_fraction >= 1.0:
+            raise MotionIdError(f"exo setting reach_fraction must be below 1, got {self.reach_fraction}")
+        if self.stale_after < 1.0 / self.rate_hz:
+            raise MotionIdError(f"exo setting stale_after = {self.stale_after} s is shorter than one "
+                                f"tick (1/rate_hz = {1.0 / self.rate_hz:g} s)")
+
+    @property
+    def omega0(self) -> float:
+        """``sqrt(g / leg_length)`` [1/s]."""
+        return math.sqrt(self.gravity / self.leg_length)
+
+    @property
+    def period(self) -> float:
+        """Control period ``1 / rate_hz`` [s]."""
+        return 1.0 / self.rate_hz
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (ranges and coefficients as lists)."""
+        out = asdict(self)
+        for k, v in out.items():
+            if isinstance(v, tuple):
+                out[k] = list(v)
+        return out
+
+    def replace(self, **changes: Any) -> ExoConfig:
+        """A copy with some settings changed (validated again)."""
+        d = self.to_dict()
+        unknown = sorted(set(changes) - set(d))
+        if unknown:
+            raise MotionIdError(f"unknown exo setting(s) {unknown}")
+        d.update(changes)
+        return ExoConfig(**d)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], where: str = "exo settings") -> ExoConfig:
+        """Build from :meth:`to_dict`'s form; unknown keys are an error naming ``where``."""
+        if not isinstance(d, dict):
+            raise MotionIdError(f"{where}: expected a JSON object, got {type(d).__name__}")
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise MotionIdError(f"{where}: unknown setting(s) {unknown}")
+        return cls(**d)
+
+
+def _finite(v: Any) -> bool:
+    return not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v)
+
+
+def load_config(path: str | Path) -> ExoConfig:
+    """Read an :class:`ExoConfig` from a JSON file (``motionid exo personalise`` output)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MotionIdError(f"exo controller file {path} does not exist")
+    try:
+        d = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise MotionIdError(f"{path}: not JSON ({exc})") from None
+    return ExoConfig.from_dict(d, str(path))
+
+
+def save_config(config: ExoConfig, path: str | Path) -> Path:
+    """Write ``config`` as JSON to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(config.to_dict(), indent=1))
+    return path

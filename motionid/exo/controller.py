@@ -1,0 +1,284 @@
+"""The exoskeleton foot-placement controller: one 200 Hz step from sensors to commands.
+
+Per tick (:meth:`ExoController.step`):
+
+1. **Checks**: the packet time must advance by at most ``stale_after``; every sensor must be
+   finite and in its plausible range (:mod:`motionid.exo.safety`). A bad sensor faults its leg
+   (a bad time or trunk sensor both legs); a bad stance-leg sensor also faults the swinging leg.
+2. **Phases**: each leg's :class:`~motionid.exo.state_machine.PhaseDetector` on its vertical
+   force; a phase longer than ``max_stance`` / ``max_swing`` is a fault.
+3. **Estimator** (source eq. 7.1): pelvis position and velocity relative to the stance ankle by
+   forward kinematics of the stance leg (:mod:`motionid.exo.kinematics`);
+   ``x_ifl = P1 x_p + P2 x_p' / omega0`` projected to the end of the planned swing,
+   ``x_fp = x_ifl exp(omega0 (T - t))`` (``t`` time since toe off, ``T - t >= 0``), clamped to
+   ``step_range``.
+4. **Path** (eq. 7.2): per axis ``P_sta + (P_des - P_sta) sum_n A_n (t/T)^n`` relative to the
+   stance ankle, ``P_sta`` the swing ankle at toe off, ``P_des = (x_fp, landing_height)``.
+5. **IK** (eq. 7.3), the target first pulled inside ``reach_fraction`` of the leg's reach, by
+   Newton's method from the last reference (:mod:`motionid.exo.ik`),
+   reference rates from the path velocity through the leg Jacobian.
+6. **PD** at hip and knee of the swing leg, angles, rates and torques clamped; zero torque in
+   stance, in double support and in every faulted leg.
+
+A leg is driven only in a swing that began (toe off seen) while the other leg stood, with no
+fault on it. Faults recover after one full stance with valid sensors. The step creates no array
+and calls no solver; the C version (:mod:`motionid.exo.codegen`) does the same operations in
+the same order.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from motionid.exo import layout as L
+from motionid.exo import safety as S
+from motionid.exo.config import ExoConfig
+from motionid.exo.ik import newton_ik
+from motionid.exo.kinematics import ankle_from_hip, ankle_velocity
+from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, PhaseDetector
+
+
+class _Leg:
+    __slots__ = ("detector", "fault", "clean_stance", "swing_ok", "swing_start", "sta_x", "sta_y",
+                 "hip_ref", "knee_ref", "bits", "event", "fresh")
+
+    def __init__(self, cfg: ExoConfig) -> None:
+        self.detector = PhaseDetector(cfg.grf_threshold, cfg.grf_hysteresis, cfg.min_stance,
+                                      cfg.min_swing)
+        self.fault = 0
+        self.clean_stance = False
+        self.swing_ok = False
+        self.swing_start = 0.0
+        self.sta_x = 0.0
+        self.sta_y = 0.0
+        self.hip_ref = 0.0
+        self.knee_ref = 0.0
+        self.bits = 0
+        self.event = 0
+        self.fresh = False
+
+
+def _shape(coef: tuple[float, ...], s: float) -> float:
+    out = 0.0
+    for a in reversed(coef):
+        out = (out + a) * s
+    return out
+
+
+def _shape_rate(coef: tuple[float, ...], s: float) -> float:
+    out = 0.0
+    for n in range(len(coef), 0, -1):
+        out = out * s + n * coef[n - 1]
+    return out
+
+
+class ExoController:
+    """The foot-placement controller of a hip-knee exoskeleton (see the module docstring).
+
+    Parameters
+    ----------
+    config : ExoConfig
+        Gains, geometry, swing paths and limits.
+
+    Attributes
+    ----------
+    log : list of (float, str, int)
+        ``(time [s], leg, fault bits)`` each time a leg's fault bits change (set or cleared).
+    """
+
+    def __init__(self, config: ExoConfig) -> None:
+        self.config = config
+        self.out = np.zeros(L.N_COMMANDS)
+        self.log: list[tuple[float, str, int]] = []
+        c = config
+        self._omega0 = c.omega0
+        self._px, self._py = c.path_x, c.path_y
+        self._reach = c.reach_fraction * (c.thigh + c.shank)
+        self.reset()
+        self._c = (c.thigh, c.shank, c.p1, c.p2, c.swing_duration, c.landing_height)
+
+    def reset(self) -> None:
+        """Back to the state before the first tick (no phase known, no fault)."""
+        self.legs = (_Leg(self.config), _Leg(self.config))
+        self._last_time = 0.0
+        self._have_time = False
+        self.out[:] = 0.0
+        self.log = []
+
+    def _checks(self, s: Sequence[float]) -> None:
+        c = self.config
+        t = s[L.S_TIME]
+        packet = 0
+        if not math.isfinite(t):
+            packet = S.SENSOR_NAN
+        elif self._have_time and (t <= self._last_time or t - self._last_time > c.stale_after):
+            packet = S.SENSOR_STALE
+        if math.isfinite(t) and (not self._have_time or t > self._last_time):
+            self._last_time = t
+            self._have_time = True
+        packet |= S.check_value(s[L.S_TRUNK], *c.trunk_sensor_range)
+        packet |= S.check_value(s[L.S_TRUNK_RATE], -c.rate_sensor_max, c.rate_sensor_max)
+        r = c.rate_sensor_max
+        for i in (0, 1):
+            o = L.S_LEG[i]
+            b = packet
+            b |= S.check_value(s[o + L.S_HIP], *c.hip_sensor_range)
+            b |= S.check_value(s[o + L.S_HIP_RATE], -r, r)
+            b |= S.check_value(s[o + L.S_KNEE], *c.knee_sensor_range)
+            b |= S.check_value(s[o + L.S_KNEE_RATE], -r, r)
+            b |= S.check_value(s[o + L.S_GRF], *c.grf_sensor_range)
+            self.legs[i].bits = b
+
+    def _set_fault(self, i: int, t: float, bits: int) -> None:
+        leg = self.legs[i]
+        new = leg.fault | bits
+        if new != leg.fault:
+            self.log.append((t, L.LEGS[i], new))
+        leg.fault = new
+        leg.clean_stance = False
+
+    def _phases(self, t: float) -> None:
+        c = self.config
+        for i in (0, 1):
+            leg = self.legs[i]
+            leg.event = 0
+            if leg.bits:
+                continue
+            leg.event = leg.detector.update(t, self._sensors[L.S_LEG[i] + L.S_GRF])
+        for i in (0, 1):
+            leg, other = self.legs[i], self.legs[1 - i]
+            if leg.bits:
+                self._set_fault(i, t, leg.bits)
+                if leg.detector.phase == STANCE and other.detector.phase == SWING and other.swing_ok:
+                    self._set_fault(1 - i, t, S.STANCE_LEG_SENSOR)
+                continue
+            if leg.event == HEEL_STRIKE:
+                leg.clean_stance = True
+                leg.swing_ok = False
+            elif leg.event == TOE_OFF:
+                if leg.fault and leg.clean_stance:
+                    leg.fault = 0
+                    self.log.append((t, L.LEGS[i], 0))
+                leg.clean_stance = False
+                leg.swing_start = t
+                leg.swing_ok = other.detector.phase == STANCE
+                leg.fresh = True
+            d = t - leg.detector.since
+            if leg.detector.phase == STANCE and d > c.max_stance:
+                self._set_fault(i, t, S.STANCE_TOO_LONG)
+            elif leg.detector.phase == SWING and d > c.max_swing:
+                self._set_fault(i, t, S.SWING_TOO_LONG)
+
+    def _drive(self, i: int, t: float, s: Sequence[float]) -> bool:
+        """Fill leg ``i``'s commands while it swings under control; False when passive."""
+        c = self.config
+        leg = self.legs[i]
+        out, o = self.out, L.C_LEG[i]
+        thigh, shank, p1, p2, big_t, land_y = self._c
+        so, wo = L.S_LEG[1 - i], L.S_LEG[i]
+        trunk, trunk_rate = s[L.S_TRUNK], s[L.S_TRUNK_RATE]
+        ax, ay = ankle_from_hip(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], thigh, shank)
+        avx, avy = ankle_velocity(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], trunk_rate,
+                                  s[so + L.S_HIP_RATE], s[so + L.S_KNEE_RATE], thigh, shank)
+        hip, knee = s[wo + L.S_HIP], s[wo + L.S_KNEE]
+        if leg.fresh:  # first driven tick of this swing: path start and IK guess
+            leg.fresh = False
+            sx, sy = ankle_from_hip(trunk, hip, knee, thigh, shank)
+            leg.sta_x, leg.sta_y = sx - ax, sy - ay
+            leg.hip_ref, leg.knee_ref = hip, knee
+        tau = t - leg.swing_start
+        rem = big_t - tau
+        if rem < 0.0:
+            rem = 0.0
+        w0 = self._omega0
+        x_fp = S.clamp((p1 * -ax + p2 * -avx / w0) * math.exp(w0 * rem), *c.step_range)
+        sn = tau / big_t
+        if sn > 1.0:
+            sn = 1.0
+        dx, dy = x_fp - leg.sta_x, land_y - leg.sta_y
+        tx = leg.sta_x + dx * _shape(self._px, sn) + ax
+        ty = leg.sta_y + dy * _shape(self._py, sn) + ay
+        if sn < 1.0:
+            tvx = dx * _shape_rate(self._px, sn) / big_t + avx
+            tvy = dy * _shape_rate(self._py, sn) / big_t + avy
+        else:
+            tvx, tvy = avx, avy
+        dist = math.sqrt(tx * tx + ty * ty)
+        if dist > self._reach:
+            tx *= self._reach / dist
+            ty *= self._reach / dist
+        h, k, ok, iters = newton_ik(tx, ty, trunk, leg.hip_ref, leg.knee_ref, thigh, shank,
+                                    c.ik_max_iter, c.ik_tol)
+        if not ok:
+            self._set_fault(i, t, S.IK_FAILED)
+            return False
+        leg.hip_ref, leg.knee_ref = h, k
+        phi = trunk + h
+        a = phi - k
+        j11 = thigh * math.cos(phi) + shank * math.cos(a)
+        j12 = -shank * math.cos(a)
+        j21 = thigh * math.sin(phi) + shank * math.sin(a)
+        j22 = -shank * math.sin(a)
+        det = j11 * j22 - j12 * j21
+        wt = (j22 * tvx - j12 * tvy) / det
+        kd = (-j21 * tvx + j11 * tvy) / det
+        rm = c.ref_rate_max
+        hd_ref = S.clamp(wt - trunk_rate, -rm, rm)
+        kd_ref = S.clamp(kd, -rm, rm)
+        h_cmd = S.clamp(h, *c.hip_ref_range)
+        k_cmd = S.clamp(k, *c.knee_ref_range)
+        out[o + L.C_HIP_TORQUE] = S.clamp(c.kp_hip * (h_cmd - hip) + c.kd_hip
+                                          * (hd_ref - s[wo + L.S_HIP_RATE]),
+                                          -c.hip_torque_max, c.hip_torque_max)
+        out[o + L.C_KNEE_TORQUE] = S.clamp(c.kp_knee * (k_cmd - knee) + c.kd_knee
+                                           * (kd_ref - s[wo + L.S_KNEE_RATE]),
+                                           -c.knee_torque_max, c.knee_torque_max)
+        out[o + L.C_HIP_REF] = h_cmd
+        out[o + L.C_KNEE_REF] = k_cmd
+        out[o + L.C_TARGET_X] = x_fp
+        out[o + L.C_TARGET_Y] = land_y
+        out[o + L.C_IK_ITER] = iters
+        return True
+
+    def step(self, sensors: Sequence[float]) -> np.ndarray:
+        """One control tick.
+
+        Parameters
+        ----------
+        sensors : sequence of float, length 13
+            In :data:`motionid.exo.layout.SENSOR_NAMES` order (a tuple or list of floats is
+            fastest).
+
+        Returns
+        -------
+        ndarray, shape (20,)
+            The commands in :data:`motionid.exo.layout.COMMAND_NAMES` order. The same array is
+            overwritten by the next tick: copy it to keep it.
+        """
+        self._sensors = sensors
+        self._checks(sensors)
+        t = sensors[L.S_TIME]
+        self._phases(t)
+        out = self.out
+        for i in (0, 1):
+            leg, other = self.legs[i], self.legs[1 - i]
+            o = L.C_LEG[i]
+            if leg.swing_ok and other.detector.phase != STANCE:
+                leg.swing_ok = False
+            driven = (leg.detector.phase == SWING and leg.swing_ok and leg.fault == 0
+                      and not leg.bits and not other.bits and self._drive(i, t, sensors))
+            if not driven:
+                out[o + L.C_HIP_TORQUE] = 0.0
+                out[o + L.C_KNEE_TORQUE] = 0.0
+                out[o + L.C_HIP_REF] = math.nan
+                out[o + L.C_KNEE_REF] = math.nan
+                out[o + L.C_TARGET_X] = math.nan
+                out[o + L.C_TARGET_Y] = math.nan
+                out[o + L.C_IK_ITER] = 0.0
+            out[o + L.C_PHASE] = leg.detector.phase
+            out[o + L.C_ACTIVE] = 1.0 if driven else 0.0
+            out[o + L.C_FAULT] = leg.fault
+        return out

@@ -1,0 +1,204 @@
+r"""Personalisation of the controller from a recording of the wearer walking (source appendix E).
+
+From the recorded stance/swing timing (the file's gait events) and the hip and knee angles:
+
+- **Swing paths**: per swing, the swing ankle relative to the stance ankle (forward kinematics of
+  both legs) from toe off to heel strike; one normalized polynomial per axis fitted to all
+  swings by :func:`motionid.swing_path.fit_swing_path` (orders 3 and 5 as in the source's
+  eqs. 7-10, or chosen by cross-validation).
+- **Swing duration** ``T``: the median recorded swing; **landing height**: the median height
+  of the swing ankle above the stance ankle at heel strike.
+- **P1, P2**: the source tuned them by hand until the planned paths "reach the actual landing
+  location" (E.2). Here they are the least-squares solution of the same requirement: at every
+  swing sample the controller's projected target should be the recorded landing,
+
+  .. math:: x_\mathrm{land} = (P_1 x_p + P_2 \dot x_p/\omega_0)\, e^{\omega_0 \max(T - t, 0)},
+
+  linear in ``P1, P2`` (one equation per swing sample). By default only the heel-strike
+  sample of each swing enters (the target the foot reaches); earlier samples ask the target
+  to stay constant through the swing, which walking pelvis motion does not do (on the bundled
+  real walk the whole-swing fit misses the landings by 27 cm RMS, the heel-strike fit by 3 cm).
+- **Peer regression** (for comparison): foot placement on the state at mid-swing with an
+  intercept, ``x_land = b0 + b1 x + b2 x'`` per swing (Wang & Srinivasan 2014), with the
+  centre of mass from markers when the file has ``com_x`` and ``*_foot_x`` columns, else the
+  pelvis from kinematics; converted to the law's gains as ``P1 = b1 e^{-omega0 T/2}``,
+  ``P2 = b2 omega0 e^{-omega0 T/2}``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from motionid.errors import MotionIdError
+from motionid.exo.config import ExoConfig
+from motionid.exo.sensors import sensor_matrix
+from motionid.exo.strides import SwingSegment, ankles, swing_segments
+from motionid.swing_path import fit_swing_path
+from motionid.walking_recording import LEGS, WalkingRecording
+
+#: Marker columns of the peer regression (:func:`motionid.io.walking_csv.read_extra_columns`).
+MARKER_COLUMNS = ("com_x", "right_foot_x", "left_foot_x")
+
+
+@dataclass(frozen=True)
+class SwingData:
+    """Per swing: time since toe off [s], swing ankle relative to the stance ankle (x, y) [m],
+    pelvis relative to the stance ankle x_p [m] and its rate [m/s]."""
+
+    segment: SwingSegment
+    tau: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    x_p: np.ndarray
+    xd_p: np.ndarray
+
+
+def swing_data(recording: WalkingRecording, thigh: float, shank: float,
+               lowpass_hz: float | None = 10.0) -> tuple[np.ndarray, list[SwingData]]:
+    """Sensors at the recording's own samples and the geometry of every complete swing."""
+    sens = sensor_matrix(recording, rate_hz=recording.rate_hz, lowpass_hz=lowpass_hz)
+    n = min(sens.shape[0], recording.time.size)
+    sens = sens[:n]
+    stance = np.column_stack([recording.stance[leg][:n] for leg in LEGS])
+    geo = [ankles(sens, leg, thigh, shank) for leg in (0, 1)]
+    out = []
+    for seg in swing_segments(stance):
+        sl = slice(seg.start, seg.end + 1)
+        sw, st = geo[seg.leg], geo[1 - seg.leg]
+        tau = sens[sl, 0] - sens[seg.start, 0]
+        out.append(SwingData(seg, tau, sw[0][sl] - st[0][sl], sw[1][sl] - st[1][sl],
+                             -st[0][sl], -st[2][sl]))
+    if len(out) < 3:
+        raise MotionIdError(f"{recording.label()}: {len(out)} complete swing(s) found, "
+                            f"personalisation needs at least 3")
+    return sens, out
+
+
+def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: float = 0.0
+              ) -> tuple[float, float, float]:
+    """Least-squares ``P1, P2`` of the controller's projected target against the landing.
+
+    Parameters
+    ----------
+    swings : list of SwingData
+    omega0 : float
+        [1/s].
+    duration : float
+        The controller's planned swing duration ``T`` [s].
+    window : float
+        Use the samples of the last ``window`` fraction of each swing (0: the heel-strike sample
+        alone, the default; 1: the whole swing).
+
+    Returns
+    -------
+    p1, p2 : float
+    rms : float
+        Root-mean-square of target minus landing over the samples used [m].
+    """
+    if not 0.0 <= window <= 1.0:
+        raise MotionIdError(f"gain-fit window must be a fraction from 0 to 1, got {window!r}")
+    rows, rhs = [], []
+    for s in swings:
+        m = s.tau >= (1.0 - window) * s.tau[-1] - 1e-9
+        grow = np.exp(omega0 * np.maximum(duration - s.tau[m], 0.0))
+        rows.append(np.column_stack([s.x_p[m] * grow, s.xd_p[m] / omega0 * grow]))
+        rhs.append(np.full(int(m.sum()), s.x[-1]))
+    a, b = np.vstack(rows), np.concatenate(rhs)
+    p, *_ = np.linalg.lstsq(a, b, rcond=None)
+    res = b - a @ p
+    return float(p[0]), float(p[1]), float(np.sqrt(np.mean(res**2)))
+
+
+def peer_regression(swings: list[SwingData], omega0: float, duration: float,
+                    markers: dict[str, np.ndarray] | None = None,
+                    time: np.ndarray | None = None) -> dict[str, Any]:
+    """Foot placement on the mid-swing state with an intercept (see the module docstring)."""
+    xs, vs, land = [], [], []
+    com_v = None
+    if markers is not None:
+        com_v = np.gradient(markers["com_x"], time)
+    for s in swings:
+        g = s.segment
+        mid = int(np.argmin(np.abs(s.tau - s.tau[-1] / 2)))
+        if markers is None:
+            xs.append(s.x_p[mid])
+            vs.append(s.xd_p[mid])
+            land.append(s.x[-1])
+        else:
+            st_foot = markers[f"{LEGS[1 - g.leg]}_foot_x"]
+            sw_foot = markers[f"{LEGS[g.leg]}_foot_x"]
+            xs.append(markers["com_x"][g.start + mid] - st_foot[g.start + mid])
+            vs.append(com_v[g.start + mid])
+            land.append(sw_foot[g.end] - st_foot[g.end])
+    a = np.column_stack([np.ones(len(xs)), xs, vs])
+    y = np.asarray(land)
+    b, *_ = np.linalg.lstsq(a, y, rcond=None)
+    res = y - a @ b
+    r2 = 1.0 - float(res @ res) / float(((y - y.mean()) ** 2).sum())
+    scale = np.exp(-omega0 * duration / 2)
+    return {"state": "centre of mass (markers)" if markers is not None else "pelvis (kinematics)",
+            "intercept_m": float(b[0]), "b_position": float(b[1]), "b_velocity_s": float(b[2]),
+            "r2": r2, "p1_equivalent": float(b[1] * scale),
+            "p2_equivalent": float(b[2] * omega0 * scale), "swings": len(xs)}
+
+
+def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_length: float,
+                base: ExoConfig | None = None, orders: tuple[int | None, int | None] = (3, 5),
+                markers: dict[str, np.ndarray] | None = None,
+                lowpass_hz: float | None = 10.0, window: float = 0.0) -> ExoConfig:
+    """Fit P1, P2, the swing paths, the swing duration and the landing height to a walk.
+
+    Parameters
+    ----------
+    recording : WalkingRecording
+        The wearer's walking, with stance timing (gait events) and vertical forces.
+    thigh, shank, leg_length : float
+        The wearer's segment lengths and pendulum length [m].
+    base : ExoConfig, optional
+        Gains and limits kept from here (default :class:`ExoConfig` defaults).
+    orders : (int or None, int or None)
+        Polynomial orders of the x and y paths (default 3 and 5, the source's); None picks the
+        order by cross-validation.
+    markers : dict, optional
+        ``com_x``, ``right_foot_x``, ``left_foot_x`` [m] per sample for the peer regression.
+    lowpass_hz : float or None
+        Low-pass of the angles before differentiating [Hz] (default 10).
+    window : float
+        Fraction of each swing, counted back from heel strike, whose samples enter the gain fit
+        (:func:`fit_gains`; default 0, the heel-strike state alone).
+
+    Returns
+    -------
+    ExoConfig
+        With ``meta["personalisation"]``: the fit's R^2, swings used, path RMS, the peer
+        regression and the placement R^2 of the fitted law at heel strike.
+    """
+    base = base or ExoConfig()
+    cfg = base.replace(thigh=thigh, shank=shank, leg_length=leg_length)
+    sens, swings = swing_data(recording, thigh, shank, lowpass_hz)
+    w0 = cfg.omega0
+    duration = float(np.median([s.tau[-1] for s in swings]))
+    land_y = float(np.median([s.y[-1] for s in swings]))
+    fits = []
+    for axis, order in (("x", orders[0]), ("y", orders[1])):
+        paths = [(s.tau, getattr(s, axis)) for s in swings]
+        fits.append(fit_swing_path(paths, order=order) if order is not None
+                    else fit_swing_path(paths, folds=min(5, len(paths))))
+    p1, p2, rms_fit = fit_gains(swings, w0, duration, window)
+    pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0)
+                     * np.exp(w0 * max(duration - s.tau[-1], 0.0)) for s in swings])
+    meas = np.array([s.x[-1] for s in swings])
+    r2_hs = 1.0 - float(((meas - pred) ** 2).sum()) / float(((meas - meas.mean()) ** 2).sum())
+    peer = peer_regression(swings, w0, duration, markers, recording.time[:sens.shape[0]]
+                           if markers is not None else None)
+    meta = {"personalisation": {
+        "source": recording.label(), "swings": len(swings), "gain_fit_rms_m": rms_fit, "gain_window": window,
+        "placement_r2_heel_strike": r2_hs, "path_orders": [fits[0].order, fits[1].order],
+        "path_rms_m": [fits[0].rms[fits[0].order], fits[1].rms[fits[1].order]],
+        "swing_durations_s": [float(s.tau[-1]) for s in swings], "peer_regression": peer}}
+    return cfg.replace(p1=p1, p2=p2, path_x=list(fits[0].path.coefficients),
+                       path_y=list(fits[1].path.coefficients), swing_duration=duration,
+                       landing_height=land_y, meta=meta)
