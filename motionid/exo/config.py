@@ -72,6 +72,9 @@ class ExoConfig:
         Commanded torques are clamped to +- these [N m] (100, 100).
     step_range : (float, float)
         The landing target is clamped to this range of x relative to the stance ankle [m].
+    target_rate_max : float
+        The landing target moves at most this fast during a swing [m/s] (4; in walking it
+        moves up to about 2.5 m/s near heel strike).
     reach_fraction : float
         The swing-ankle target is pulled towards the hip to at most this fraction of
         ``thigh + shank`` (0.999, a knee of about 5 degrees), so the IK is asked only reachable
@@ -115,6 +118,7 @@ class ExoConfig:
     knee_torque_max: float = 100.0
     step_range: tuple[float, float] = (-0.3, 0.9)
     reach_fraction: float = 0.999
+    target_rate_max: float = 4.0
     ik_max_iter: int = 8
     ik_tol: float = 1e-10
     meta: dict[str, Any] = field(default_factory=dict, compare=False)

@@ -11,12 +11,16 @@ Per tick (:meth:`ExoController.step`):
    forward kinematics of the stance leg (:mod:`motionid.exo.kinematics`);
    ``x_ifl = P1 x_p + P2 x_p' / omega0`` projected to the end of the planned swing,
    ``x_fp = x_ifl exp(omega0 (T - t))`` (``t`` time since toe off, ``T - t >= 0``), clamped to
-   ``step_range``.
+   ``step_range`` and moving at most ``target_rate_max`` (one bad sample of the stance leg
+   cannot throw the swing).
 4. **Path** (eq. 7.2): per axis ``P_sta + (P_des - P_sta) sum_n A_n (t/T)^n`` relative to the
    stance ankle, ``P_sta`` the swing ankle at toe off, ``P_des = (x_fp, landing_height)``.
 5. **IK** (eq. 7.3), the target first pulled inside ``reach_fraction`` of the leg's reach, by
-   Newton's method from the last reference (:mod:`motionid.exo.ik`),
-   reference rates from the path velocity through the leg Jacobian.
+   Newton's method from the last reference (:mod:`motionid.exo.ik`); the reference rates are
+   the backward differences of the reference angles over the tick, as in the walking
+   identification (the measured rates on the first tick of a swing). Differencing the
+   reference follows the motion of the landing target too, which the path's own velocity
+   leaves out (in the swing-leg simulation that omission left the foot 8 cm behind).
 6. **PD** at hip and knee of the swing leg, angles, rates and torques clamped; zero torque in
    stance, in double support and in every faulted leg.
 
@@ -43,7 +47,7 @@ from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, Phas
 
 class _Leg:
     __slots__ = ("detector", "fault", "clean_stance", "swing_ok", "swing_start", "sta_x", "sta_y",
-                 "hip_ref", "knee_ref", "bits", "event", "fresh")
+                 "hip_ref", "knee_ref", "ref_time", "target", "bits", "event", "fresh")
 
     def __init__(self, cfg: ExoConfig) -> None:
         self.detector = PhaseDetector(cfg.grf_threshold, cfg.grf_hysteresis, cfg.min_stance,
@@ -56,6 +60,8 @@ class _Leg:
         self.sta_y = 0.0
         self.hip_ref = 0.0
         self.knee_ref = 0.0
+        self.ref_time = 0.0
+        self.target = 0.0
         self.bits = 0
         self.event = 0
         self.fresh = False
@@ -181,10 +187,11 @@ class ExoController:
         so, wo = L.S_LEG[1 - i], L.S_LEG[i]
         trunk, trunk_rate = s[L.S_TRUNK], s[L.S_TRUNK_RATE]
         ax, ay = ankle_from_hip(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], thigh, shank)
-        avx, avy = ankle_velocity(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], trunk_rate,
+        avx, _ = ankle_velocity(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], trunk_rate,
                                   s[so + L.S_HIP_RATE], s[so + L.S_KNEE_RATE], thigh, shank)
         hip, knee = s[wo + L.S_HIP], s[wo + L.S_KNEE]
-        if leg.fresh:  # first driven tick of this swing: path start and IK guess
+        fresh = leg.fresh
+        if fresh:  # first driven tick of this swing: path start and IK guess
             leg.fresh = False
             sx, sy = ankle_from_hip(trunk, hip, knee, thigh, shank)
             leg.sta_x, leg.sta_y = sx - ax, sy - ay
@@ -195,17 +202,16 @@ class ExoController:
             rem = 0.0
         w0 = self._omega0
         x_fp = S.clamp((p1 * -ax + p2 * -avx / w0) * math.exp(w0 * rem), *c.step_range)
+        if not fresh:  # the target moves at most target_rate_max
+            dmax = c.target_rate_max * (t - leg.ref_time)
+            x_fp = S.clamp(x_fp, leg.target - dmax, leg.target + dmax)
+        leg.target = x_fp
         sn = tau / big_t
         if sn > 1.0:
             sn = 1.0
         dx, dy = x_fp - leg.sta_x, land_y - leg.sta_y
         tx = leg.sta_x + dx * _shape(self._px, sn) + ax
         ty = leg.sta_y + dy * _shape(self._py, sn) + ay
-        if sn < 1.0:
-            tvx = dx * _shape_rate(self._px, sn) / big_t + avx
-            tvy = dy * _shape_rate(self._py, sn) / big_t + avy
-        else:
-            tvx, tvy = avx, avy
         dist = math.sqrt(tx * tx + ty * ty)
         if dist > self._reach:
             tx *= self._reach / dist
@@ -215,19 +221,15 @@ class ExoController:
         if not ok:
             self._set_fault(i, t, S.IK_FAILED)
             return False
-        leg.hip_ref, leg.knee_ref = h, k
-        phi = trunk + h
-        a = phi - k
-        j11 = thigh * math.cos(phi) + shank * math.cos(a)
-        j12 = -shank * math.cos(a)
-        j21 = thigh * math.sin(phi) + shank * math.sin(a)
-        j22 = -shank * math.sin(a)
-        det = j11 * j22 - j12 * j21
-        wt = (j22 * tvx - j12 * tvy) / det
-        kd = (-j21 * tvx + j11 * tvy) / det
         rm = c.ref_rate_max
-        hd_ref = S.clamp(wt - trunk_rate, -rm, rm)
-        kd_ref = S.clamp(kd, -rm, rm)
+        if fresh:  # no reference history yet: follow the measured rates
+            hd_ref = S.clamp(s[wo + L.S_HIP_RATE], -rm, rm)
+            kd_ref = S.clamp(s[wo + L.S_KNEE_RATE], -rm, rm)
+        else:  # backward difference of the reference, as in the walking identification
+            dt = t - leg.ref_time
+            hd_ref = S.clamp((h - leg.hip_ref) / dt, -rm, rm)
+            kd_ref = S.clamp((k - leg.knee_ref) / dt, -rm, rm)
+        leg.hip_ref, leg.knee_ref, leg.ref_time = h, k, t
         h_cmd = S.clamp(h, *c.hip_ref_range)
         k_cmd = S.clamp(k, *c.knee_ref_range)
         out[o + L.C_HIP_TORQUE] = S.clamp(c.kp_hip * (h_cmd - hip) + c.kd_hip

@@ -4,7 +4,9 @@
 that does not converge it starts once more from a fixed bent-knee posture pointing at the
 target (the fallback: knee flexed 0.5 rad, thigh 0.25 rad ahead of the target direction). A
 target out of reach, a knee that would have to hyperextend or a singular Jacobian (straight
-knee) ends without convergence: the caller then makes the leg passive.
+knee) ends without convergence, and so does a solution off the leg's branch (knee flexion
+outside (0, pi) or hip outside (-pi, pi)): the caller then makes the leg passive. Each Newton
+step is capped at ``MAX_STEP`` so that the iteration stays on the branch near its guess.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import math
 #: The fallback's start: knee flexion [rad] and thigh lead over the target direction [rad].
 FALLBACK_KNEE = 0.5
 FALLBACK_HIP_LEAD = 0.25
+#: Largest change of either angle in one Newton iteration [rad].
+MAX_STEP = 0.3
 
 
 def _newton(px: float, py: float, trunk: float, hip: float, knee: float, thigh: float,
@@ -25,7 +29,7 @@ def _newton(px: float, py: float, trunk: float, hip: float, knee: float, thigh: 
         rx = thigh * s1 + shank * s2 - px
         ry = -thigh * c1 - shank * c2 - py
         if abs(rx) < tol and abs(ry) < tol:
-            return hip, knee, knee > 0.0, it
+            return hip, knee, 0.0 < knee < math.pi and -math.pi < hip < math.pi, it
         if it == max_iter:
             break
         j11 = thigh * c1 + shank * c2
@@ -35,8 +39,14 @@ def _newton(px: float, py: float, trunk: float, hip: float, knee: float, thigh: 
         det = j11 * j22 - j12 * j21
         if abs(det) < 1e-9:
             return hip, knee, False, it
-        hip -= (j22 * rx - j12 * ry) / det
-        knee -= (-j21 * rx + j11 * ry) / det
+        dh = (j22 * rx - j12 * ry) / det
+        dk = (-j21 * rx + j11 * ry) / det
+        big = abs(dh) if abs(dh) > abs(dk) else abs(dk)
+        if big > MAX_STEP:  # damped step: stay on the branch near the guess
+            dh *= MAX_STEP / big
+            dk *= MAX_STEP / big
+        hip -= dh
+        knee -= dk
     return hip, knee, False, max_iter
 
 

@@ -6,7 +6,9 @@ From the recorded stance/swing timing (the file's gait events) and the hip and k
   both legs) from toe off to heel strike; one normalized polynomial per axis fitted to all
   swings by :func:`motionid.swing_path.fit_swing_path` (orders 3 and 5 as in the source's
   eqs. 7-10, or chosen by cross-validation).
-- **Swing duration** ``T``: the median recorded swing; **landing height**: the median height
+- **Swing duration** ``T``: the shortest recorded swing, so that the planned path has ended
+  (the foot is at its target) before the heel strikes in every stride (with the median, half
+  the strides land before the path ends, short of the target); **landing height**: the median height
   of the swing ankle above the stance ankle at heel strike.
 - **P1, P2**: the source tuned them by hand until the planned paths "reach the actual landing
   location" (E.2). Here they are the least-squares solution of the same requirement: at every
@@ -180,7 +182,7 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
     cfg = base.replace(thigh=thigh, shank=shank, leg_length=leg_length)
     sens, swings = swing_data(recording, thigh, shank, lowpass_hz)
     w0 = cfg.omega0
-    duration = float(np.median([s.tau[-1] for s in swings]))
+    duration = float(np.min([s.tau[-1] for s in swings]))
     land_y = float(np.median([s.y[-1] for s in swings]))
     fits = []
     for axis, order in (("x", orders[0]), ("y", orders[1])):
