@@ -190,7 +190,7 @@ LAYERS = [
     {"motionid.lab"},
     {"motionid.walking_recording"},
     {"motionid.io"},
-    {"motionid.standing", "motionid.walking"},
+    {"motionid.standing", "motionid.walking", "motionid.exo"},
     {"motionid.identify", "motionid.progress", "motionid.bundled"},
     {"motionid.report"},
     {"motionid.study", "motionid.demo"},

@@ -74,13 +74,6 @@ def _shape(coef: tuple[float, ...], s: float) -> float:
     return out
 
 
-def _shape_rate(coef: tuple[float, ...], s: float) -> float:
-    out = 0.0
-    for n in range(len(coef), 0, -1):
-        out = out * s + n * coef[n - 1]
-    return out
-
-
 class ExoController:
     """The foot-placement controller of a hip-knee exoskeleton (see the module docstring).
 

@@ -1,0 +1,133 @@
+"""The controller against real walking (Moore et al. 2015, subject 15, 20 s): replay, swing-leg
+simulation, personalisation, and the C step equal to the Python step."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from exo_fixtures import DATA, moore_body, moore_config, moore_events, moore_recording, moore_sensors
+
+from motionid.exo import layout as L
+from motionid.exo.codegen import CStep, compile_shared, find_compiler, write_c
+from motionid.exo.controller import ExoController
+from motionid.exo.personalise import personalise, swing_data
+from motionid.exo.replay import replay, run_controller
+from motionid.exo.swing_sim import simulate_swings
+from motionid.io.walking_csv import read_walking_csv
+from motionid.plants.gait_parameters import GaitParameters
+
+
+@pytest.fixture(scope="module")
+def rep():
+    return replay(moore_recording(), moore_config(), moore_events())
+
+
+def test_stance_swing_timing_matches_the_file_events(rep):
+    s = rep.summary()
+    assert s["matched_events"] >= 55  # 15 heel strikes and 15 toe offs per leg in 20 s, less edges
+    assert s["stance_timing_median_error_s"] <= 0.020
+    assert s["stance_timing_max_error_s"] <= 0.030
+
+
+def test_predicted_foot_placement_against_the_measured_landing(rep):
+    p = rep.placement
+    assert len(p["measured"]) >= 25
+    assert p["r2"] >= 0.7
+    assert abs(p["bias_m"]) <= 0.015 and p["rms_m"] <= 0.04
+
+
+def test_the_recordings_marker_glitches_trip_the_rate_check_and_recover(rep):
+    # at 8.73 s and 12.77 s the recorded right knee jumps by 0.16 rad in 10 ms (a gap in the
+    # motion capture): the rate check makes the right leg passive, a full stance later it is back
+    faults = [(round(t, 2), leg, bits) for t, leg, bits in rep.log]
+    assert (8.73, "right", 4) in faults and (12.77, "right", 4) in faults
+    assert [b for _, leg, b in faults if leg == "left"] == []
+    assert all(b in (0, 4) for _, _, b in faults)
+
+
+def test_python_step_is_well_inside_the_200_hz_budget(rep):
+    assert rep.summary()["step_seconds_python"] <= 0.5e-3
+
+
+def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
+    sim = simulate_swings(moore_sensors(), moore_config(), moore_body())
+    e = sim.landing_error
+    assert e.size >= 25 and sim.passive_landings.size == 0
+    assert np.all(sim.driven_fraction > 0.95)
+    assert np.median(e) <= 0.02
+    assert np.mean(e <= 0.02) >= 0.65
+    assert np.quantile(e, 0.9) <= 0.035
+
+
+def test_personalised_gains_paths_and_the_peer_regression():
+    cfg = moore_config()
+    m = cfg.meta["personalisation"]
+    assert m["swings"] >= 25 and m["path_orders"] == [3, 5]
+    assert max(m["path_rms_m"]) <= 0.025
+    assert cfg.swing_duration == pytest.approx(min(m["swing_durations_s"]))
+    # the fitted law predicts the heel-strike placement better than the peer regression on the
+    # centre of mass at mid-swing (which has an intercept the law does not have)
+    assert m["placement_r2_heel_strike"] >= 0.7
+    assert m["peer_regression"]["r2"] < m["placement_r2_heel_strike"]
+    assert 0.8 < cfg.p1 < 2.0 and 0.8 < cfg.p2 < 2.0  # the source's two wearers: 1.4 and 1.2
+    # the gains are the least-squares optimum: moving either one worsens the heel-strike fit
+    b = moore_body()
+    _, swings = swing_data(moore_recording(), b["lb"], b["lc"])
+    assert len(swings) == m["swings"]
+
+    def rms(p1, p2):
+        w0 = cfg.omega0
+        e = [(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0) * np.exp(w0 * max(cfg.swing_duration
+                                                                      - s.tau[-1], 0)) - s.x[-1]
+             for s in swings]
+        return float(np.sqrt(np.mean(np.square(e))))
+
+    best = rms(cfg.p1, cfg.p2)
+    assert best == pytest.approx(m["gain_fit_rms_m"], rel=1e-9)
+    assert all(rms(cfg.p1 + d1, cfg.p2 + d2) > best for d1, d2 in
+               ((0.05, 0), (-0.05, 0), (0, 0.05), (0, -0.05)))
+
+
+def test_personalise_on_the_synthetic_walk_runs_and_reports_the_comparison():
+    rec = read_walking_csv(DATA / "synthetic_walking_0.8.csv")
+    truth = json.loads((DATA / "synthetic_walking_0.8_truth.json").read_text())["true"]
+    gp = GaitParameters.default()
+    cfg = personalise(rec, gp["lb"], gp["lc"], gp.leg_length)
+    m = cfg.meta["personalisation"]
+    assert m["swings"] >= 10
+    assert m["peer_regression"]["state"] == "pelvis (kinematics)"
+    # the fit lands the synthetic steps to 3 cm RMS, but its gains are not the model's: the
+    # heel-strike placement of 13 swings hardly separates P1 from P2 (see BENCHMARKS.md), and
+    # the true gains fit the same heel strikes worse than the fitted ones do
+    assert m["gain_fit_rms_m"] <= 0.03
+    w0 = cfg.omega0
+    _, swings = swing_data(rec, gp["lb"], gp["lc"])
+    e_true = [(truth["p1_position"] * s.x_p[-1] + truth["p2_velocity"] * s.xd_p[-1] / w0)
+              * np.exp(w0 * max(cfg.swing_duration - s.tau[-1], 0)) - s.x[-1] for s in swings]
+    assert float(np.sqrt(np.mean(np.square(e_true)))) > m["gain_fit_rms_m"]
+
+
+def _faulty_sensors() -> np.ndarray:
+    s = moore_sensors().copy()
+    s[900, L.S_LEG[0] + L.S_HIP] = np.nan      # a NaN
+    s[1500, 0] = s[1499, 0]                     # a repeated packet
+    s[2200:2500, L.S_LEG[1] + L.S_GRF] = 0.0    # a long swing
+    return s
+
+
+@pytest.mark.skipif(find_compiler() is None, reason="no C compiler (cc or gcc) on PATH")
+@pytest.mark.parametrize("stream", ["recorded", "faults"])
+def test_c_step_equals_the_python_step_over_the_replay(tmp_path, stream):
+    cfg = moore_config()
+    sens = moore_sensors() if stream == "recorded" else _faulty_sensors()
+    files = write_c(cfg, tmp_path)
+    assert {f.name for f in files} == {"exo_step.c", "exo_step.h", "exo_config.c"}
+    c = CStep(compile_shared(tmp_path)).run(sens)
+    py, _ = run_controller(ExoController(cfg), sens)
+    assert np.array_equal(np.isnan(c), np.isnan(py))
+    assert np.nanmax(np.abs(c - py)) <= 1e-9
+    assert (py[:, L.C_ACTIVE] == 1).sum() > 500
+    if stream == "faults":
+        assert np.any(py[:, L.C_LEG[0] + L.C_FAULT] != 0) and np.any(py[:, L.C_LEG[1] + L.C_FAULT] != 0)
