@@ -3,8 +3,10 @@
 Processing as in the source's evaluation of the exoskeleton controller: high-pass 25 Hz (removes
 motion artefact), full-wave rectification, low-pass 6 Hz (linear envelope), all zero-lag
 Butterworth filters of order 2; then averaging over gait cycles (time-normalized, see
-:mod:`motionid.lab.gait_events`) and, for two conditions, a point-wise Welch t-test over cycles with
-a significance mask.
+:mod:`motionid.lab.gait_events`) and, for two conditions, either a point-wise Welch t-test
+(:func:`compare_conditions`, no correction for the many points) or statistical parametric mapping
+with random field theory (:func:`compare_emg`, :mod:`motionid.lab.spm`, as the source's
+Figs. 38-39 mark significant stretches of the cycle).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from scipy import signal, stats
 
 from motionid.errors import MotionIdError
 from motionid.filters import lowpass
+from motionid.lab.gait_events import GaitCycles, GaitEvents, gait_cycles
+from motionid.lab.spm import SPMResult, spm_ttest
 
 
 def envelope(x: np.ndarray, rate_hz: float, highpass_hz: float = 25.0, lowpass_hz: float = 6.0,
@@ -113,3 +117,63 @@ def compare_conditions(cycles_a: np.ndarray, cycles_b: np.ndarray, alpha: float 
     return Comparison(mean_a=a.mean(axis=0), mean_b=b.mean(axis=0),
                       difference=b.mean(axis=0) - a.mean(axis=0), p_values=p,
                       significant=p < level, alpha=alpha, correction=correction)
+
+
+@dataclass(frozen=True)
+class MuscleComparison:
+    """One muscle, two conditions, over the normalized gait cycle.
+
+    Attributes
+    ----------
+    percent : ndarray, shape (p,)
+        0-100 % of the cycle (heel strike to heel strike).
+    mean_a, sd_a, mean_b, sd_b : ndarray
+        Envelope mean and standard deviation over cycles per condition.
+    cycles_a, cycles_b : int
+    spm : motionid.lab.spm.SPMResult
+        SPM{t} of a against b.
+    """
+
+    percent: np.ndarray
+    mean_a: np.ndarray
+    sd_a: np.ndarray
+    mean_b: np.ndarray
+    sd_b: np.ndarray
+    cycles_a: int
+    cycles_b: int
+    spm: SPMResult
+
+
+def envelope_cycles(time: np.ndarray, emg: dict[str, np.ndarray], heel_strikes: np.ndarray,
+                    points: int = 101, highpass_hz: float = 25.0, lowpass_hz: float = 6.0
+                    ) -> GaitCycles:
+    """Envelopes of raw EMG channels (:func:`envelope`) cut into gait cycles between successive
+    heel strikes [s] and resampled to ``points`` samples (0-100 %)."""
+    t = np.asarray(time, dtype=float)
+    if t.ndim != 1 or t.size < 30 or not np.all(np.diff(t) > 0):
+        raise MotionIdError("EMG time must be increasing, with at least 30 samples")
+    rate = float(1.0 / np.median(np.diff(t)))
+    env = {name: envelope(np.asarray(x, dtype=float), rate, highpass_hz, lowpass_hz)
+           for name, x in emg.items()}
+    hs = np.sort(np.asarray(heel_strikes, dtype=float))
+    events = GaitEvents(hs, np.empty(0), 0.0, 0.0)
+    return gait_cycles(t, env, events, points=points)
+
+
+def compare_emg(a: GaitCycles, b: GaitCycles, paired: bool = False, alpha: float = 0.05
+                ) -> dict[str, MuscleComparison]:
+    """Mean +- SD per condition and SPM{t} per muscle (the muscles both conditions have)."""
+    common = [m for m in a.cycles if m in b.cycles]
+    if not common:
+        raise MotionIdError(f"EMG conditions share no muscle: {sorted(a.cycles)} and "
+                            f"{sorted(b.cycles)}")
+    out = {}
+    for m in common:
+        ca, cb = a.cycles[m], b.cycles[m]
+        if paired and ca.shape[0] != cb.shape[0]:
+            n = min(ca.shape[0], cb.shape[0])
+            ca, cb = ca[:n], cb[:n]
+        out[m] = MuscleComparison(a.percent, ca.mean(axis=0), ca.std(axis=0, ddof=1),
+                                  cb.mean(axis=0), cb.std(axis=0, ddof=1), ca.shape[0],
+                                  cb.shape[0], spm_ttest(ca, cb, paired=paired, alpha=alpha))
+    return out
