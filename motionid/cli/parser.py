@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import argparse
 
-from motionid.cli import data, demo, identify, simulate, stability, study, validate
+from motionid.cli import data, demo, emg, exo, identify, simulate, stability, study, validate
 
 #: The subcommand modules, each with ``register(subparsers)``.
-COMMANDS = (demo, identify, simulate, stability, validate, data, study)
+COMMANDS = (demo, identify, simulate, stability, validate, data, study, exo, emg)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -37,7 +37,8 @@ class Replay:
         Detected minus reference event time [s], every reference event matched.
     placement : dict
         ``predicted``, ``measured`` [m] (swing ankle relative to the stance ankle at each heel
-        strike after a driven swing), ``r2``, ``bias_m``, ``rms_m``.
+        strike after a driven swing), ``r2``, ``bias_m``, ``rms_m``; ``r2_per_leg`` (R^2 within
+        each leg's strides, without the difference between the legs' mean steps).
     step_seconds : ndarray
         Wall time of every ``step`` call [s].
     log : list
@@ -58,7 +59,9 @@ class Replay:
         return {"stance_timing_median_error_s": float(np.median(te)) if te.size else None,
                 "stance_timing_max_error_s": float(te.max()) if te.size else None,
                 "matched_events": int(te.size),
-                "placement_r2": self.placement["r2"], "placement_bias_m": self.placement["bias_m"],
+                "placement_r2": self.placement["r2"],
+                "placement_r2_per_leg": self.placement["r2_per_leg"],
+                "placement_bias_m": self.placement["bias_m"],
                 "placement_rms_m": self.placement["rms_m"],
                 "placement_strides": len(self.placement["measured"]),
                 "step_seconds_python": float(np.median(self.step_seconds)),
@@ -144,12 +147,17 @@ def replay(recording: WalkingRecording, config: ExoConfig,
     return Replay(sens, cmd, events, np.asarray(errors), placement, secs, list(ctl.log))
 
 
+def _r2(measured: np.ndarray, predicted: np.ndarray) -> float:
+    return 1.0 - float(((measured - predicted) ** 2).sum()) / float(
+        ((measured - measured.mean()) ** 2).sum())
+
+
 def placement_at_heel_strikes(sensors: np.ndarray, commands: np.ndarray, config: ExoConfig
                               ) -> dict[str, Any]:
     """Target of the last driven tick of each swing against the swing ankle (relative to the
     stance ankle, forward kinematics of the sensors) at the heel-strike tick."""
     geo = [ankles(sensors, leg, config.thigh, config.shank) for leg in (0, 1)]
-    pred, meas, when = [], [], []
+    pred, meas, when, legs = [], [], [], []
     for i in (0, 1):
         o = L.C_LEG[i]
         ph, act = commands[:, o + L.C_PHASE], commands[:, o + L.C_ACTIVE]
@@ -159,10 +167,14 @@ def placement_at_heel_strikes(sensors: np.ndarray, commands: np.ndarray, config:
             pred.append(commands[k - 1, o + L.C_TARGET_X])
             meas.append(geo[i][0][k] - geo[1 - i][0][k])
             when.append(float(sensors[k, 0]))
+            legs.append(i)
     p, m = np.asarray(pred), np.asarray(meas)
     if p.size < 2:
         raise MotionIdError(f"replay: {p.size} driven swing(s) ended in a heel strike; the placement "
                             f"needs at least 2 (check the controller's faults)")
-    r2 = 1.0 - float(((m - p) ** 2).sum()) / float(((m - m.mean()) ** 2).sum())
+    r2 = _r2(m, p)
+    lg = np.asarray(legs)
+    per_leg = {LEGS[i]: _r2(m[lg == i], p[lg == i]) if np.sum(lg == i) > 2 else None for i in (0, 1)}
     return {"predicted": p.tolist(), "measured": m.tolist(), "time": when, "r2": r2,
+            "leg": [LEGS[i] for i in legs], "r2_per_leg": per_leg,
             "bias_m": float(np.mean(p - m)), "rms_m": float(np.sqrt(np.mean((p - m) ** 2)))}
