@@ -89,3 +89,41 @@ def test_emg_compare_marks_the_changed_muscle_only(tmp_path, capsys):
 def test_exo_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, needle):
     code, _, err = run(args, capsys)
     assert code == 2 and needle in err and "Traceback" not in err
+
+
+def test_emg_and_event_readers_name_the_bad_file_and_column(tmp_path):
+    from motionid.errors import MotionIdError
+    from motionid.io.emg_csv import read_emg_csv, read_gait_events, read_heel_strikes
+
+    f = tmp_path / "emg.csv"
+    f.write_text("time,rf\n0,1\n0.001,x\n")
+    with pytest.raises(MotionIdError, match="emg.csv: line 3 holds a non-numeric value"):
+        read_emg_csv(f)
+    f.write_text("t,rf\n0,1\n0.001,2\n")
+    with pytest.raises(MotionIdError, match="emg.csv: no time column"):
+        read_emg_csv(f)
+    ev = tmp_path / "ev.csv"
+    ev.write_text("rhs\n1.0\n2.1\n")
+    with pytest.raises(MotionIdError, match="ev.csv: column rhs holds 2 heel strikes"):
+        read_heel_strikes(ev)
+    with pytest.raises(MotionIdError, match="ev.csv: no rto column"):
+        read_gait_events(ev)
+    assert read_gait_events(MOORE_EVENTS)["left"].heel_strikes.size == 15
+
+
+def test_personalise_and_replay_refuse_walks_they_cannot_use(tmp_path):
+    from motionid.errors import MotionIdError
+    from motionid.exo.personalise import personalise
+    from motionid.exo.sensors import sensor_matrix
+    from motionid.io.walking_csv import read_walking_csv
+
+    rec = read_walking_csv(MOORE)
+    with pytest.raises(MotionIdError, match="complete swing"):
+        personalise(rec.window(6.0, 7.0), 0.45, 0.45, 0.97)
+    lines = MOORE.read_text().splitlines()
+    header = lines[1].split(",")
+    keep = [i for i, h in enumerate(header) if not h.endswith("_grf_y")]
+    no_grf = tmp_path / "no_grf.csv"
+    no_grf.write_text("\n".join(",".join(ln.split(",")[i] for i in keep) for ln in lines[1:]))
+    with pytest.raises(MotionIdError, match="no vertical ground reaction force"):
+        sensor_matrix(read_walking_csv(no_grf))
