@@ -92,6 +92,7 @@ class ExoController:
         self.config = config
         self.out = np.zeros(L.N_COMMANDS)
         self.log: list[tuple[float, str, int]] = []
+        self._sensors: Sequence[float] = ()
         c = config
         self._omega0 = c.omega0
         self._px, self._py = c.path_x, c.path_y
