@@ -127,3 +127,16 @@ def test_personalise_and_replay_refuse_walks_they_cannot_use(tmp_path):
     no_grf.write_text("\n".join(",".join(ln.split(",")[i] for i in keep) for ln in lines[1:]))
     with pytest.raises(MotionIdError, match="no vertical ground reaction force"):
         sensor_matrix(read_walking_csv(no_grf))
+
+
+def test_exo_personalise_reads_a_moore_data_file_beside_its_events(tmp_path, capsys):
+    from exo_fixtures import DATA
+
+    exo = tmp_path / "EXO.json"
+    code, out, _ = run(["exo", "personalise", str(DATA / "moore2013_s15_UnpertPre_4-8s_data.csv"),
+                        "--mass", "79.4", "--height", "1.832", "--tied", "--output", str(exo)],
+                       capsys)
+    assert code == 0
+    cfg = json.loads(exo.read_text())
+    assert cfg["p1"] == cfg["p2"] and cfg["meta"]["personalisation"]["gains_tied"]
+    assert cfg["meta"]["personalisation"]["peer_regression"]["state"] == "centre of mass (markers)"

@@ -131,3 +131,26 @@ def test_c_step_equals_the_python_step_over_the_replay(tmp_path, stream):
     assert (py[:, L.C_ACTIVE] == 1).sum() > 500
     if stream == "faults":
         assert np.any(py[:, L.C_LEG[0] + L.C_FAULT] != 0) and np.any(py[:, L.C_LEG[1] + L.C_FAULT] != 0)
+
+
+def test_steady_swing_filter_and_the_tied_gain():
+    from dataclasses import replace
+
+    from motionid.exo.personalise import fit_gains, regular_swings
+
+    b = moore_body()
+    _, swings = swing_data(moore_recording(), b["lb"], b["lc"])
+    assert len(regular_swings(swings)) == len(swings)  # 20 s of steady walking
+    bad = list(swings)
+    xd = bad[5].xd_p.copy()
+    xd[-1] = 5.0  # a motion-capture gap at heel strike
+    bad[5] = replace(bad[5], xd_p=xd)
+    short = replace(bad[9], tau=bad[9].tau * 0.5)  # a step while the belt starts
+    bad[9] = short
+    kept = regular_swings(bad)
+    assert len(kept) == len(swings) - 2 and bad[5] not in kept and short not in kept
+    cfg = moore_config()
+    p1, p2, rms_free = fit_gains(swings, cfg.omega0, cfg.swing_duration)
+    g1, g2, rms_tied = fit_gains(swings, cfg.omega0, cfg.swing_duration, tied=True)
+    assert (p1, p2) == pytest.approx((cfg.p1, cfg.p2))
+    assert g1 == g2 and rms_tied >= rms_free

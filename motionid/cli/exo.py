@@ -28,6 +28,29 @@ def _body(args, config=None):
     return GaitParameters.default(), None
 
 
+def _read_walk(path: str, mass: float | None):
+    """The walk, its marker columns for the peer regression (or None) and its gait events (or
+    None): the walking CSV layout, or a Moore et al. (2015) ``X_data.csv`` with its
+    ``X__event.csv``."""
+    import numpy as np
+
+    from motionid.exo.personalise import MARKER_COLUMNS
+    from motionid.io.emg_csv import read_gait_events
+    from motionid.io.moore_walking import events_path, is_moore_walking, read_moore_walking
+    from motionid.io.walking_csv import read_extra_columns, read_walking_csv
+
+    if not is_moore_walking(path):
+        return read_walking_csv(path), read_extra_columns(path, MARKER_COLUMNS), None
+    rec = read_moore_walking(path, mass=mass)
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    markers = None
+    cols = {"com_x": "COM_x", "right_foot_x": "RightFoot_x", "left_foot_x": "LeftFoot_x"}
+    if all(c in (data.dtype.names or ()) for c in cols.values()):
+        first = int(np.argmin(np.abs(data["time"] - rec.time[0])))
+        markers = {k: data[v][first:first + rec.time.size] for k, v in cols.items()}
+    return rec, markers, read_gait_events(events_path(path))
+
+
 def _order(text: str) -> int | None:
     if text == "cv":
         return None
@@ -40,13 +63,12 @@ def _order(text: str) -> int | None:
 
 def cmd_personalise(args: argparse.Namespace) -> int:
     from motionid.exo.config import save_config
-    from motionid.exo.personalise import MARKER_COLUMNS, personalise
-    from motionid.io.walking_csv import read_extra_columns, read_walking_csv
+    from motionid.exo.personalise import personalise
 
-    rec = read_walking_csv(args.walk)
+    rec, markers, _ = _read_walk(args.walk, args.mass)
     gp, body = _body(args)
     cfg = personalise(rec, gp["lb"], gp["lc"], gp.leg_length, orders=tuple(args.orders),
-                      markers=read_extra_columns(args.walk, MARKER_COLUMNS), window=args.window)
+                      markers=markers, window=args.window, tied=args.tied)
     meta = dict(cfg.meta)
     meta["personalisation"] = dict(meta["personalisation"])
     if body is not None:
@@ -67,11 +89,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from motionid.exo.replay import replay
     from motionid.exo.swing_sim import simulate_swings
     from motionid.io.emg_csv import read_gait_events
-    from motionid.io.walking_csv import read_walking_csv
 
     cfg = load_config(args.controller)
-    rec = read_walking_csv(args.walk)
-    events = read_gait_events(args.events) if args.events else None
+    rec, _, events = _read_walk(args.walk, args.mass)
+    if args.events:
+        events = read_gait_events(args.events)
     gp, _ = _body(args, cfg)
     r = replay(rec, cfg, events)
     sim = simulate_swings(r.sensors, cfg, gp)
@@ -116,7 +138,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = es.add_parser("personalise", help="fit the controller to a wearer's walking",
                       description="Fits P1, P2, the swing-path polynomials, the swing duration "
                       "and the landing height to a walking CSV (motionid walking layout).")
-    p.add_argument("walk", help="walking CSV (angles, stance or GRF; optional com_x, *_foot_x)")
+    p.add_argument("walk", help="walking CSV (angles, stance or GRF; optional com_x, *_foot_x), "
+                   "or a Moore et al. X_data.csv beside its X__event.csv")
     p.add_argument("--output", required=True, help="controller JSON to write")
     p.add_argument("--mass", type=float, help="body mass [kg] (with --height; default 75)")
     p.add_argument("--height", type=float, help="body height [m] (default 1.8)")
@@ -124,16 +147,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="swing-path orders, an integer or 'cv' each [3 5]")
     p.add_argument("--window", type=float, default=0.0,
                    help="fraction of each swing before heel strike in the gain fit [0]")
+    p.add_argument("--tied", action="store_true",
+                   help="one gain P1 = P2, as the source set its wearers' gains")
     p.set_defaults(func=cmd_personalise)
     r = es.add_parser("replay", help="run a walking recording through the controller",
                       description="Sensors from the data at the control rate: stance/swing timing "
                       "against the gait events, predicted against measured foot placement, a "
                       "swing-leg simulation driven by the controller, and the step time.")
-    r.add_argument("walk", help="walking CSV with vertical forces right_grf_y, left_grf_y")
+    r.add_argument("walk", help="walking CSV with vertical forces right_grf_y, left_grf_y, or a "
+                   "Moore et al. X_data.csv beside its X__event.csv")
     r.add_argument("--controller", required=True, help="controller JSON (exo personalise)")
     r.add_argument("--output", required=True, help="result JSON to write")
     r.add_argument("--plot", help="figure PNG to write")
-    r.add_argument("--events", help="gait events CSV (lhs, lto, rhs, rto) [the walk's stance]")
+    r.add_argument("--events", help="gait events CSV (lhs, lto, rhs, rto) [a Moore file's own, "
+                   "else the walk's stance]")
     r.add_argument("--mass", type=float, help="body mass [kg] for the swing-leg inertia")
     r.add_argument("--height", type=float, help="body height [m]")
     r.set_defaults(func=cmd_replay)

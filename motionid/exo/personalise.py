@@ -6,7 +6,9 @@ From the recorded stance/swing timing (the file's gait events) and the hip and k
   both legs) from toe off to heel strike; one normalized polynomial per axis fitted to all
   swings by :func:`motionid.swing_path.fit_swing_path` (orders 3 and 5 as in the source's
   eqs. 7-10, or chosen by cross-validation).
-- **Swing duration** ``T``: the shortest recorded swing, so that the planned path has ended
+- **Steady swings only** (:func:`regular_swings`): steps while the belt starts or stops, or
+  around a missed event, would dominate the least squares below.
+- **Swing duration** ``T``: the shortest steady swing, so that the planned path has ended
   (the foot is at its target) before the heel strikes in every stride (with the median, half
   the strides land before the path ends, short of the target); **landing height**: the median height
   of the swing ankle above the stance ankle at heel strike.
@@ -79,8 +81,26 @@ def swing_data(recording: WalkingRecording, thigh: float, shank: float,
     return sens, out
 
 
-def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: float = 0.0
-              ) -> tuple[float, float, float]:
+def regular_swings(swings: list[SwingData], duration_band: tuple[float, float] = (0.75, 1.33),
+                   mads: float = 5.0) -> list[SwingData]:
+    """The swings of steady walking: duration within ``duration_band`` times the median, and
+    landing, pelvis position and pelvis velocity at heel strike each within ``mads`` scaled
+    median absolute deviations of their medians (steps while the belt starts or stops, around
+    a missed event or a motion-capture gap are left out: one of them dominates a least-squares
+    fit)."""
+    dur = np.array([s.tau[-1] for s in swings])
+    md = np.median(dur)
+    ok = (dur >= duration_band[0] * md) & (dur <= duration_band[1] * md)
+    for v in (np.array([s.x[-1] for s in swings]), np.array([s.x_p[-1] for s in swings]),
+              np.array([s.xd_p[-1] for s in swings])):
+        med = np.median(v)
+        mad = 1.4826 * np.median(np.abs(v - med))
+        ok &= np.abs(v - med) <= mads * max(mad, 1e-3)
+    return [s for s, k in zip(swings, ok, strict=True) if k]
+
+
+def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: float = 0.0,
+              tied: bool = False) -> tuple[float, float, float]:
     """Least-squares ``P1, P2`` of the controller's projected target against the landing.
 
     Parameters
@@ -93,6 +113,9 @@ def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: f
     window : float
         Use the samples of the last ``window`` fraction of each swing (0: the heel-strike sample
         alone, the default; 1: the whole swing).
+    tied : bool
+        One gain ``P1 = P2`` (on the capture point ``x_p + x_p'/omega0``), as the source set
+        its wearers' gains (default False: both free).
 
     Returns
     -------
@@ -109,7 +132,12 @@ def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: f
         rows.append(np.column_stack([s.x_p[m] * grow, s.xd_p[m] / omega0 * grow]))
         rhs.append(np.full(int(m.sum()), s.x[-1]))
     a, b = np.vstack(rows), np.concatenate(rhs)
-    p, *_ = np.linalg.lstsq(a, b, rcond=None)
+    if tied:
+        cp = a.sum(axis=1)
+        g = float(cp @ b / (cp @ cp))
+        p = np.array([g, g])
+    else:
+        p, *_ = np.linalg.lstsq(a, b, rcond=None)
     res = b - a @ p
     return float(p[0]), float(p[1]), float(np.sqrt(np.mean(res**2)))
 
@@ -121,6 +149,10 @@ def peer_regression(swings: list[SwingData], omega0: float, duration: float,
     xs, vs, land = [], [], []
     com_v = None
     if markers is not None:
+        if any(np.asarray(v).shape != np.asarray(time).shape for v in markers.values()):
+            raise MotionIdError(f"peer regression: marker columns must have one value per sample "
+                                f"({np.asarray(time).size}), got "
+                                f"{ {k: np.asarray(v).size for k, v in markers.items()} }")
         com_v = np.gradient(markers["com_x"], time)
     for s in swings:
         g = s.segment
@@ -150,7 +182,8 @@ def peer_regression(swings: list[SwingData], omega0: float, duration: float,
 def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_length: float,
                 base: ExoConfig | None = None, orders: tuple[int | None, int | None] = (3, 5),
                 markers: dict[str, np.ndarray] | None = None,
-                lowpass_hz: float | None = 10.0, window: float = 0.0) -> ExoConfig:
+                lowpass_hz: float | None = 10.0, window: float = 0.0,
+                tied: bool = False) -> ExoConfig:
     """Fit P1, P2, the swing paths, the swing duration and the landing height to a walk.
 
     Parameters
@@ -171,6 +204,8 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
     window : float
         Fraction of each swing, counted back from heel strike, whose samples enter the gain fit
         (:func:`fit_gains`; default 0, the heel-strike state alone).
+    tied : bool
+        Fit one gain ``P1 = P2`` (default False).
 
     Returns
     -------
@@ -180,7 +215,11 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
     """
     base = base or ExoConfig()
     cfg = base.replace(thigh=thigh, shank=shank, leg_length=leg_length)
-    sens, swings = swing_data(recording, thigh, shank, lowpass_hz)
+    sens, found = swing_data(recording, thigh, shank, lowpass_hz)
+    swings = regular_swings(found)
+    if len(swings) < 3:
+        raise MotionIdError(f"{recording.label()}: {len(swings)} of {len(found)} swings are steady "
+                            f"walking (duration and landing near the median); need at least 3")
     w0 = cfg.omega0
     duration = float(np.min([s.tau[-1] for s in swings]))
     land_y = float(np.median([s.y[-1] for s in swings]))
@@ -189,15 +228,18 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         paths = [(s.tau, getattr(s, axis)) for s in swings]
         fits.append(fit_swing_path(paths, order=order) if order is not None
                     else fit_swing_path(paths, folds=min(5, len(paths))))
-    p1, p2, rms_fit = fit_gains(swings, w0, duration, window)
+    p1, p2, rms_fit = fit_gains(swings, w0, duration, window, tied)
     pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0)
                      * np.exp(w0 * max(duration - s.tau[-1], 0.0)) for s in swings])
     meas = np.array([s.x[-1] for s in swings])
     r2_hs = 1.0 - float(((meas - pred) ** 2).sum()) / float(((meas - meas.mean()) ** 2).sum())
+    if markers is not None:
+        markers = {k: np.asarray(v)[:sens.shape[0]] for k, v in markers.items()}
     peer = peer_regression(swings, w0, duration, markers, recording.time[:sens.shape[0]]
                            if markers is not None else None)
     meta = {"personalisation": {
-        "source": recording.label(), "swings": len(swings), "gain_fit_rms_m": rms_fit, "gain_window": window,
+        "source": recording.label(), "swings": len(swings), "swings_left_out": len(found) - len(swings),
+        "gain_fit_rms_m": rms_fit, "gain_window": window, "gains_tied": tied,
         "placement_r2_heel_strike": r2_hs, "path_orders": [fits[0].order, fits[1].order],
         "path_rms_m": [fits[0].rms[fits[0].order], fits[1].rms[fits[1].order]],
         "swing_durations_s": [float(s.tau[-1]) for s in swings], "peer_regression": peer}}
