@@ -39,6 +39,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--output", default="benchmarks/exo_step.json")
+    ap.add_argument("--personalise-on", nargs="*", default=[],
+                    help="also personalise on these walks (walking CSV or Moore X_data.csv) and "
+                    "replay the bundled excerpt with each (out of sample)")
     ap.add_argument("--torque-limits", type=float, nargs="*", default=[60.0, 100.0, 150.0, 250.0],
                     help="swing-leg simulation also with these torque limits [N m]")
     args = ap.parse_args()
@@ -93,6 +96,36 @@ def main() -> None:
               f"{sweep[-1]['max_m'] * 100:.2f} cm, {sweep[-1]['within_2cm']}/{sweep[-1]['strides']} "
               f"within 2 cm, knee saturated {sat:.0%} of driven ticks")
     out["torque_limit_sweep"] = sweep
+    cross = []
+    for other in args.personalise_on:
+        from motionid.cli.exo import _read_walk
+
+        orec, omarkers, _ = _read_walk(other, MASS)
+        for tied in (False, True):
+            oc = personalise(orec, gp["lb"], gp["lc"], gp.leg_length, markers=omarkers, tied=tied)
+            orep = replay(rec, oc, read_gait_events(EVENTS))
+            osim = simulate_swings(orep.sensors, oc, gp)
+            m = oc.meta["personalisation"]
+            cross.append({"personalised_on": str(other), "tied": tied, "p1": oc.p1, "p2": oc.p2,
+                          "swing_duration_s": oc.swing_duration, "swings": m["swings"],
+                          "swings_left_out": m["swings_left_out"],
+                          "in_sample_placement_r2": m["placement_r2_heel_strike"],
+                          "in_sample_rms_m": m["gain_fit_rms_m"],
+                          "peer_r2": m["peer_regression"]["r2"],
+                          "excerpt_placement_r2": orep.placement["r2"],
+                          "excerpt_bias_m": orep.placement["bias_m"],
+                          "excerpt_rms_m": orep.placement["rms_m"],
+                          "landing_median_m": float(np.median(osim.landing_error)),
+                          "landing_max_m": float(osim.landing_error.max()),
+                          "within_2cm": int((osim.landing_error <= 0.02).sum())})
+            c = cross[-1]
+            print(f"personalised on {Path(other).name} ({'tied' if tied else 'free'}): P1 {c['p1']:.3f} "
+                  f"P2 {c['p2']:.3f}, {c['swings']} swings (+{c['swings_left_out']} left out), "
+                  f"in-sample R^2 {c['in_sample_placement_r2']:.3f}; on the excerpt R^2 "
+                  f"{c['excerpt_placement_r2']:.3f}, bias {c['excerpt_bias_m'] * 100:+.1f} cm, RMS "
+                  f"{c['excerpt_rms_m'] * 100:.1f} cm, landing median {c['landing_median_m'] * 100:.2f}"
+                  f" cm, {c['within_2cm']}/{osim.landing_error.size} within 2 cm")
+    out["cross"] = cross
     Path(args.output).write_text(json.dumps(out, indent=1))
     e = sim.landing_error
     print(f"ticks {out['ticks']}; Python step median {out['python_step_s_median'] * 1e6:.1f} us "
