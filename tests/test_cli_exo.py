@@ -140,3 +140,18 @@ def test_exo_personalise_reads_a_moore_data_file_beside_its_events(tmp_path, cap
     cfg = json.loads(exo.read_text())
     assert cfg["p1"] == cfg["p2"] and cfg["meta"]["personalisation"]["gains_tied"]
     assert cfg["meta"]["personalisation"]["peer_regression"]["state"] == "centre of mass (markers)"
+
+
+def test_exo_figures_leave_the_backend_and_pyplot_alone():
+    import subprocess
+    import sys
+
+    code = """
+import matplotlib, sys
+matplotlib.use("svg")
+import motionid.report.exo_figures, motionid.exo.replay, motionid.lab.emg
+assert matplotlib.get_backend() == "svg", matplotlib.get_backend()
+assert "matplotlib.pyplot" not in sys.modules
+"""
+    run_ = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run_.returncode == 0, run_.stderr

@@ -5,13 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from motionid.exo import layout as L  # noqa: E402
+from motionid.exo import layout as L
+from motionid.report.figure import save_figure, subplots
 
 DEG = 180.0 / np.pi
 
@@ -29,7 +26,7 @@ def plot_replay(replay: Any, sim: Any, path: str | Path, seconds: float = 4.0) -
     seconds : float
         Length of the time panels [s] (4).
     """
-    fig, ax = plt.subplots(2, 2, figsize=(12, 7.5))
+    fig, ax = subplots(2, 2, figsize=(12, 7.5))
     s, c = replay.sensors, replay.commands
     t = s[:, 0]
     m = t <= t[0] + seconds
@@ -77,12 +74,7 @@ def plot_replay(replay: Any, sim: Any, path: str | Path, seconds: float = 4.0) -
     a.set_ylabel("landing error [cm]")
     a.set_title(f"landing error: median {np.median(e):.1f} cm, {np.sum(e <= 2)}/{e.size} "
                 f"within 2 cm")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_emg_comparison(results: dict[str, Any], path: str | Path,
@@ -100,8 +92,8 @@ def plot_emg_comparison(results: dict[str, Any], path: str | Path,
         Names of the two conditions.
     """
     n = len(results)
-    fig, ax = plt.subplots(2, n, figsize=(3.6 * n, 5.5), squeeze=False,
-                           gridspec_kw={"height_ratios": [2.2, 1]})
+    fig, ax = subplots(2, n, figsize=(3.6 * n, 5.5), squeeze=False,
+                       gridspec_kw={"height_ratios": [2.2, 1]})
     for j, (name, r) in enumerate(results.items()):
         a = ax[0, j]
         for mean, sd, col, lab in ((r.mean_a, r.sd_a, "C3", labels[0]),
@@ -123,9 +115,4 @@ def plot_emg_comparison(results: dict[str, Any], path: str | Path,
             b.axhline(u, color="C3", ls="--", lw=0.8)
         b.set_xlabel("gait cycle [%]")
         b.set_ylabel("SPM{t}")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
