@@ -30,6 +30,7 @@ VARIANTS = {
     "no_motion": {"motion": 0.0},
     "torque_x0.01": {"torque": DEFAULT_WEIGHTS["torque"] * 0.01},
     "no_impedance": {"impedance": 0.0},
+    "tracking_only": {"motion": 0.0, "torque": 1e-10, "impedance": 0.0},
 }
 
 
