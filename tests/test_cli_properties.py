@@ -33,12 +33,16 @@ def _text(header: list[str], rows: list[list[str]]) -> str:
     return ",".join(header) + "\n" + "\n".join(",".join(r) for r in rows) + "\n"
 
 
+KINDS = ("cell", "drop", "time", "few", "bytes", "header", "empty")
+
+
 @st.composite
-def bad_recordings(draw) -> bytes:
-    """The bytes of a recording CSV that no reader may accept."""
+def bad_recordings(draw, kinds: tuple[str, ...] = KINDS) -> bytes:
+    """The bytes of a recording CSV that no recording reader may accept (``drop``: a required
+    column missing, which ``inspect``, describing any well-formed table, may list)."""
     n = draw(st.integers(10, 60))
     header, rows = list(COLUMNS), _rows(n)
-    kind = draw(st.sampled_from(["cell", "drop", "time", "few", "bytes", "header", "empty"]))
+    kind = draw(st.sampled_from(kinds))
     if kind == "cell":
         i, j = draw(st.integers(0, n - 1)), draw(st.integers(0, 3))
         rows[i][j] = draw(st.sampled_from(["abc", "", "?", "1..2", "--3", "0x1G", "nan"]))
@@ -102,8 +106,10 @@ def _good(folder: Path) -> Path:
 
 
 @SETTINGS
-@given(content=bad_recordings(), command=st.sampled_from(["identify", "inspect"]))
-def test_a_bad_recording_is_refused_in_one_line(content, command):
+@given(command=st.sampled_from(["identify", "inspect"]), data=st.data())
+def test_a_bad_recording_is_refused_in_one_line(command, data):
+    kinds = KINDS if command == "identify" else tuple(k for k in KINDS if k != "drop")
+    content = data.draw(bad_recordings(kinds))
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         rec = folder / "rec.csv"
