@@ -37,7 +37,7 @@ from motionid.controllers.impedance import ImpedanceController
 from motionid.core.bounds import resolve_bounds
 from motionid.core.families import register_family
 from motionid.errors import MotionIdError
-from motionid.plants.gait import NQ, GaitPlant
+from motionid.plants.gait import GaitPlant
 from motionid.walking.gait_cycle import (
     CycleNodes,
     ReferenceCycle,
@@ -46,7 +46,7 @@ from motionid.walking.gait_cycle import (
     event_window,
     leg_events,
 )
-from motionid.walking.problem import NODE_SPACING, GaitGrid, r_squared
+from motionid.walking.problem import NODE_SPACING, GaitGrid
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
 
 #: The source's Table VIII; ``effort`` and ``acceleration`` (not the source's) are the
@@ -201,13 +201,6 @@ class ImpedanceProblem(GaitGrid):
             traj["phase"] = (self.cycles.phase(ctrl.phases) + 1).tolist()
             out["trajectory"] = traj
         return out
-
-    def result_fields(self, best: Any) -> dict[str, Any]:
-        """``r2`` and ``r2_per_angle`` of the best start (None without one)."""
-        if best is None:
-            return {"r2": None, "r2_per_angle": None}
-        r2, per = r_squared(best.states[0][:, 2:NQ], self.measured)
-        return {"r2": r2, "r2_per_angle": per}
 
 
 register_family(ImpedanceProblem, "motionid.walking.impedance_nlp:transcribe_impedance")

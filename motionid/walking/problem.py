@@ -76,6 +76,13 @@ class GaitGrid:
         states of shape ``(1, N, >= 18)``."""
         return np.asarray(nodes)[:, :, 2:NQ] - self.measured[None, :, :]
 
+    def result_fields(self, best: Any) -> dict[str, Any]:
+        """``r2`` and ``r2_per_angle`` of the best start's tracked angles (None without one)."""
+        if best is None:
+            return {"r2": None, "r2_per_angle": None}
+        r2, per = r_squared(best.states[0][:, 2:NQ], self.measured)
+        return {"r2": r2, "r2_per_angle": per}
+
 
 @dataclass(frozen=True)
 class WalkingProblem(GaitGrid):
@@ -205,13 +212,6 @@ class WalkingProblem(GaitGrid):
             nodes = np.column_stack([best.states[0], tau, refs])[None]
             out["trajectory"] = self.trajectory_record(nodes, torques=tau)
         return out
-
-    def result_fields(self, best: Any) -> dict[str, Any]:
-        """``r2`` and ``r2_per_angle`` of the best start's tracked angles (None without one)."""
-        if best is None:
-            return {"r2": None, "r2_per_angle": None}
-        r2, per = r_squared(best.states[0][:, 2:NQ], self.measured)
-        return {"r2": r2, "r2_per_angle": per}
 
 
 register_family(WalkingProblem, "motionid.walking.transcription:transcribe_walking")
