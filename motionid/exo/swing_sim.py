@@ -165,6 +165,70 @@ class SwingSimulation:
                 "target_shortfall_m": self.target_shortfall.tolist()}
 
 
+def _hip_accelerations(sensors: np.ndarray, config: ExoConfig, lowpass_hz: float
+                       ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per stance leg, the hip's acceleration (x, y) [m/s^2] relative to that leg's ankle,
+    from the low-passed recorded kinematics."""
+    t = sensors[:, 0]
+    rate = 1.0 / float(np.median(np.diff(t)))
+    out = []
+    for stance in (0, 1):
+        x, y, _, _ = ankles(sensors, stance, config.thigh, config.shank)
+        x, y = lowpass(-x, rate, lowpass_hz), lowpass(-y, rate, lowpass_hz)
+        out.append((np.gradient(np.gradient(x, t), t), np.gradient(np.gradient(y, t), t)))
+    return out
+
+
+def _swing_ankle(row: list[float], leg: int, config: ExoConfig) -> tuple[float, float]:
+    """Leg ``leg``'s ankle relative to the other leg's ankle [m] for one sensor row."""
+    r = np.array([row])
+    sx, sy, _, _ = ankles(r, leg, config.thigh, config.shank)
+    tx, ty, _, _ = ankles(r, 1 - leg, config.thigh, config.shank)
+    return float(sx[0] - tx[0]), float(sy[0] - ty[0])
+
+
+def _with_simulated_legs(row: list[float], state: list[np.ndarray | None]) -> list[float]:
+    """The sensor row with each simulated swing leg's hip and knee (angles and rates) in place
+    of the recorded ones; ``state`` per leg: thigh and shank absolute angles and rates."""
+    trunk, trunk_rate = row[L.S_TRUNK], row[L.S_TRUNK_RATE]
+    for i in (0, 1):
+        if state[i] is not None:
+            p1, p2, w1, w2 = state[i]
+            o = L.S_LEG[i]
+            row[o + L.S_HIP] = p1 - trunk
+            row[o + L.S_HIP_RATE] = w1 - trunk_rate
+            row[o + L.S_KNEE] = p1 - p2
+            row[o + L.S_KNEE_RATE] = w1 - w2
+    return row
+
+
+def _recorded_leg(row: list[float], leg: int) -> np.ndarray:
+    """The leg's absolute thigh and shank angles and rates in a sensor row (a swing's start)."""
+    so = L.S_LEG[leg]
+    trunk, trunk_rate = row[L.S_TRUNK], row[L.S_TRUNK_RATE]
+    ph = trunk + row[so + L.S_HIP]
+    return np.array([ph, ph - row[so + L.S_KNEE], trunk_rate + row[so + L.S_HIP_RATE],
+                     trunk_rate + row[so + L.S_HIP_RATE] - row[so + L.S_KNEE_RATE]])
+
+
+def _advance(s: np.ndarray, out: list[float], leg: int, hip_acc: tuple[np.ndarray, np.ndarray],
+             k: int, h: float, substeps: int, g: float, leg_i: LegInertia) -> np.ndarray:
+    """The swing leg's state one tick on: RK4 substeps of ``h`` [s] under the commanded
+    torques, the hip acceleration interpolated within the tick."""
+    ax_, ay_ = hip_acc
+    th, tk = out[L.C_LEG[leg] + L.C_HIP_TORQUE], out[L.C_LEG[leg] + L.C_KNEE_TORQUE]
+    for j in range(substeps):
+        f = (j + 0.5) / substeps
+        a_x = ax_[k] + f * (ax_[k + 1] - ax_[k])
+        a_y = ay_[k] + f * (ay_[k + 1] - ay_[k])
+        k1 = _rhs(s, th, tk, a_x, a_y, g, leg_i)
+        k2 = _rhs(s + h / 2 * k1, th, tk, a_x, a_y, g, leg_i)
+        k3 = _rhs(s + h / 2 * k2, th, tk, a_x, a_y, g, leg_i)
+        k4 = _rhs(s + h * k3, th, tk, a_x, a_y, g, leg_i)
+        s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return s
+
+
 def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters,
                     substeps: int = 5, accel_lowpass_hz: float = 8.0,
                     device: DeviceInertia | None = None) -> SwingSimulation:
@@ -193,12 +257,7 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     leg_i = LegInertia.from_parameters(body, config.thigh, config.shank, device)
     g = body["g"]
     t = sensors[:, 0]
-    dt_tick = float(np.median(np.diff(t)))
-    hip_acc = []
-    for stance in (0, 1):  # hip acceleration when this leg stands
-        x, y, _, _ = ankles(sensors, stance, config.thigh, config.shank)
-        x, y = lowpass(-x, 1.0 / dt_tick, accel_lowpass_hz), lowpass(-y, 1.0 / dt_tick, accel_lowpass_hz)
-        hip_acc.append((np.gradient(np.gradient(x, t), t), np.gradient(np.gradient(y, t), t)))
+    hip_acc = _hip_accelerations(sensors, config, accel_lowpass_hz)
     ctl = ExoController(config)
     cmds = np.empty((t.size, L.N_COMMANDS))
     seen = np.empty_like(sensors)
@@ -212,16 +271,7 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     prev_phase = [None, None]
     last_target = [(math.nan, math.nan), (math.nan, math.nan)]
     for k in range(t.size):
-        row = sensors[k].tolist()
-        trunk, trunk_rate = row[L.S_TRUNK], row[L.S_TRUNK_RATE]
-        for i in (0, 1):
-            if state[i] is not None:
-                p1, p2, w1, w2 = state[i]
-                o = L.S_LEG[i]
-                row[o + L.S_HIP] = p1 - trunk
-                row[o + L.S_HIP_RATE] = w1 - trunk_rate
-                row[o + L.S_KNEE] = p1 - p2
-                row[o + L.S_KNEE_RATE] = w1 - w2
+        row = _with_simulated_legs(sensors[k].tolist(), state)
         out = ctl.step(row)
         cmds[k] = out
         seen[k] = row
@@ -229,16 +279,12 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
             o, so = L.C_LEG[i], L.S_LEG[i]
             phase = out[o + L.C_PHASE]
             if prev_phase[i] == 1.0 and phase == 0.0:  # toe off: start from the recording
-                ph = trunk + row[so + L.S_HIP]
-                state[i] = np.array([ph, ph - row[so + L.S_KNEE], trunk_rate + row[so + L.S_HIP_RATE],
-                                     trunk_rate + row[so + L.S_HIP_RATE] - row[so + L.S_KNEE_RATE]])
+                state[i] = _recorded_leg(row, i)
                 driven_ticks[i] = swing_ticks[i] = 0
                 last_target[i] = (math.nan, math.nan)
             elif prev_phase[i] == 0.0 and phase == 1.0 and state[i] is not None:  # heel strike
-                sx, sy, _, _ = ankles(np.array([row]), i, config.thigh, config.shank)
-                tx, ty, _, _ = ankles(np.array([row]), 1 - i, config.thigh, config.shank)
-                dx = float(sx[0] - tx[0]) - last_target[i][0]
-                dy = float(sy[0] - ty[0]) - last_target[i][1]
+                lx, ly = _swing_ankle(row, i, config)
+                dx, dy = lx - last_target[i][0], ly - last_target[i][1]
                 errs.append(math.hypot(dx, dy))
                 short.append(last_short[i])
                 ex.append(dx)
@@ -252,32 +298,17 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
             if driven_last[i]:  # where the references send the ankle (stance ankle frame)
                 r = list(row)
                 r[so + L.S_HIP], r[so + L.S_KNEE] = out[o + L.C_HIP_REF], out[o + L.C_KNEE_REF]
-                rx, ry, _, _ = ankles(np.array([r]), i, config.thigh, config.shank)
-                ax_, ay_, _, _ = ankles(np.array([r]), 1 - i, config.thigh, config.shank)
-                last_target[i] = (float(rx[0] - ax_[0]), float(ry[0] - ay_[0]))
+                last_target[i] = _swing_ankle(r, i, config)
                 last_short[i] = math.hypot(last_target[i][0] - out[o + L.C_TARGET_X],
                                            last_target[i][1] - out[o + L.C_TARGET_Y])
                 driven_ticks[i] += 1
             if state[i] is not None:
                 swing_ticks[i] += 1
         if k + 1 < t.size:
-            h = (t[k + 1] - t[k]) / substeps if k + 1 < t.size else dt_tick / substeps
+            h = (t[k + 1] - t[k]) / substeps
             for i in (0, 1):
-                if state[i] is None:
-                    continue
-                ax_, ay_ = hip_acc[1 - i]
-                th, tk = out[L.C_LEG[i] + L.C_HIP_TORQUE], out[L.C_LEG[i] + L.C_KNEE_TORQUE]
-                s = state[i]
-                for j in range(substeps):
-                    f = (j + 0.5) / substeps
-                    a_x = ax_[k] + f * (ax_[k + 1] - ax_[k])
-                    a_y = ay_[k] + f * (ay_[k + 1] - ay_[k])
-                    k1 = _rhs(s, th, tk, a_x, a_y, g, leg_i)
-                    k2 = _rhs(s + h / 2 * k1, th, tk, a_x, a_y, g, leg_i)
-                    k3 = _rhs(s + h / 2 * k2, th, tk, a_x, a_y, g, leg_i)
-                    k4 = _rhs(s + h * k3, th, tk, a_x, a_y, g, leg_i)
-                    s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                state[i] = s
+                if state[i] is not None:
+                    state[i] = _advance(state[i], out, i, hip_acc[1 - i], k, h, substeps, g, leg_i)
     keep = ~np.asarray(passive, dtype=bool)
     if not keep.any():
         raise MotionIdError("swing simulation: no driven swing ended in a heel strike")
