@@ -88,6 +88,41 @@ def changed_problems(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
     return [p["id"] for p in old.get("problems", []) if keys.get(p["id"], p["key"]) != p["key"]]
 
 
+def _write_plan(spec: StudySpec, problems: list, store: ResultStore, replace: bool) -> dict:
+    """Write the study's plan to ``study.json``, refusing (unless ``replace``) an output that
+    holds another version of the study; returns the plan."""
+    plan = plan_document(spec, problems)
+    old = store.read_json("study.json")
+    changed = changed_problems(old, plan) if old is not None and not replace else []
+    if changed:
+        raise MotionIdError(
+            f"{store.root} holds results of another version of this study ({len(changed)} "
+            f"problem(s) changed, e.g. {changed[0]}); give another output folder, or "
+            "--replace to redo them over the earlier records")
+    store.write_json("study.json", plan)
+    return plan
+
+
+def _start_line(rec: dict) -> str:
+    """One line on a finished start (problem, start, status, objective, seconds)."""
+    obj = rec["objective"]
+    return (f"{rec['problem_id']} start {rec['start']}: {rec['status']}, objective "
+            f"{'none' if obj is None else format(obj, '.4g')}, {rec['seconds']:.1f} s")
+
+
+def _initial_state(executor: LocalExecutor | DaskExecutor, total: int) -> dict:
+    """The ``state.json`` of a run that is starting."""
+    return {"pid": os.getpid(), "host": socket.gethostname(), "executor": executor.describe(),
+            "started_at": time.time(), "finished_at": None, "total": total, "running": [],
+            "eta_seconds": None}
+
+
+def _mark_end(state: dict, complete: bool) -> None:
+    """Record in ``state`` that the run ended, finished or interrupted."""
+    state["finished_at"] = time.time() if complete else None
+    state["interrupted"] = not complete
+
+
 def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | None = None,
               executor: LocalExecutor | DaskExecutor | None = None, progress: bool = True,
               retry_crashed: bool = True, stream: TextIO | None = None,
@@ -104,16 +139,16 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
         Dask scheduler address, or ``"local"`` for a LocalCluster (overrides the study file).
     executor : LocalExecutor or DaskExecutor, optional
         A ready executor (not closed here); overrides ``workers`` and ``scheduler``.
-    progress : bool
+    progress, stream
         Draw the progress bar on ``stream`` (default stderr).
     retry_crashed : bool
-        Redo starts recorded as ``Exception``, ``WorkerDied`` or ``Timeout`` (default True).
+        Redo starts recorded as ``Exception``, ``WorkerDied``, ``Timeout`` (default True).
     replace : bool
         When the output holds an earlier version of the study whose problems are now solved
         differently (:func:`changed_problems`), redo those problems over the earlier records;
         by default (False) that is refused, so two specs' results never mix in one folder.
     log : callable, optional
-        Called with one line per finished start (problem, start, status, objective, seconds).
+        Called with :func:`_start_line` of each finished start.
 
     Returns
     -------
@@ -124,31 +159,19 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
     store = ResultStore(spec.output)
     with store.lock():
         store.clean_temporary()
-        plan = plan_document(spec, problems)
-        old = store.read_json("study.json")
-        changed = changed_problems(old, plan) if old is not None and not replace else []
-        if changed:
-            raise MotionIdError(
-                f"{store.root} holds results of another version of this study ({len(changed)} "
-                f"problem(s) changed, e.g. {changed[0]}); give another output folder, or "
-                "--replace to redo them over the earlier records")
-        store.write_json("study.json", plan)
+        plan = _write_plan(spec, problems, store, replace)
         scan = store.scan(expected_starts(plan), fix=True)
         todo = set(scan.todo(retry_crashed))
         kept = {k: r for k, r in scan.records.items() if k not in todo}
-        tasks: list[StartTask] = []
-        for p in problems:
-            wanted = [i for i in range(p.starts) if (p.id, i) in todo]
-            tasks += start_tasks(spec, p, wanted) if wanted else []
+        tasks = [t for p in problems
+                 for t in start_tasks(spec, p, [i for i in range(p.starts) if (p.id, i) in todo])]
         counts = {"done": sum(r["success"] for r in kept.values()),
                   "failed": sum(not r["success"] for r in kept.values()), "ran": 0}
         total = len(expected_starts(plan))
         owned = executor is None
         executor = executor or make_executor(spec.executor, workers=workers, scheduler=scheduler)
         bar = StudyBar(total, counts["done"], counts["failed"], stream=stream) if progress else None
-        state = {"pid": os.getpid(), "host": socket.gethostname(),
-                 "executor": executor.describe(), "started_at": time.time(),
-                 "finished_at": None, "total": total, "running": [], "eta_seconds": None}
+        state = _initial_state(executor, total)
         last = [0.0]
 
         def save_state(running: list[StartTask], force: bool = False) -> None:
@@ -169,9 +192,7 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
         def finish(task: StartTask, rec: dict) -> None:
             store.write(rec)
             if log is not None:
-                obj = rec["objective"]
-                log(f"{rec['problem_id']} start {rec['start']}: {rec['status']}, objective "
-                    f"{'none' if obj is None else format(obj, '.4g')}, {rec['seconds']:.1f} s")
+                log(_start_line(rec))
             counts["ran"] += 1
             counts["done" if rec["success"] else "failed"] += 1
             if bar is not None:
@@ -185,9 +206,7 @@ def run_study(spec: StudySpec, *, workers: int | None = None, scheduler: str | N
                 executor.close()
             if bar is not None:
                 bar.close()
-            complete = counts["done"] + counts["failed"] == total
-            state["finished_at"] = time.time() if complete else None
-            state["interrupted"] = not complete
+            _mark_end(state, counts["done"] + counts["failed"] == total)
             save_state([], force=True)
     return StudyRun(output=spec.output, total=total, skipped=len(kept), ran=counts["ran"],
                     done=counts["done"], failed=counts["failed"],
