@@ -31,16 +31,6 @@ NL = 6
 TERMS = ("tracking", "motion", "torque", "impedance", "effort", "acceleration", "pelvis")
 
 
-def knots_of(pb: ImpedanceProblem) -> tuple[np.ndarray, np.ndarray]:
-    """Per node, the index of the baseline sample below its cycle fraction and the two
-    interpolation weights (the rows of :meth:`ImpedanceProblem.baseline_matrix`)."""
-    k = pb.controller.knots
-    s = np.clip(pb.cycles.fraction, 0.0, 1.0) * k
-    i = np.minimum(np.floor(s).astype(int), k - 1)
-    a = s - i
-    return i, np.column_stack([1.0 - a, a])
-
-
 def _law(pb: ImpedanceProblem, x, pl, a, thm, dthm):
     """Per controlled joint: (baseline, impedance torque) [N m] at a node with state ``x``,
     physical local parameters ``pl`` (``NL`` per joint, the node's knots at 4, 5) and knot
@@ -97,7 +87,7 @@ def interval_data(pb: ImpedanceProblem, n_states_total: int, parameter_scale: np
     n = pb.n_nodes
     k = np.arange(first, n)
     kp_ = np.maximum(k - 1, 0)
-    knot, weights = knots_of(pb)
+    knot, weights = pb.knot_weights()
     phase = pb.cycles.phase(ctrl.phases)
     thm, dthm = pb.reference_at_nodes()
     rows = [kp_ * NWI + i for i in range(NWI)] + [k * NWI + i for i in range(NWI)]

@@ -154,22 +154,23 @@ class ImpedanceProblem(GaitGrid):
         return (np.column_stack([self.reference.angle(j, c) for j in joints]),
                 np.column_stack([self.reference.rate(j, c, d) for j in joints]))
 
-    def baseline_matrix(self) -> np.ndarray:
-        """``B`` (N x (knots + 1)): the baseline torque at the nodes is ``B @ samples``
-        (linear interpolation in the cycle fraction)."""
+    def knot_weights(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per node, the index of the baseline sample below its cycle fraction and the two
+        linear-interpolation weights, shape ``(N,)`` and ``(N, 2)``."""
         k = self.controller.knots
         s = np.clip(self.cycles.fraction, 0.0, 1.0) * k
         i = np.minimum(np.floor(s).astype(int), k - 1)
         a = s - i
-        b = np.zeros((self.n_nodes, k + 1))
-        b[np.arange(self.n_nodes), i] = 1.0 - a
-        b[np.arange(self.n_nodes), i + 1] += a
-        return b
+        return i, np.column_stack([1.0 - a, a])
 
-    def phase_matrix(self) -> np.ndarray:
-        """``S`` (N x phases): one-hot phase of each node."""
-        ph = self.cycles.phase(self.controller.phases)
-        return np.eye(self.controller.phases)[ph]
+    def baseline_matrix(self) -> np.ndarray:
+        """``B`` (N x (knots + 1)): the baseline torque at the nodes is ``B @ samples``."""
+        i, w = self.knot_weights()
+        b = np.zeros((self.n_nodes, self.controller.knots + 1))
+        rows = np.arange(self.n_nodes)
+        b[rows, i] = w[:, 0]
+        b[rows, i + 1] += w[:, 1]
+        return b
 
     def result_record(self, best: Any, trajectories: bool = True) -> dict[str, Any]:
         """``problem`` (window, nodes, weights, phases, bounds of the gains), ``recording``
