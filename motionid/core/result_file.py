@@ -59,10 +59,24 @@ def read_result(source: str | Path | Mapping[str, Any] | Any) -> tuple[dict[str,
     source : path, dict or Identification
         A result file, its dictionary, or an object with ``to_dict()``.
     """
+    data, label, _ = result_dict(source)
+    return upgrade(data, label), label
+
+
+def result_dict(source: Any) -> tuple[dict, str, Path | None]:
+    """The dictionary of a result as stored (not upgraded), what messages call it, and its
+    path (None for a dictionary or an object with ``to_dict()``).
+
+    Raises
+    ------
+    MotionIdError
+        Naming the file, for a missing file, one that is not JSON, or JSON that is not an
+        object.
+    """
     if isinstance(source, Mapping):
-        return upgrade(source, "the given result"), "the given result"
+        return dict(source), "the given result", None
     if hasattr(source, "to_dict"):
-        return upgrade(source.to_dict(), "the given result"), "the given result"
+        return source.to_dict(), "the given result", None
     path = Path(source)
     try:
         data = json.loads(path.read_text())
@@ -72,7 +86,7 @@ def read_result(source: str | Path | Mapping[str, Any] | Any) -> tuple[dict[str,
         raise MotionIdError(f"{path}: not a JSON result ({exc})") from None
     if not isinstance(data, dict):
         raise MotionIdError(f"{path}: not a result (a JSON {type(data).__name__}, not an object)")
-    return upgrade(data, str(path)), str(path)
+    return data, str(path), path
 
 
 def trajectory_on(result: Mapping[str, Any], label: str, time: np.ndarray,

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from motionid.core.result_file import RESULT_FORMAT, upgrade
+from motionid.core.result_file import RESULT_FORMAT, result_dict, upgrade
 from motionid.errors import MotionIdError
 from motionid.results.result import Result
 from motionid.study.store import FORMAT as START_FORMAT
@@ -37,21 +37,7 @@ def load_result(source: str | Path | Mapping[str, Any] | Any, name: str | None =
         For a file that is missing, not JSON or not a motionid result, or a ``name`` the
         file does not hold.
     """
-    if isinstance(source, Mapping):
-        data, label, path = dict(source), "the given result", None
-    elif hasattr(source, "to_dict"):
-        data, label, path = source.to_dict(), "the given result", None
-    else:
-        path = Path(source)
-        label = str(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise MotionIdError(f"{path}: no such result file") from None
-        except (OSError, ValueError) as exc:
-            raise MotionIdError(f"{path}: not a JSON result ({exc})") from None
-        if not isinstance(data, dict):
-            raise MotionIdError(f"{path}: not a result (a JSON {type(data).__name__})")
+    data, label, path = result_dict(source)
     if data.get("format") == START_FORMAT:
         return Result(_from_start_record(data, path), label, "study start")
     if _is_bundle(data):
