@@ -3,12 +3,13 @@ and model), the time per start, and how the identification's objective weights m
 optimum away from the generated truth.
 
 The walk is generated once (gains and baseline optimized under the generation's weights,
-source Table VIII by default); it is then identified with the same weights (the source's
-setting) and with each variant of ``VARIANTS``. Prints a table and writes it, with every
-figure, to ``--output`` (JSON).
+``GENERATION_WEIGHTS`` by default: Table VIII with the impedance torque priced); it is then
+identified with each variant of ``VARIANTS`` (``same``: the generation's weights, the source's
+setting; ``source``: Table VIII; ``tracking_only``: the identification's default). Prints a
+table and writes it, with every figure, to ``--output`` (JSON).
 
     python benchmarks/impedance_identification.py --duration 3 --generation-starts 1 \
-        --starts 2 --variants table8 no_motion --output benchmarks/impedance_identification.json
+        --starts 2 --variants same tracking_only --output benchmarks/impedance_identification.json
 """
 
 from __future__ import annotations
@@ -20,17 +21,23 @@ from pathlib import Path
 
 import numpy as np
 
-from motionid.walking.impedance_problem import DEFAULT_WEIGHTS
+from motionid.walking.impedance_problem import (
+    DEFAULT_WEIGHTS,
+    GENERATION_WEIGHTS,
+    SOURCE_WEIGHTS,
+    check_weights,
+)
 from motionid.walking.impedance_synthetic import generate_impedance_walking
 from motionid.walking.impedance_validation import run_impedance_validation
 
-#: Identification weights tried against the generation's (Table VIII).
+#: Identification weights tried, each over the generation's.
 VARIANTS = {
-    "table8": {},
+    "same": {},
+    "source": SOURCE_WEIGHTS,
     "no_motion": {"motion": 0.0},
-    "torque_x0.01": {"torque": DEFAULT_WEIGHTS["torque"] * 0.01},
+    "torque_x0.01": {"torque": GENERATION_WEIGHTS["torque"] * 0.01},
     "no_impedance": {"impedance": 0.0},
-    "tracking_only": {"motion": 0.0, "torque": 1e-10, "impedance": 0.0},
+    "tracking_only": DEFAULT_WEIGHTS,
 }
 
 
@@ -43,14 +50,16 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=2)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
-    ap.add_argument("--generation-weights", type=json.loads, default={},
-                    help='JSON over Table VIII for the generation, e.g. \'{"impedance": 1e-4}\'; '
-                         "the variants change these")
+    ap.add_argument("--generation-weights", default="generation",
+                    help='a preset (generation, source) or JSON over GENERATION_WEIGHTS, e.g. '
+                         '\'{"impedance": 1e-3}\'; the variants change these')
     ap.add_argument("--output", default="benchmarks/impedance_identification.json")
     args = ap.parse_args()
     so = {"progress_every": 60}
     t0 = time.perf_counter()
-    gen_weights = {**DEFAULT_WEIGHTS, **args.generation_weights}
+    given = args.generation_weights
+    gen_weights = check_weights(json.loads(given) if given.lstrip().startswith("{") else given,
+                                GENERATION_WEIGHTS)
     generated = generate_impedance_walking(args.speed, args.duration, args.seed,
                                            args.generation_starts, weights=gen_weights,
                                            workers=args.workers, solver_options=so)

@@ -22,11 +22,11 @@ from pathlib import Path
 from motionid.controllers.impedance import ImpedanceController
 from motionid.identify import identify
 from motionid.io.moore_walking import read_moore_walking
-from motionid.walking.impedance_problem import DEFAULT_WEIGHTS
+from motionid.walking.impedance_problem import SOURCE_WEIGHTS
 
 #: Source §8.3.1: "only the motion tracking component and the torque smoothing component".
-PILOT_WEIGHTS = {"tracking": DEFAULT_WEIGHTS["tracking"], "motion": 0.0,
-                 "torque": DEFAULT_WEIGHTS["torque"], "impedance": 0.0, "periodicity": 0.0}
+PILOT_WEIGHTS = {"tracking": SOURCE_WEIGHTS["tracking"], "motion": 0.0,
+                 "torque": SOURCE_WEIGHTS["torque"], "impedance": 0.0, "periodicity": 0.0}
 PHASE_NAMES = {1: ["whole cycle"], 2: ["stance", "swing"],
                4: ["early stance", "late stance", "early swing", "late swing"]}
 

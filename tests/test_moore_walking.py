@@ -78,6 +78,9 @@ def test_impedance_flags_belong_to_the_impedance_law(tmp_path, capsys):
     rc = main(["identify", str(RAW), "--plant", "gait", "--joints", "ankle",
                "--controller", "foot-placement", "--output", str(tmp_path / "r.json")])
     assert rc == 2 and "belong to --controller impedance" in capsys.readouterr().err
+    rc = main(["identify", str(RAW), "--plant", "gait", "--weights", "source",
+               "--controller", "foot-placement", "--output", str(tmp_path / "r.json")])
+    assert rc == 2 and "--weights, --weight and --zero-reference belong to" in capsys.readouterr().err
     rc = main(["identify", str(RAW), "--controller", "impedance", "--output",
                str(tmp_path / "r.json")])
     assert rc == 2 and "--controller impedance needs --plant gait" in capsys.readouterr().err

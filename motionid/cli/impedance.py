@@ -30,9 +30,26 @@ def add_law_arguments(p: argparse.ArgumentParser) -> None:
                    help="baseline-torque intervals over the gait cycle [50]")
     g.add_argument("--zero-reference", action="store_true",
                    help="track zero angles instead of the average cycle (source §8.3)")
+    add_weight_arguments(g)
+
+
+def add_weight_arguments(g) -> None:
+    """``--weights PRESET`` and ``--weight NAME=VALUE`` of the identification's objective."""
+    g.add_argument("--weights", choices=["tracking", "source", "generation"], default="tracking",
+                   help="objective weights of the identification: tracking alone (motion 0, "
+                        "torque 1e-10, impedance 0), the source's Table VIII, or the "
+                        "generation's [tracking]")
     g.add_argument("--weight", action="append", metavar="NAME=VALUE",
-                   help="objective weight: tracking, motion, torque, impedance, periodicity "
-                        "[Table VIII: 100, 5e-3, 1e-5, 1e-7, 0.1] (repeatable)")
+                   help="one objective weight over --weights: tracking, motion, torque, "
+                        "impedance, periodicity (repeatable)")
+
+
+def weights_from_args(args: argparse.Namespace) -> dict[str, float]:
+    """The identification's weights: the ``--weights`` preset under ``--weight`` values."""
+    from motionid.walking.impedance_problem import check_weights
+
+    return check_weights(assignments(args.weight, "--weight"),
+                         check_weights(getattr(args, "weights", None) or "tracking"))
 
 
 def law_from_args(args: argparse.Namespace):
@@ -58,7 +75,7 @@ def cmd_identify_impedance(args: argparse.Namespace) -> int:
     from motionid.identify import identify
 
     rec = read_walk(args.recording)
-    weights = assignments(args.weight, "--weight")
+    weights = weights_from_args(args)
     res = identify(rec, law_from_args(args), starts=args.starts, seed=args.seed,
                    workers=args.workers, window=tuple(args.window) if args.window else None,
                    weights=weights, solver_options=solver_options_from_args(args),
@@ -84,17 +101,22 @@ def print_gains(result: dict) -> None:
 def cmd_validate_impedance(args: argparse.Namespace) -> int:
     """``motionid validate impedance``: generate, identify in the chosen conditions, write
     V.json (true, identified, absolute and relative errors per gain and condition)."""
+    from pathlib import Path
+
     from motionid.core.provenance import provenance
     from motionid.walking.impedance_validation import run_impedance_validation
 
     check_output(args.output, "--output", suffixes=(".json",))
+    store = Path(args.store) if args.store else Path(args.output).with_suffix(".parts")
     out = run_impedance_validation(
         speed=args.speed, duration=args.duration, seed=args.seed, starts=args.starts,
         generation_starts=args.generation_starts, conditions=tuple(args.conditions),
         instances=args.instances, workers=args.workers, noise_deg=args.noise_deg,
         progress=None if args.quiet else walking_printer("impedance"),
         solver_options=verbose_solver(args, {"max_iter": args.max_iter,
-                                             "progress_every": args.progress_every}))
+                                             "progress_every": args.progress_every}),
+        identify_weights=weights_from_args(args), store=store,
+        log=(lambda _line: None) if args.quiet else print)
     out["provenance"] = provenance(args.seed, command=getattr(args, "command_line", None))
     path = write_json_or_keep(out, args.output, "validation record")
     for c, r in out["conditions"].items():
@@ -128,13 +150,20 @@ def register_validate(sub: argparse._SubParsersAction) -> None:
     v.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
     v.add_argument("--progress-every", type=float, default=30.0,
                    help="a progress line at most every this many seconds [30]")
+    add_weight_arguments(v)
     v.add_argument("--output", required=True, help="V.json")
+    v.add_argument("--store", default=None,
+                   help="folder where the generated walk and each finished identification are "
+                        "saved at once and reused by a rerun with the same settings "
+                        "[OUTPUT with .parts for .json]")
     add_verbosity(v)
     v.set_defaults(func=cmd_validate_impedance)
 
 
 def check_gait_controller(args: argparse.Namespace) -> None:
     """Refuse impedance flags with another law."""
-    if args.controller != "impedance" and (args.joints or args.weight or args.zero_reference):
-        raise MotionIdError(f"--joints, --weight and --zero-reference belong to --controller "
+    if args.controller != "impedance" and (args.joints or args.weight or args.zero_reference
+                                           or args.weights != "tracking"):
+        raise MotionIdError(f"--joints, --weights, --weight and --zero-reference belong to "
+                            f"--controller "
                             f"impedance, got --controller {args.controller}")

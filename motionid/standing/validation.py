@@ -18,6 +18,7 @@ import numpy as np
 
 from motionid.controllers import make_controller
 from motionid.core.provenance import provenance
+from motionid.core.saved_parts import cached_part, save_part, settings_key
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
@@ -111,7 +112,7 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                                         sensor_noise=sensor_noise, solver_options=solver_options)
             key = settings_key(settings)
             path = out / "problems" / f"r{r}_L{length:g}_{key}.json"
-            d = cached_problem(path, key, log)
+            d = cached_part(path, key, log)
             if d is None:
                 if rec is None:
                     rec = validation_recording(plant, r, sensor_noise=sensor_noise, seed=seed)
@@ -124,10 +125,8 @@ def run_standing_validation(output: str | Path, plant: Plant, *, realizations: i
                 d = res.to_dict(trajectories=False)
                 d["true_parameters"] = TRUE_FPDTD
                 d["wall_seconds"] = time.perf_counter() - t0
-                d["settings"], d["settings_key"] = settings, key
-                tmp = path.with_suffix(".tmp")
-                tmp.write_text(json.dumps(d, indent=1))
-                tmp.replace(path)
+                d["settings"] = settings
+                save_part(path, d, key)
                 log(f"realization {r}, {length:g} s: {d['status']}, "
                     f"{d['agreeing_random_starts']}/{starts} starts agree, "
                     f"{d['wall_seconds']:.0f} s")
@@ -153,32 +152,6 @@ def problem_settings(plant: Plant, realization: int, length: float, **settings: 
     file, so a run with other settings never reuses another run's numbers."""
     return {"plant": plant.to_dict(), "realization": realization, "length": float(length),
             "true": TRUE_FPDTD, "window_start": WINDOW_START, **settings}
-
-
-def settings_key(settings: dict[str, Any]) -> str:
-    """A short hash (12 hex digits) of :func:`problem_settings`."""
-    import hashlib
-
-    text = json.dumps(settings, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def cached_problem(path: Path, key: str, log: Callable[[str], None] = print
-                   ) -> dict[str, Any] | None:
-    """The finished problem saved at ``path`` for settings ``key``, or None when it is to be
-    (re)done: absent, or unreadable (a run killed mid-write), which is moved aside to
-    ``*.corrupt`` and reported through ``log``, or made with other settings."""
-    try:
-        d = json.loads(path.read_text())
-    except FileNotFoundError:
-        return None
-    except (OSError, ValueError) as exc:
-        path.replace(path.with_name(path.name + ".corrupt"))
-        log(f"{path}: unreadable ({exc}); moved aside and redone")
-        return None
-    if not isinstance(d, dict) or d.get("settings_key") != key or "parameters" not in d:
-        return None
-    return d
 
 
 def summarize(identified: dict[str, list], lengths: Sequence[float]) -> dict[str, Any]:

@@ -46,7 +46,7 @@ def identify_impedance(
     initial: list | None = None,
     progress: ProgressCallback | None = None,
     reference: ReferenceCycle | None = None,
-    weights: dict[str, float] | None = None,
+    weights: dict[str, float] | str | None = None,
     problem: ImpedanceProblem | None = None,
     start_nodes: np.ndarray | Identification | None = None,
 ) -> Identification:
@@ -63,9 +63,10 @@ def identify_impedance(
         Default: four-phase knee and ankle impedance of the left leg.
     reference : ReferenceCycle, optional
         The law's reference motion (:func:`~motionid.walking.impedance_problem.impedance_problem`).
-    weights : dict, optional
-        Objective weights over the source's Table VIII
-        (:data:`~motionid.walking.impedance_problem.DEFAULT_WEIGHTS`).
+    weights : dict or str, optional
+        Objective weights over tracking alone
+        (:data:`~motionid.walking.impedance_problem.DEFAULT_WEIGHTS`), or a preset's name
+        (``"tracking"``, ``"source"`` for Table VIII, ``"generation"``).
     problem : ImpedanceProblem, optional
         A ready problem (the synthetic generator's, with its pelvis target); the recording's
         options are then not used.

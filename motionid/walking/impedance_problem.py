@@ -6,24 +6,27 @@ per node. Nodes are 20 ms apart (backward Euler, as the walking family) and lie 
 controlled leg's gait events place them in their cycle. The objective is the source's five
 terms (§8.2.1), each a mean over the nodes:
 
-=====================  ======================================================  ==============
-weight (default)       term                                                    unit
-=====================  ======================================================  ==============
-``tracking`` 100       summed squared error of the seven tracked angles        rad^2
-``motion`` 5e-3        summed squared node-to-node rates of those angles       (rad/s)^2
-``torque`` 1e-5        summed squared rates of the open-loop and baseline      (N m/s)^2
-                       torques
-``impedance`` 1e-7     summed squared impedance (PD) torques                   (N m)^2
-``periodicity`` 0.1    squared difference of each joint's first and last       (N m)^2
-                       baseline sample (not a mean)
-``effort`` 0           summed squared open-loop torques over 100 N m           -
-``acceleration`` 0     summed squared node-to-node accelerations of the nine   (rad/s^2)^2
-                       coordinates (effort and acceleration are not the
-                       source's: the open-loop initialization's)
-=====================  ======================================================  ==============
+===============  ==========  ======================================================  ============
+weight           Table VIII  term                                                    unit
+===============  ==========  ======================================================  ============
+``tracking``     100         summed squared error of the seven tracked angles        rad^2
+``motion``       5e-3        summed squared node-to-node rates of those angles       (rad/s)^2
+``torque``       1e-5        summed squared rates of the open-loop and baseline      (N m/s)^2
+                             torques
+``impedance``    1e-7        summed squared impedance (PD) torques                   (N m)^2
+``periodicity``  0.1         squared difference of each joint's first and last       (N m)^2
+                             baseline sample (not a mean)
+``effort``       0           summed squared open-loop torques over 100 N m           -
+``acceleration`` 0           summed squared node-to-node accelerations of the nine   (rad/s^2)^2
+                             coordinates (effort and acceleration are not the
+                             source's: the open-loop initialization's)
+===============  ==========  ======================================================  ============
 
-The defaults are the source's Table VIII; the terms are in SI units (BENCHMARKS.md, "Joint
-impedance", measures how the weights move the optimum).
+The terms are in SI units. Three weight sets are named (:data:`WEIGHT_PRESETS`): ``"source"``,
+Table VIII; ``"tracking"``, the identification's default, tracking alone (``motion`` and
+``impedance`` 0, ``torque`` 1e-10); ``"generation"``, the synthetic generation's (``torque``
+1e-8, ``impedance`` 1e-4). BENCHMARKS.md, "Joint impedance", measures how the weights move the
+optimum.
 """
 
 from __future__ import annotations
@@ -49,24 +52,41 @@ from motionid.walking.gait_cycle import (
 from motionid.walking.problem import NODE_SPACING, GaitGrid
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
 
-#: The source's Table VIII; ``effort`` and ``acceleration`` (not the source's) are the
-#: open-loop initialization's.
-DEFAULT_WEIGHTS = {"tracking": 100.0, "motion": 5e-3, "torque": 1e-5, "impedance": 1e-7,
-                   "periodicity": 1e-1, "effort": 0.0, "acceleration": 0.0}
+#: The source's Table VIII (here in SI units); ``effort`` and ``acceleration`` (not the
+#: source's) are the open-loop initialization's.
+SOURCE_WEIGHTS = {"tracking": 100.0, "motion": 5e-3, "torque": 1e-5, "impedance": 1e-7,
+                  "periodicity": 1e-1, "effort": 0.0, "acceleration": 0.0}
+#: The identification's default: tracking alone (torque smoothing 1e-10 only keeps the
+#: baseline unique); the source's smoothing and impedance terms bias the stance stiffness by
+#: 36-45 % (BENCHMARKS.md, "Condition 1").
+DEFAULT_WEIGHTS = {**SOURCE_WEIGHTS, "motion": 0.0, "torque": 1e-10, "impedance": 0.0}
+#: The synthetic generation's: Table VIII with the impedance torque priced, so that the
+#: optimized gains lie inside Table IX's bounds (BENCHMARKS.md, "Condition 1").
+GENERATION_WEIGHTS = {**SOURCE_WEIGHTS, "torque": 1e-8, "impedance": 1e-4}
+#: Named weight sets (``--weights`` on the command line).
+WEIGHT_PRESETS = {"tracking": DEFAULT_WEIGHTS, "source": SOURCE_WEIGHTS,
+                  "generation": GENERATION_WEIGHTS}
 #: Torque index of a joint of a leg in the gait model's six torques.
 TORQUE_INDEX = {(leg, j): 3 * LEGS.index(leg) + i for leg in LEGS
                 for i, j in enumerate(("hip", "knee", "ankle"))}
 
 
-def check_weights(weights: dict[str, float] | None) -> dict[str, float]:
-    """The objective weights: :data:`DEFAULT_WEIGHTS` under ``weights``.
+def check_weights(weights: dict[str, float] | str | None,
+                  base: dict[str, float] | None = None) -> dict[str, float]:
+    """The objective weights: ``base`` (default :data:`DEFAULT_WEIGHTS`) under ``weights``,
+    a mapping or the name of one of :data:`WEIGHT_PRESETS`.
 
     Raises
     ------
     MotionIdError
         Naming an unknown weight, or one that is negative or not finite.
     """
-    out = dict(DEFAULT_WEIGHTS)
+    if isinstance(weights, str):
+        if weights not in WEIGHT_PRESETS:
+            raise MotionIdError(f"impedance weights {weights!r} are unknown; known: "
+                                f"{', '.join(WEIGHT_PRESETS)}")
+        weights = WEIGHT_PRESETS[weights]
+    out = dict(DEFAULT_WEIGHTS if base is None else base)
     for k, v in (weights or {}).items():
         if k not in DEFAULT_WEIGHTS:
             raise MotionIdError(f"impedance weight {k!r} is unknown; known: "
@@ -233,7 +253,7 @@ def impedance_problem(recording: WalkingRecording, plant: GaitPlant | None = Non
                       reference: ReferenceCycle | None = None,
                       window: tuple[float, float] | None = None,
                       bounds: dict[str, tuple[float, float]] | None = None,
-                      weights: dict[str, float] | None = None) -> ImpedanceProblem:
+                      weights: dict[str, float] | str | None = None) -> ImpedanceProblem:
     """The impedance NLP's description from a recording (20 ms nodes on whole cycles).
 
     Parameters
@@ -251,8 +271,9 @@ def impedance_problem(recording: WalkingRecording, plant: GaitPlant | None = Non
         (:func:`event_covered`).
     bounds : dict, optional
         ``{name: (lower, upper)}`` over the law's default bounds.
-    weights : dict, optional
-        Objective weights over :data:`DEFAULT_WEIGHTS`.
+    weights : dict or str, optional
+        Objective weights over :data:`DEFAULT_WEIGHTS` (tracking alone), or a preset's name
+        (:data:`WEIGHT_PRESETS`).
     """
     if not isinstance(recording, WalkingRecording):
         raise MotionIdError(f"impedance identification needs a WalkingRecording, got "

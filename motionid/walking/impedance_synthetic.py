@@ -5,7 +5,8 @@ impedance law, whose gains and baseline torques are optimized in the generation 
 seconds under perturbation cannot be had with gains set beforehand, as the source says),
 every other joint an open-loop torque. The motion tracks Winter's average cycle, time-scaled
 to the speed (:mod:`motionid.walking.reference`), which is also the law's reference motion.
-The generation is the impedance NLP itself (the source's five-term objective), solved from
+The generation is the impedance NLP itself (the source's five terms, with the impedance
+torque priced: :data:`~motionid.walking.impedance_problem.GENERATION_WEIGHTS`), solved from
 ``starts`` random gain starts; the best start is the truth.
 """
 
@@ -24,7 +25,7 @@ from motionid.plants.gait import NQ, GaitPlant
 from motionid.walking import reference
 from motionid.walking.gait_cycle import ReferenceCycle
 from motionid.walking.impedance_identify import identify_impedance
-from motionid.walking.impedance_problem import impedance_problem
+from motionid.walking.impedance_problem import GENERATION_WEIGHTS, check_weights, impedance_problem
 from motionid.walking.initial import initial_states
 from motionid.walking.synthetic import NODE_SPACING, PELVIS_WEIGHT, belt_perturbation
 from motionid.walking_recording import ANGLE_NAMES, LEGS, WalkingRecording
@@ -45,7 +46,8 @@ def winter_reference_cycle(joints: tuple[str, ...] = ("knee", "ankle")) -> Refer
 
 def generate_impedance_walking(
     speed: float = 1.2, duration: float = 10.0, seed: int = 0, starts: int = 10,
-    controller: ImpedanceController | None = None, weights: dict[str, float] | None = None,
+    controller: ImpedanceController | None = None,
+    weights: dict[str, float] | str | None = None,
     amplitude: float = 0.15, plant: GaitPlant | None = None, workers: int | None = None,
     solver_options: dict[str, Any] | None = None, progress: ProgressCallback | None = None,
 ) -> tuple[WalkingRecording, dict[str, Any]]:
@@ -64,8 +66,11 @@ def generate_impedance_walking(
         Random gain starts of the generation; the best (lowest objective) is kept.
     controller : ImpedanceController, optional
         Default four-phase knee and ankle of the left leg.
-    weights : dict, optional
-        Objective weights (default the source's Table VIII).
+    weights : dict or str, optional
+        Objective weights over
+        :data:`~motionid.walking.impedance_problem.GENERATION_WEIGHTS` (Table VIII with the
+        impedance torque priced, so that the gains lie inside their bounds), or a preset's
+        name.
     amplitude : float
         Relative amplitude of the belt-speed changes.
     workers, solver_options, progress
@@ -104,7 +109,8 @@ def generate_impedance_walking(
     hs = t[np.flatnonzero(np.diff(stance[ctrl.leg]) == 1) + 1]
     # from late in the swing before a heel strike, so that the generated recording holds it
     pb = impedance_problem(rec, plant, ctrl, reference=ref,
-                           window=(hs[1] - LEAD_IN, hs[1 + cycles]), weights=weights)
+                           window=(hs[1] - LEAD_IN, hs[1 + cycles]),
+                           weights=check_weights(weights, GENERATION_WEIGHTS))
     x0 = initial_states(plant, pb.time, pb.measured)
     pb = replace(pb, pelvis_target=x0[:, 0:2], pelvis_weight=PELVIS_WEIGHT)
     result = identify_impedance(rec, ctrl, plant=plant, starts=starts, seed=seed,

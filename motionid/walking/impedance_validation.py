@@ -5,21 +5,32 @@ centre-of-mass location of trunk, thigh, shank and foot, left and right alike) e
 a random factor in 90-110 %; (4) the three foot dimensions (heel x, toe x, sole height) scaled
 likewise. Conditions 2-4 have ``instances`` realizations; each identification has ``starts``
 random gain starts, the best (lowest objective) kept.
+
+With a ``store`` folder the run is resumable: the generated walk and each finished
+identification are saved one file each as they finish (:mod:`motionid.core.saved_parts`),
+named by a hash of every setting their numbers depend on, and a later run with the same
+settings reads them instead of redoing them; a file left truncated by a killed run is redone.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from motionid.controllers.impedance import ImpedanceController
+from motionid.core.monitors import MONITOR_FIELDS
 from motionid.core.multistart import ProgressCallback
+from motionid.core.saved_parts import cached_part, save_part, settings_key
 from motionid.errors import MotionIdError
 from motionid.lab.signals import pink_noise
 from motionid.plants.gait import GaitPlant
 from motionid.walking.gait_cycle import ReferenceCycle
 from motionid.walking.impedance_identify import identify_impedance
+from motionid.walking.impedance_problem import DEFAULT_WEIGHTS, GENERATION_WEIGHTS, check_weights
 from motionid.walking.impedance_synthetic import generate_impedance_walking
 from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
@@ -63,8 +74,8 @@ def errors(identified: dict[str, float], true: dict[str, float], gains: tuple[st
            ) -> tuple[dict[str, float], dict[str, float]]:
     """Absolute errors (SI) and relative errors [%] of the gains."""
     ab = {g: abs(identified[g] - true[g]) for g in gains}
-    rel = {g: 100.0 * ab[g] / abs(true[g]) if true[g] != 0 else float("inf") * (ab[g] > 0)
-           for g in gains}
+    rel = {g: 100.0 * ab[g] / abs(true[g]) if true[g] != 0 else
+           (float("inf") if ab[g] > 0 else 0.0) for g in gains}
     return ab, rel
 
 
@@ -80,8 +91,106 @@ def baseline_error(identified: dict[str, float], true: dict[str, float], law: An
     return out
 
 
-def _mean(runs: list[dict], key: str, names: tuple[str, ...]) -> dict[str, float]:
-    return {g: float(np.mean([r[key][g] for r in runs])) for g in names} if runs else {}
+def _stats(runs: list[dict], key: str, names: tuple[str, ...]) -> tuple[dict, dict]:
+    """Mean and standard deviation over the instances of ``run[key][name]``."""
+    if not runs:
+        return {}, {}
+    vals = {g: np.array([r[key][g] for r in runs], dtype=float) for g in names}
+    return ({g: float(np.mean(v)) for g, v in vals.items()},
+            {g: float(np.std(v, ddof=1)) if v.size > 1 else 0.0 for g, v in vals.items()})
+
+
+def walk_record(rec: WalkingRecording) -> dict[str, Any]:
+    """A walking recording as JSON-ready lists (:func:`walk_from_record` reads it back)."""
+    return {"time": rec.time.tolist(), "belt_velocity": rec.belt_velocity.tolist(),
+            "angles": {k: v.tolist() for k, v in rec.angles.items()},
+            "stance": {k: v.tolist() for k, v in rec.stance.items()},
+            "grf": None if rec.grf is None else {k: v.tolist() for k, v in rec.grf.items()},
+            "meta": rec.meta}
+
+
+def walk_from_record(d: dict[str, Any]) -> WalkingRecording:
+    """Inverse of :func:`walk_record`."""
+    arr = {k: np.asarray(v, dtype=float) for k, v in d["angles"].items()}
+    grf = None if d["grf"] is None else {k: np.asarray(v, dtype=float) for k, v in d["grf"].items()}
+    return WalkingRecording(np.asarray(d["time"], dtype=float), arr,
+                            np.asarray(d["belt_velocity"], dtype=float),
+                            {k: np.asarray(v) for k, v in d["stance"].items()}, grf, d["meta"])
+
+
+def generation(settings: dict[str, Any], store: Path | None, log: Callable[[str], None],
+               workers: int | None, progress: ProgressCallback | None
+               ) -> tuple[WalkingRecording, dict[str, Any]]:
+    """The generated walk and the generation's summary (``true``, ``nodes``, ``seconds``,
+    ``objective``, ``weights``): read from ``store`` when it holds them for ``settings``, else
+    generated (and saved there, with the walk as ``generation_<key>.csv`` beside it)."""
+    key = settings_key(settings)
+    path = None if store is None else store / f"generation_{key}.json"
+    saved = None if path is None else cached_part(path, key, log, required="recording")
+    if saved is not None:
+        log(f"generation: reusing {path.name}")
+        return walk_from_record(saved["recording"]), saved["summary"]
+    g = settings
+    rec, info = generate_impedance_walking(
+        g["speed"], g["duration"], g["seed"], g["generation_starts"], weights=g["weights"],
+        workers=workers, solver_options=g["solver_options"], progress=progress)
+    gen = info["identification"]
+    summary = {"true": info["true"], "nodes": gen.problem.n_nodes,
+               "seconds": sum(s.seconds for s in gen.starts), "objective": gen.best.objective,
+               "iterations": [s.iterations for s in gen.starts],
+               "weights": dict(gen.problem.weights)}
+    if path is not None:
+        save_part(path, {"settings": settings, "recording": walk_record(rec),
+                         "summary": summary}, key)
+        rec.write_csv(path.with_suffix(".csv"))
+    return rec, summary
+
+
+def identify_instance(rec: WalkingRecording, plant: GaitPlant, condition: int, instance: int,
+                      true: dict[str, float], settings: dict[str, Any],
+                      workers: int | None, progress: ProgressCallback | None) -> dict[str, Any]:
+    """One identification of a condition's instance: its data or model changed as the condition
+    says, ``settings["starts"]`` starts; the record of :func:`run_impedance_validation`'s
+    ``per_instance``."""
+    law = ImpedanceController()
+    rng = np.random.default_rng([settings["seed"], condition, instance])
+    data, model, factors = rec, plant, {}
+    if condition == 2:
+        data = noisy(rec, np.radians(settings["noise_deg"]), rng)
+    elif condition == 3:
+        model, factors = scaled_plant(plant, BODY_PARAMETERS, rng)
+    elif condition == 4:
+        model, factors = scaled_plant(plant, FOOT_PARAMETERS, rng)
+    res = identify_impedance(data, law, plant=model, starts=settings["starts"],
+                             seed=settings["seed"] + 1 + instance, workers=workers,
+                             reference=ReferenceCycle.from_dict(rec.meta["reference_cycle"]),
+                             progress=progress, solver_options=settings["solver_options"],
+                             weights=settings["weights"])
+    if res.best is None:
+        return {"instance": instance, "status": "AllStartsFailed", "factors": factors,
+                "start_status": [st.status for st in res.starts]}
+    p = res.best.parameters
+    ab, rel = errors(p, true, law.gain_names)
+    return {"instance": instance, "status": res.best.status, "factors": factors,
+            "iterations": [st.iterations for st in res.starts],
+            "start_seconds": [st.seconds for st in res.starts],
+            "identified": {g: p[g] for g in law.gain_names}, "abs_error": ab,
+            "rel_error": rel, "baseline_rms_error_percent": baseline_error(p, true, law),
+            "identified_baseline": {n: p[n] for n in law.baseline_names},
+            "r2": res.r2[0], "seconds": sum(s.seconds for s in res.starts)}
+
+
+def condition_summary(condition: int, runs: list[dict], gains: tuple[str, ...]) -> dict:
+    """Means (and standard deviations over the instances) of a condition's identifications."""
+    ok = [r for r in runs if "identified" in r]
+    base = [max(r["baseline_rms_error_percent"].values()) for r in ok]
+    out: dict[str, Any] = {"description": CONDITIONS[condition], "instances": len(runs),
+                           "converged": len(ok)}
+    for key in ("identified", "abs_error", "rel_error"):
+        out[key], out[f"{key}_sd"] = _stats(ok, key, gains)
+    out["baseline_rms_error_percent"] = float(np.mean(base)) if base else float("nan")
+    out["per_instance"] = runs
+    return out
 
 
 def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: int = 0,
@@ -90,15 +199,21 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                              noise_deg: float = 0.5, workers: int | None = None,
                              progress: ProgressCallback | None = None,
                              solver_options: dict | None = None,
-                             weights: dict[str, float] | None = None,
-                             identify_weights: dict[str, float] | None = None,
-                             generated: tuple[WalkingRecording, dict] | None = None
-                             ) -> dict[str, Any]:
+                             weights: dict[str, float] | str | None = None,
+                             identify_weights: dict[str, float] | str | None = None,
+                             generated: tuple[WalkingRecording, dict] | None = None,
+                             store: str | Path | None = None,
+                             log: Callable[[str], None] = print) -> dict[str, Any]:
     """Generate synthetic impedance walking and identify the gains in ``conditions``.
 
-    ``weights`` are the objective weights of the generation (default the source's Table
-    VIII), ``identify_weights`` those of the identifications (default the same: the source's
-    setting); ``generated`` is an earlier :func:`generate_impedance_walking` output to reuse.
+    ``weights`` are the objective weights of the generation (over
+    :data:`~motionid.walking.impedance_problem.GENERATION_WEIGHTS`), ``identify_weights``
+    those of the identifications (over tracking alone,
+    :data:`~motionid.walking.impedance_problem.DEFAULT_WEIGHTS`); either may be a preset's
+    name. ``generated`` is an earlier :func:`generate_impedance_walking` output to reuse;
+    ``store`` a folder where the generation and every finished identification are saved at
+    once and reused by a later run with the same settings (module docstring); ``log`` gets
+    a line per saved or reused part.
 
     Returns
     -------
@@ -107,62 +222,56 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
         "rel_error", "baseline_rms_error_percent", "instances", "per_instance"}, ...},
         "generation": {...}}``; gains named ``kp_<joint>_<phase>``, ``kd_<joint>_<phase>``;
         for conditions with several instances ``identified`` and the errors are means over
-        the instances.
+        the instances, with their standard deviations in ``identified_sd``, ``abs_error_sd``,
+        ``rel_error_sd``.
     """
     bad = [c for c in conditions if c not in CONDITIONS]
     if bad:
         raise MotionIdError(f"impedance validation conditions must be among 1-4, got {bad}")
     if starts < 1 or instances < 1:
         raise MotionIdError(f"starts and instances must be at least 1, got {starts}, {instances}")
-    rec, info = generated or generate_impedance_walking(
-        speed, duration, seed, generation_starts, weights=weights, workers=workers,
-        solver_options=solver_options, progress=progress)
-    gen = info["identification"]
-    law = gen.problem.controller
-    true = info["true"]
-    ref = ReferenceCycle.from_dict(rec.meta["reference_cycle"])
-    plant = gen.problem.plant
+    folder = None if store is None else Path(store)
+    gen_settings = {"speed": speed, "duration": duration, "seed": seed,
+                    "generation_starts": generation_starts,
+                    "weights": check_weights(weights, GENERATION_WEIGHTS),
+                    "solver_options": _numeric_options(solver_options)}
+    if generated is not None:
+        rec, info = generated
+        gen = info["identification"]
+        summary = {"true": info["true"], "nodes": gen.problem.n_nodes,
+                   "seconds": sum(s.seconds for s in gen.starts), "objective": gen.best.objective,
+                   "weights": dict(gen.problem.weights)}
+    else:
+        rec, summary = generation(gen_settings, folder, log, workers, progress)
+    law, plant, true = ImpedanceController(), GaitPlant(), summary["true"]
+    ident = {"generation": settings_key(gen_settings), "starts": starts, "seed": seed,
+             "noise_deg": noise_deg, "weights": check_weights(identify_weights, DEFAULT_WEIGHTS),
+             "solver_options": _numeric_options(solver_options)}
     out: dict[str, Any] = {"true": {g: true[g] for g in law.gain_names},
                            "true_baseline": {n: true[n] for n in law.baseline_names},
-                           "conditions": {},
+                           "conditions": {}, "identification_weights": ident["weights"],
                            "generation": {"speed": speed, "duration": duration, "seed": seed,
-                                          "starts": generation_starts,
-                                          "nodes": gen.problem.n_nodes,
-                                          "seconds": sum(s.seconds for s in gen.starts),
-                                          "objective": gen.best.objective,
-                                          "weights": dict(gen.problem.weights)}}
+                                          "starts": generation_starts, **summary}}
+    out["generation"].pop("true")
     for c in conditions:
         runs = []
         for i in range(1 if c == 1 else instances):
-            rng = np.random.default_rng([seed, c, i])
-            data, model, factors = rec, plant, {}
-            if c == 2:
-                data = noisy(rec, np.radians(noise_deg), rng)
-            elif c == 3:
-                model, factors = scaled_plant(plant, BODY_PARAMETERS, rng)
-            elif c == 4:
-                model, factors = scaled_plant(plant, FOOT_PARAMETERS, rng)
-            res = identify_impedance(data, law, plant=model, starts=starts, seed=seed + 1 + i,
-                                     workers=workers, reference=ref, progress=progress,
-                                     solver_options=solver_options,
-                                     weights=identify_weights or gen.problem.weights)
-            if res.best is None:
-                runs.append({"instance": i, "status": "AllStartsFailed", "factors": factors})
-                continue
-            p = res.best.parameters
-            ab, rel = errors(p, true, law.gain_names)
-            runs.append({"instance": i, "status": res.best.status, "factors": factors,
-                         "iterations": [st.iterations for st in res.starts],
-                         "start_seconds": [st.seconds for st in res.starts],
-                         "identified": {g: p[g] for g in law.gain_names}, "abs_error": ab,
-                         "rel_error": rel, "baseline_rms_error_percent": baseline_error(p, true, law),
-                         "r2": res.r2[0], "seconds": sum(s.seconds for s in res.starts)})
-        ok = [r for r in runs if "identified" in r]
-        base = [max(r["baseline_rms_error_percent"].values()) for r in ok]
-        out["conditions"][str(c)] = {
-            "description": CONDITIONS[c], "instances": len(runs), "converged": len(ok),
-            **{key: _mean(ok, key, law.gain_names)
-               for key in ("identified", "abs_error", "rel_error")},
-            "baseline_rms_error_percent": float(np.mean(base)) if base else float("nan"),
-            "per_instance": runs}
+            key = settings_key({**{k: v for k, v in ident.items()
+                                   if k != "noise_deg" or c == 2}, "condition": c, "instance": i})
+            path = None if folder is None else folder / f"c{c}_i{i}_{key}.json"
+            run = None if path is None else cached_part(path, key, log, required="instance")
+            if run is None:
+                run = identify_instance(rec, plant, c, i, true, ident, workers, progress)
+                if path is not None:
+                    save_part(path, run, key)
+                    log(f"condition {c} instance {i}: {run['status']}, saved {path.name}")
+            runs.append(run)
+        out["conditions"][str(c)] = condition_summary(c, runs, law.gain_names)
     return out
+
+
+def _numeric_options(options: dict | None) -> dict:
+    """The solver options that change the numbers: not the monitors (progress, checkpoints,
+    watchdog) nor IPOPT's print level."""
+    return {k: v for k, v in (options or {}).items()
+            if k not in MONITOR_FIELDS and k != "print_level"}

@@ -1,0 +1,103 @@
+"""The impedance validation's bookkeeping: weight presets, and a run that resumes from its
+store (the generation and each finished identification saved at once, reused by a rerun with
+the same settings, redone when truncated or when a setting changes)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from motionid.bundled import bundled_walk
+from motionid.controllers.impedance import ImpedanceController
+from motionid.errors import MotionIdError
+from motionid.walking import impedance_validation as iv
+from motionid.walking.impedance_problem import (
+    DEFAULT_WEIGHTS,
+    GENERATION_WEIGHTS,
+    SOURCE_WEIGHTS,
+    check_weights,
+)
+from motionid.walking.impedance_synthetic import winter_reference_cycle
+
+
+def test_presets_name_the_three_weight_sets_and_tracking_alone_is_the_default():
+    assert check_weights(None) == DEFAULT_WEIGHTS
+    assert DEFAULT_WEIGHTS["motion"] == DEFAULT_WEIGHTS["impedance"] == 0.0
+    assert check_weights("source") == SOURCE_WEIGHTS and SOURCE_WEIGHTS["torque"] == 1e-5
+    assert check_weights({"torque": 1e-3}, GENERATION_WEIGHTS)["impedance"] == 1e-4
+    with pytest.raises(MotionIdError, match="impedance weights 'table8' are unknown; known: "
+                                            "tracking, source, generation"):
+        check_weights("table8")
+
+
+@pytest.fixture()
+def fake_runs(monkeypatch):
+    """Generation and identification replaced by stand-ins that count their calls (the real
+    ones are the slow tests' and the benchmark's)."""
+    law = ImpedanceController()
+    rng = np.random.default_rng(0)
+    true = dict(zip(law.parameter_names, rng.uniform(1.0, 50.0, law.n_p), strict=True))
+    calls = {"generation": 0, "identification": []}
+
+    def generate(speed, duration, seed, starts, **kw):
+        calls["generation"] += 1
+        rec = bundled_walk()[0]
+        rec.meta["reference_cycle"] = winter_reference_cycle().to_dict()
+        gen = SimpleNamespace(problem=SimpleNamespace(n_nodes=rec.time.size, weights=kw["weights"]),
+                              starts=[SimpleNamespace(seconds=1.0, iterations=5)],
+                              best=SimpleNamespace(objective=0.5))
+        return rec, {"identification": gen, "true": true}
+
+    def identify(rec, plant, condition, instance, true_, settings, workers, progress):
+        calls["identification"].append((condition, instance))
+        got = {g: true_[g] * (1.01 + 0.01 * instance) for g in law.gain_names}
+        ab, rel = iv.errors(got, true_, law.gain_names)
+        return {"instance": instance, "status": "Solve_Succeeded", "identified": got,
+                "abs_error": ab, "rel_error": rel,
+                "baseline_rms_error_percent": {"knee": 1.0, "ankle": 2.0}}
+
+    monkeypatch.setattr(iv, "generate_impedance_walking", generate)
+    monkeypatch.setattr(iv, "identify_instance", identify)
+    return calls, true
+
+
+def test_a_rerun_reuses_the_store_and_redoes_only_what_is_missing_or_truncated(fake_runs, tmp_path):
+    calls, true = fake_runs
+
+    def run(**kw):
+        return iv.run_impedance_validation(duration=3.0, starts=1, generation_starts=1,
+                                           conditions=(1, 2), instances=3, store=tmp_path,
+                                           log=lambda _: None, **kw)
+
+    out = run()
+    assert calls["generation"] == 1 and len(calls["identification"]) == 4
+    c2 = out["conditions"]["2"]
+    assert c2["instances"] == c2["converged"] == 3
+    np.testing.assert_allclose(c2["rel_error"]["kp_ankle_1"], 2.0)  # mean of 1, 2, 3 %
+    np.testing.assert_allclose(c2["rel_error_sd"]["kp_ankle_1"], 1.0)
+    assert out["true"]["kp_ankle_1"] == true["kp_ankle_1"]
+    assert (tmp_path / next(p.name for p in tmp_path.glob("generation_*.csv"))).stat().st_size > 0
+
+    again = run()
+    assert calls["generation"] == 1 and len(calls["identification"]) == 4  # all reused
+    for c in ("1", "2"):
+        for key in ("identified", "rel_error", "rel_error_sd", "baseline_rms_error_percent"):
+            assert again["conditions"][c][key] == out["conditions"][c][key]
+
+    part = next(tmp_path.glob("c2_i1_*.json"))
+    part.write_text(part.read_text()[:50])  # a run killed mid-write
+    run()
+    assert calls["identification"][-1] == (2, 1) and len(calls["identification"]) == 5
+    assert part.with_name(part.name + ".corrupt").is_file()
+
+    run(noise_deg=1.0)  # another noise level: condition 2 redone, condition 1 kept
+    assert len(calls["identification"]) == 8 and calls["generation"] == 1
+    run(solver_options={"progress_every": 5.0})  # monitors change no number: all reused
+    assert len(calls["identification"]) == 8
+    run(weights={"impedance": 1e-3})  # another generation: everything redone
+    assert calls["generation"] == 2 and len(calls["identification"]) == 12
+
+
+def test_a_true_gain_of_zero_has_no_relative_error_unless_it_is_missed():
+    ab, rel = iv.errors({"a": 0.0, "b": 2.0}, {"a": 0.0, "b": 0.0}, ("a", "b"))
+    assert rel == {"a": 0.0, "b": float("inf")} and ab["b"] == 2.0
