@@ -102,3 +102,40 @@ def test_a_walking_study_resumes_after_sigkill_and_reports(tmp_path):
         assert all(0 < v < 0.2 for v in r["rms"].values())
     assert cli.main(["study", "report", str(out)]) == 0
     assert (out / "report" / "report.html").is_file()
+
+
+def write_impedance_study(folder: Path, options: str = 'joints = ["ankle"], phases = 1, '
+                                                     'knots = 10, weights = "tracking"') -> Path:
+    """The impedance law on 2.5 s of the synthetic walk, four iterations per solve."""
+    path = folder / "imp.toml"
+    path.write_text(
+        'name = "impedance"\noutput = "out"\nstarts = 1\nseed = 0\n[solver]\nmax_iter = 4\n'
+        f'[[recordings]]\nid = "walk08"\nfamily = "walking"\npath = "{WALK}"\n'
+        'window = [0.0, 2.5]\nmass = 75.0\nheight = 1.8\n'
+        f'[[controllers]]\nname = "impedance"\noptions = {{ {options} }}\n')
+    return path
+
+
+def test_an_impedance_study_plans_runs_and_records_the_laws_gains(tmp_path):
+    (p,) = plan_study(load_study(write_impedance_study(tmp_path)))
+    assert p.id == "walk08__impedance__e1" and p.description["family"] == "walking"
+    assert type(p.problem).__name__ == "ImpedanceProblem"
+    assert p.problem.controller.joints == ("ankle",) and p.problem.controller.phases == 1
+    assert p.problem.weights["motion"] == 0.0  # the preset named in the options
+    assert p.labels["parameter_names"][:2] == ["kp_ankle_1", "kd_ankle_1"]
+    run = run_study(load_study(write_impedance_study(tmp_path)), workers=1, progress=False)
+    assert run.done + run.failed == 1
+    (rec,) = [json.loads(f.read_text()) for f in (tmp_path / "out").glob("starts/*/start-*.json")]
+    assert rec["iterations"] == 4 and {"kp_ankle_1", "tb_ankle_10"} <= set(rec["parameters"])
+    again = run_study(load_study(write_impedance_study(tmp_path)), workers=1, progress=False)
+    assert again.skipped == 1 and again.ran == 0
+
+
+@pytest.mark.parametrize("options, message", [
+    ("phases = 3", r"controllers\[0\]: impedance phases must be 1, 2 or 4, got 3"),
+    ('weights = "table8"', "impedance weights 'table8' are unknown"),
+    ("hidden = 4", r"controllers\[0\].options: impedance takes joints, phases, leg, knots"),
+])
+def test_impedance_study_errors_name_the_option(tmp_path, options, message):
+    with pytest.raises(MotionIdError, match=message):
+        plan_study(load_study(write_impedance_study(tmp_path, options)))

@@ -27,6 +27,7 @@ from motionid.recording import Recording
 from motionid.standing.problem import IdentificationProblem
 from motionid.study.spec import ControllerSpec, RecordingSpec, StudySpec, make_study_controller
 from motionid.walking.identify import walking_solver_options
+from motionid.walking.impedance_problem import impedance_problem
 from motionid.walking.problem import walking_problem
 from motionid.walking_recording import WalkingRecording
 
@@ -244,11 +245,15 @@ def _planned(rec: RecordingSpec, win, law: ControllerSpec, pb: Any, episodes: in
 
 def _walking_problem(spec: StudySpec, rec: RecordingSpec, data: WalkingRecording, win,
                      law: ControllerSpec, data_print: str) -> PlannedProblem:
-    """One walking problem: the foot-placement law on a window of a walking recording, with
-    the walking solver defaults under the study's solver options."""
+    """One walking problem: the foot-placement or impedance law on a window of a walking
+    recording, with the walking solver defaults under the study's solver options."""
     solver, monitors = walking_solver_options(spec.solver)
     try:
-        pb = walking_problem(data, window=win, bounds=law.bounds or None, **law.options)
+        if law.name == "impedance":
+            pb = impedance_problem(data, controller=make_study_controller(law), window=win,
+                                   bounds=law.bounds or None, weights=law.options.get("weights"))
+        else:
+            pb = walking_problem(data, window=win, bounds=law.bounds or None, **law.options)
     except MotionIdError as exc:
         raise MotionIdError(f"recording {rec.id!r}, controller {law.label!r}: {exc}") from None
     window = None if win is None else [float(win[0]), float(win[1])]

@@ -29,8 +29,10 @@ Example (``examples/study.toml``)::
 A walking recording (``family = "walking"``, a walking CSV,
 :func:`motionid.io.walking_csv.read_walking_csv`) is identified with the walking laws of
 the study (``name = "foot-placement"``, whose ``options`` are the walking identification's
-``init``, ``two_stage``, ``effort`` and ``smoothness``), a standing recording with the standing
-laws; one study may hold both.
+``init``, ``two_stage``, ``effort`` and ``smoothness``; ``name = "impedance"``, joint impedance,
+whose ``options`` are the law's ``joints``, ``phases``, ``leg``, ``knots``, ``stance_split``,
+``swing_split`` and ``zero_reference`` and the objective's ``weights``, a preset's name or a
+table), a standing recording with the standing laws; one study may hold both.
 
 Every error names the file, the entry and the offending key with its value.
 """
@@ -91,7 +93,9 @@ class RecordingSpec:
 
 
 #: The walking laws of a study, and the walking identification settings their ``options`` take.
-WALKING_LAWS = {"foot-placement": ("init", "two_stage", "effort", "smoothness")}
+WALKING_LAWS = {"foot-placement": ("init", "two_stage", "effort", "smoothness"),
+                "impedance": ("joints", "phases", "leg", "knots", "stance_split", "swing_split",
+                              "zero_reference", "weights")}
 FAMILIES = ("standing", "walking")
 
 
@@ -526,6 +530,13 @@ def make_study_controller(spec: ControllerSpec):
 
     from motionid.controllers import Controller, make_controller
 
+    if spec.name == "impedance":
+        from motionid.controllers.impedance import ImpedanceController
+
+        law = {k: v for k, v in spec.options.items() if k != "weights"}
+        if "joints" in law:
+            law["joints"] = tuple(law["joints"]) if isinstance(law["joints"], list) else law["joints"]
+        return ImpedanceController(**law)
     if spec.family == "walking":
         from motionid.plants.gait import GaitPlant
         from motionid.walking.reference import foot_placement_controller
