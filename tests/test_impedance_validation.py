@@ -101,3 +101,28 @@ def test_a_rerun_reuses_the_store_and_redoes_only_what_is_missing_or_truncated(f
 def test_a_true_gain_of_zero_has_no_relative_error_unless_it_is_missed():
     ab, rel = iv.errors({"a": 0.0, "b": 2.0}, {"a": 0.0, "b": 0.0}, ("a", "b"))
     assert rel == {"a": 0.0, "b": float("inf")} and ab["b"] == 2.0
+
+
+def test_validate_impedance_writes_the_record_its_tables_and_figure_and_resumes(
+        fake_runs, tmp_path, capsys):
+    import json
+
+    from motionid.cli import main
+
+    calls, true = fake_runs
+    args = ["validate", "impedance", "--duration", "3", "--starts", "1",
+            "--generation-starts", "1", "--conditions", "1", "3", "--instances", "2",
+            "--output", str(tmp_path / "V.json"), "--plot", str(tmp_path / "V.png"), "-q"]
+    assert main(args) == 0
+    v = json.loads((tmp_path / "V.json").read_text())
+    assert set(v) >= {"true", "conditions", "generation", "provenance"}
+    assert v["conditions"]["3"]["instances"] == 2
+    assert v["true"]["kd_knee_4"] == true["kd_knee_4"]
+    table = (tmp_path / "V.md").read_text()
+    assert "### Condition 3: body-segment parameters scaled 90-110 %" in table
+    c3 = table.split("### Condition 3")[1]
+    row = next(line for line in c3.splitlines() if line.startswith("| ankle | early stance | KP"))
+    assert f"{true['kp_ankle_1']:.2f}" in row and "1.5 ± 0.7" in row  # 1 % and 2 %
+    assert (tmp_path / "V.png").stat().st_size > 10_000
+    assert len(list((tmp_path / "V.parts").glob("c3_i*.json"))) == 2
+    assert main(args) == 0 and len(calls["identification"]) == 3  # all reused

@@ -107,6 +107,8 @@ def cmd_validate_impedance(args: argparse.Namespace) -> int:
     from motionid.walking.impedance_validation import run_impedance_validation
 
     check_output(args.output, "--output", suffixes=(".json",))
+    if args.plot:
+        check_output(args.plot, "--plot", suffixes=(".png",))
     store = Path(args.store) if args.store else Path(args.output).with_suffix(".parts")
     out = run_impedance_validation(
         speed=args.speed, duration=args.duration, seed=args.seed, starts=args.starts,
@@ -119,11 +121,19 @@ def cmd_validate_impedance(args: argparse.Namespace) -> int:
         log=(lambda _line: None) if args.quiet else print)
     out["provenance"] = provenance(args.seed, command=getattr(args, "command_line", None))
     path = write_json_or_keep(out, args.output, "validation record")
+    from motionid.walking.impedance_table import validation_markdown
+
+    table = Path(path).with_suffix(".md")
+    table.write_text(validation_markdown(out))
+    if args.plot:
+        from motionid.report.impedance_figures import plot_impedance_validation
+
+        print(f"wrote {plot_impedance_validation(out, args.plot)}")
     for c, r in out["conditions"].items():
         worst = max(r["rel_error"].values(), default=float("nan"))
         print(f"condition {c}: {r['instances']} instance(s), largest relative gain error "
               f"{worst:.1f} %, baseline RMS error {r['baseline_rms_error_percent']:.2f} %")
-    print(f"wrote {path}")
+    print(f"wrote {path} and {table}")
     return 0
 
 
@@ -152,6 +162,8 @@ def register_validate(sub: argparse._SubParsersAction) -> None:
                    help="a progress line at most every this many seconds [30]")
     add_weight_arguments(v)
     v.add_argument("--output", required=True, help="V.json")
+    v.add_argument("--plot", default=None,
+                   help="figure of the gains and baseline torques against the truth (PNG)")
     v.add_argument("--store", default=None,
                    help="folder where the generated walk and each finished identification are "
                         "saved at once and reused by a rerun with the same settings "
