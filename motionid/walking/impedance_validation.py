@@ -134,16 +134,23 @@ def generation(settings: dict[str, Any], store: Path | None, log: Callable[[str]
     rec, info = generate_impedance_walking(
         g["speed"], g["duration"], g["seed"], g["generation_starts"], weights=g["weights"],
         workers=workers, solver_options=g["solver_options"], progress=progress)
-    gen = info["identification"]
-    summary = {"true": info["true"], "nodes": gen.problem.n_nodes,
-               "seconds": sum(s.seconds for s in gen.starts), "objective": gen.best.objective,
-               "iterations": [s.iterations for s in gen.starts],
-               "weights": dict(gen.problem.weights)}
+    summary = generation_summary(info)
     if path is not None:
         save_part(path, {"settings": settings, "recording": walk_record(rec),
                          "summary": summary}, key)
         rec.write_csv(path.with_suffix(".csv"))
     return rec, summary
+
+
+def generation_summary(info: dict[str, Any]) -> dict[str, Any]:
+    """What the record keeps of a generation: ``true`` and, where ``info`` is
+    :func:`generate_impedance_walking`'s, its nodes, seconds, objective, iterations, weights."""
+    gen = info.get("identification")
+    if gen is None:
+        return {"true": dict(info["true"])}
+    return {"true": info["true"], "nodes": gen.problem.n_nodes,
+            "seconds": sum(s.seconds for s in gen.starts), "objective": gen.best.objective,
+            "iterations": [s.iterations for s in gen.starts], "weights": dict(gen.problem.weights)}
 
 
 def identify_instance(rec: WalkingRecording, plant: GaitPlant, condition: int, instance: int,
@@ -210,7 +217,9 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
     :data:`~motionid.walking.impedance_problem.GENERATION_WEIGHTS`), ``identify_weights``
     those of the identifications (over tracking alone,
     :data:`~motionid.walking.impedance_problem.DEFAULT_WEIGHTS`); either may be a preset's
-    name. ``generated`` is an earlier :func:`generate_impedance_walking` output to reuse;
+    name. ``generated`` is a generated walk to use instead: an earlier
+:func:`generate_impedance_walking` output, or a recording (with its ``reference_cycle`` in
+``meta``) and ``{"true": {name: value}}``;
     ``store`` a folder where the generation and every finished identification are saved at
     once and reused by a later run with the same settings (module docstring); ``log`` gets
     a line per saved or reused part.
@@ -236,15 +245,12 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
                     "weights": check_weights(weights, GENERATION_WEIGHTS),
                     "solver_options": _numeric_options(solver_options)}
     if generated is not None:
-        rec, info = generated
-        gen = info["identification"]
-        summary = {"true": info["true"], "nodes": gen.problem.n_nodes,
-                   "seconds": sum(s.seconds for s in gen.starts), "objective": gen.best.objective,
-                   "weights": dict(gen.problem.weights)}
+        rec, summary = generated[0], generation_summary(generated[1])
     else:
         rec, summary = generation(gen_settings, folder, log, workers, progress)
     law, plant, true = ImpedanceController(), GaitPlant(), summary["true"]
-    ident = {"generation": settings_key(gen_settings), "starts": starts, "seed": seed,
+    ident = {"generation": settings_key(gen_settings if generated is None else
+                                        {"true": summary["true"]}), "starts": starts, "seed": seed,
              "noise_deg": noise_deg, "weights": check_weights(identify_weights, DEFAULT_WEIGHTS),
              "solver_options": _numeric_options(solver_options)}
     out: dict[str, Any] = {"true": {g: true[g] for g in law.gain_names},
