@@ -22,6 +22,7 @@ from pathlib import Path
 from motionid.controllers.impedance import ImpedanceController
 from motionid.identify import identify
 from motionid.io.moore_walking import read_moore_walking
+from motionid.report.figure import save_figure, subplots
 from motionid.walking.impedance_problem import SOURCE_WEIGHTS
 
 #: Source §8.3.1: "only the motion tracking component and the torque smoothing component".
@@ -58,14 +59,9 @@ def table(runs: list[dict]) -> str:
 
 
 def figure(runs: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     laws = [r for r in runs if r.get("part") == "laws"]
     wins = [r for r in runs if r.get("part") == "windows"]
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    fig, ax = subplots(1, 2, figsize=(11, 4))
     # phase boundaries as fractions of the cycle: stance 60 %, each split at its middle
     edges = {1: [0, 1], 2: [0, 0.6, 1], 4: [0, 0.3, 0.6, 0.8, 1]}
     for r, color in zip(laws, ("C0", "C1", "C2"), strict=False):
@@ -80,7 +76,7 @@ def figure(runs: list[dict], path: Path) -> None:
         ax[1].plot([r["window"][0] for r in wins], [r["gains"]["kp_ankle_1"] for r in wins], "o-")
     ax[1].set(xlabel="window start [s]", ylabel="one-phase Kp [N m/rad]",
               title="One-phase ankle stiffness per 5 s window")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 def main() -> None:
