@@ -110,6 +110,8 @@ def _can_plot(res) -> bool:
 
 
 def _print_table(results: dict[str, dict]) -> None:
+    from motionid.core.uncertainty import format_uncertainty
+
     for label, r in results.items():
         print(f"\n{label}: status {r['status']}, RMS ankle {_deg(r, 'ankle')}, hip "
               f"{_deg(r, 'hip')}, total {r['rms_total_deg'] or float('nan'):.3f} deg; "
@@ -119,10 +121,16 @@ def _print_table(results: dict[str, dict]) -> None:
         if r["parameters"] is None:
             continue
         units = r["parameter_units"]
-        print(f"  {'parameter':<16}{'value':>12}  {'spread %':>9}  unit")
+        se = r.get("standard_errors") or {}
+        print(f"  {'parameter':<16}{'value':>12}  {'std error':>10}  {'SE %':>7}  "
+              f"{'spread %':>9}  unit")
         for n, v in r["parameters"].items():
             sp = r["spread"].get(n, {}).get("percent", float("nan"))
-            print(f"  {n:<16}{v:>12.4f}  {sp:>9.2f}  {units[n]}")
+            e = float("nan") if se.get(n) is None else se[n]
+            pct = 100 * e / abs(v) if v else float("nan")
+            print(f"  {n:<16}{v:>12.4f}  {e:>10.4g}  {pct:>7.2f}  {sp:>9.2f}  {units[n]}")
+        for line in format_uncertainty(r):
+            print(f"  {line}")
 
 
 def _deg(r: dict, j: str) -> str:

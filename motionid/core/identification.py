@@ -9,7 +9,7 @@ start and family figures such as upright eigenvalues or R^2); the rest is common
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -20,6 +20,7 @@ from motionid.core.diagnostics import diagnose
 from motionid.core.result_file import RESULT_FORMAT, RESULT_VERSION
 from motionid.core.solution import Solution
 from motionid.core.status import Status
+from motionid.core.uncertainty import Uncertainty
 from motionid.errors import MotionIdError
 
 #: Starts whose objective is within this fraction of the best count as reaching it [D.3].
@@ -47,7 +48,8 @@ class Identification:
         (``percent = 100 std / |mean|``).
     extras : dict
         Family results beside the starts, by name (walking: ``"open_loop_initialization"``,
-        the :class:`Solution` of the solve that initialized the states).
+        the :class:`Solution` of the solve that initialized the states; ``"uncertainty"``,
+        see :meth:`with_uncertainty`).
     """
 
     problem: Any
@@ -70,6 +72,28 @@ class Identification:
         """The result of ``starts`` of ``problem``: the best start and the agreement."""
         best, n_agree, spread = agreement(starts, problem.controller.parameter_names)
         return cls(problem, starts, best, n_agree, spread, dict(extras))
+
+    def with_uncertainty(self, transcribed: Any) -> Identification:
+        """A copy with the best start's parameter uncertainty in ``extras["uncertainty"]``
+        (:meth:`TranscribedNLP.uncertainty <motionid.core.transcribed.TranscribedNLP.
+        uncertainty>` of the NLP the starts were solved with): an
+        :class:`~motionid.core.uncertainty.Uncertainty`, or ``{"error": why}`` where it cannot
+        be computed (a singular KKT block, a family without it). Unchanged when every start
+        failed."""
+        if self.best is None:
+            return self
+        try:
+            value: Any = transcribed.uncertainty(self.best)
+        except MotionIdError as exc:
+            value = {"error": str(exc)}
+        return replace(self, extras={**self.extras, "uncertainty": value})
+
+    @property
+    def uncertainty(self) -> Uncertainty | None:
+        """The best start's standard errors, correlation and flat directions, where computed
+        (:meth:`with_uncertainty`)."""
+        value = self.extras.get("uncertainty")
+        return value if isinstance(value, Uncertainty) else None
 
     @cached_property
     def family_fields(self) -> dict[str, Any]:
@@ -140,7 +164,10 @@ class Identification:
         out.update(self.family_fields)
         out["diagnostics"] = diagnose(self)
         for name, value in self.extras.items():
-            out[name] = value.summary() if isinstance(value, Solution) else value
+            if isinstance(value, Uncertainty):
+                out.update(value.record())  # standard_errors, correlation, uncertainty
+            else:
+                out[name] = value.summary() if isinstance(value, Solution) else value
         return out
 
     def save(self, path: str | Path) -> Path:

@@ -148,6 +148,18 @@ class TranscribedNLP:
                            self.layout))
         return self
 
+    def uncertainty(self, solution: Any) -> Any:
+        """The :class:`~motionid.core.uncertainty.Uncertainty` of ``solution``'s parameters: a
+        family computes it with :func:`~motionid.core.uncertainty.parameter_uncertainty` from
+        its residuals.
+
+        Raises
+        ------
+        MotionIdError
+            Here, for a family that does not.
+        """
+        raise MotionIdError(f"{self.label}: no parameter uncertainty for this family yet")
+
     def run_ipopt(self, z0: np.ndarray, seed: int, lower: np.ndarray | None = None,
                   upper: np.ndarray | None = None) -> IpoptRun:
         """Run IPOPT once from the scaled ``z0`` within ``[lower, upper]`` (default the NLP's

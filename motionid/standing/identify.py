@@ -12,6 +12,7 @@ import numpy as np
 
 from motionid.controllers import Controller, make_controller
 from motionid.core.bounds import resolve_bounds
+from motionid.core.families import transcribe_any
 from motionid.core.hints import hints_for
 from motionid.core.identification import Identification
 from motionid.core.monitors import Monitors, split_settings
@@ -108,10 +109,11 @@ def identify_standing(
         if initial_states is None and nested_states is not None:
             problem = replace(problem, start_states=nested_states)
     tasks = start_guesses(problem, guesses, starts, seed, watch.checkpoint)
+    transcribed = transcribe_any(problem, solver)
     solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress,
-                           monitors=watch)
-    return Identification.from_starts(problem, solutions,
-                                      provenance=provenance(seed, solver, watch))
+                           monitors=watch, transcribed=transcribed)
+    return Identification.from_starts(problem, solutions, provenance=provenance(
+        seed, solver, watch)).with_uncertainty(transcribed)
 
 
 def _start_from(source: Any, ctrl: Controller, problem: IdentificationProblem):

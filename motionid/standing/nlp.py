@@ -29,6 +29,7 @@ from motionid.core.layout import Layout
 from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
+from motionid.core.uncertainty import Uncertainty, parameter_uncertainty
 from motionid.errors import MotionIdError
 from motionid.standing.problem import IdentificationProblem
 
@@ -82,6 +83,21 @@ class TranscribedProblem(TranscribedNLP):
             time=pb.time.copy(), states=states_opt, state_names=pb.plant.state_names,
             rms=rms, seed=int(seed),
         )
+
+    def uncertainty(self, solution: Solution) -> Uncertainty:
+        """Standard errors, correlation and flat directions of ``solution``'s parameters
+        (:func:`~motionid.core.uncertainty.parameter_uncertainty`): the residuals are the
+        tracking errors [rad] of every tracked angle, node and episode; the objective weighs
+        their squares by ``(180/pi)^2 / count``."""
+        pb, lay = self.problem, self.layout
+        names = pb.controller.parameter_names
+        err = pb.tracking_errors(solution.states)
+        z = lay.pack(solution.states, [solution.parameters[n] for n in names])
+        return parameter_uncertainty(
+            self.functions, z, self.z_lower, self.z_upper,
+            lay.n_states_total + np.arange(lay.n_p), lay.parameter_scale, tuple(names),
+            residual_sum_of_squares=float(np.sum(err**2)), n_residuals=int(err.size),
+            objective_weight=DEG**2 / err.size)
 
 
 def _is_zero(expr) -> bool:

@@ -1,0 +1,341 @@
+"""How well the data determine a law's parameters: standard errors, correlations and flat
+directions from the curvature of the NLP at its optimum (Laplace / Fisher approximation).
+
+At an optimum ``z*`` of ``min f(z) s.t. g(z) = 0`` the parameters' covariance is the inverse of
+the *reduced* Hessian of the Lagrangian ``L = f + lam' g``: its curvature in the parameters
+with the states eliminated through the linearized constraints (the states follow the
+parameters along the dynamics; the unknowns the constraints leave free, such as the initial
+state, are optimized out). With ``S`` the free states and ``P`` the free parameters,
+
+    H_red = H_PP - B' K_SS^-1 B,   K_SS = [[H_SS, A_S'], [A_S, 0]],   B = [[H_SP], [A_P]],
+
+which is the inverse of the parameter block of the inverse KKT matrix. One sparse LU of
+``K_SS`` (SciPy's SuperLU) and one solve per parameter give it; 100 s at 50 nodes/s (about
+40 000 rows) takes about a second. Unknowns at an active bound are held (removed); a parameter
+held at its bound gets no standard error.
+
+The tracking term of the objective is ``objective_weight * SSE`` with ``SSE`` the sum of
+``n_residuals`` squared residuals. For Gaussian residuals of variance ``s2`` the negative log
+likelihood is ``SSE / (2 s2)``, so the covariance in the scaled unknowns is
+``2 * objective_weight * s2 * H_red^-1``, with ``s2 = SSE / dof`` and
+``dof = n_residuals - (free unknowns - constraints)`` (the parameters and every unknown the
+constraints leave free, e.g. the initial states, are fitted). A penalty in the objective acts as
+a prior. The family supplies the weight, the residuals and the derivatives (exact, CasADi); any
+family's transcribed NLP can call :func:`parameter_uncertainty`.
+
+Flat directions are the eigenvectors of the reduced Hessian normalized to unit diagonal (the
+parameters' correlation structure, free of units) whose eigenvalue is below :data:`FLAT`:
+combinations of parameters the data barely determine (collinearity index ``1/sqrt(eigenvalue)``
+above about 30), named by their dominant parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from motionid.errors import MotionIdError
+
+#: A normalized reduced-Hessian eigenvalue below this marks a flat direction.
+FLAT = 1e-3
+#: An unknown within this fraction of its bounds' width (or of 1 where unbounded) of a bound
+#: is held at it.
+AT_BOUND = 1e-6
+#: Components of a flat direction's unit eigenvector at least this large name it.
+DOMINANT = 0.3
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Standard errors, correlation and flat directions of a law's parameters.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Parameter names, in the law's order.
+    standard_errors : ndarray
+        One-sigma standard error of each parameter (SI units of the parameter); NaN for a
+        parameter held at a bound, infinite along a direction with no curvature.
+    covariance : ndarray, shape (n_p, n_p)
+        Covariance (SI units); zero rows and columns for held parameters.
+    correlation : ndarray, shape (n_p, n_p)
+        Correlation matrix (NaN for held parameters).
+    residual_variance : float
+        Variance of one residual estimated from the fit, ``SSE / dof`` (the residuals' unit
+        squared, e.g. rad^2).
+    degrees_of_freedom : int
+        ``n_residuals`` minus the fitted unknowns.
+    n_residuals : int
+        Residuals in the tracking term.
+    fitted : int
+        Unknowns the fit determines (free unknowns minus constraints).
+    held : tuple of str
+        Parameters held at a bound.
+    flat_directions : list of dict
+        ``{"eigenvalue", "collinearity_index", "parameters": {name: component}}`` per flat
+        direction (normalized eigenvalue, dominant components of the unit eigenvector).
+    stationarity : float
+        Largest ``|grad f + A' lam|`` over the free unknowns relative to ``max(1, |grad f|)``
+        with least-squares multipliers: near zero at a KKT point.
+    seconds : float
+        Wall time of the computation [s].
+    """
+
+    names: tuple[str, ...]
+    standard_errors: np.ndarray
+    covariance: np.ndarray = field(repr=False)
+    correlation: np.ndarray = field(repr=False)
+    residual_variance: float
+    degrees_of_freedom: int
+    n_residuals: int
+    fitted: int
+    held: tuple[str, ...] = ()
+    flat_directions: list[dict[str, Any]] = field(default_factory=list)
+    stationarity: float = float("nan")
+    seconds: float = 0.0
+
+    def record(self) -> dict[str, Any]:
+        """The result file's entries: ``standard_errors`` ``{name: value or None}``,
+        ``correlation`` ``{"names", "matrix"}`` and ``uncertainty`` (method, residual
+        variance, degrees of freedom, held parameters, flat directions)."""
+        return {
+            "standard_errors": {n: _num(v) for n, v in zip(self.names, self.standard_errors,
+                                                           strict=True)},
+            "correlation": {"names": list(self.names),
+                            "matrix": [[_num(v) for v in row] for row in self.correlation]},
+            "uncertainty": {
+                "method": "Laplace: inverse reduced Hessian of the Lagrangian at the optimum, "
+                          "scaled by the residual variance",
+                "residual_variance": self.residual_variance,
+                "residual_sd": float(np.sqrt(self.residual_variance)),
+                "degrees_of_freedom": self.degrees_of_freedom,
+                "n_residuals": self.n_residuals, "fitted_unknowns": self.fitted,
+                "held_at_bounds": list(self.held), "flat_directions": self.flat_directions,
+                "stationarity": _num(self.stationarity), "seconds": round(self.seconds, 3),
+            },
+        }
+
+
+def _num(v: float) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
+def _sparse(m: ca.DM) -> sp.csc_matrix:
+    """A CasADi matrix as a SciPy CSC matrix (its sparsity kept)."""
+    m = ca.DM(m)
+    sps = m.sparsity()
+    return sp.csc_matrix((np.asarray(m.nonzeros(), dtype=float), sps.row(), sps.colind()),
+                         shape=m.shape)
+
+
+def _derivatives(functions: dict[str, ca.Function], z: np.ndarray):
+    """Gradient, constraint Jacobian (sparse) and a function of the multipliers giving the
+    full symmetric Hessian of the Lagrangian (sparse), from the NLP's functions; where a
+    family did not assemble ``gradient``, ``jacobian`` or ``hessian``, CasADi derives them."""
+    f, g = functions["objective"], functions["constraints"]
+    grad = functions.get("gradient") or f.factory("grad_f", ["i0"], ["grad:o0:i0"])
+    jac = functions.get("jacobian") or g.factory("jac_g", ["i0"], ["jac:o0:i0"])
+    hess = functions.get("hessian")
+    if hess is None:
+        zs, lf, lg = ca.MX.sym("z", z.size), ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.size1_out(0))
+        lag = lf * f(zs) + ca.dot(lg, g(zs))
+        hess = ca.Function("hess_l", [zs, lf, lg], [ca.triu(ca.hessian(lag, zs)[0])])
+    gradient = np.asarray(grad(z)).ravel()
+    jacobian = _sparse(jac(z))
+
+    def hessian(lam: np.ndarray) -> sp.csc_matrix:
+        upper = sp.triu(_sparse(hess(z, 1.0, lam)))
+        return (upper + sp.triu(upper, 1).T).tocsc()
+
+    return gradient, jacobian, hessian
+
+
+def _free(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Unknowns not at a bound (see :data:`AT_BOUND`)."""
+    width = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
+    tol = AT_BOUND * np.maximum(width, 1e-300)
+    return (z - lower > tol) & (upper - z > tol)
+
+
+def _lu(matrix: sp.spmatrix, what: str):
+    try:
+        return spla.splu(sp.csc_matrix(matrix))
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise MotionIdError(f"parameter uncertainty: the {what} is singular ({exc})") from exc
+
+
+def _multipliers(gradient: np.ndarray, jacobian: sp.csc_matrix) -> tuple[np.ndarray, float]:
+    """Least-squares multipliers ``lam`` of ``grad f + A' lam = 0`` and the stationarity."""
+    n, m = jacobian.shape[1], jacobian.shape[0]
+    aug = sp.bmat([[sp.identity(n), jacobian.T], [jacobian, None]], format="csc")
+    sol = _lu(aug, "constraint Jacobian (rank-deficient)").solve(np.r_[-gradient, np.zeros(m)])
+    lam = sol[n:]
+    resid = gradient + jacobian.T @ lam
+    return lam, float(np.max(np.abs(resid), initial=0.0) / max(1.0, np.max(np.abs(gradient))))
+
+
+def reduced_hessian(hessian: sp.csc_matrix, jacobian: sp.csc_matrix, states: np.ndarray,
+                    parameters: np.ndarray) -> np.ndarray:
+    """``H_PP - B' K_SS^-1 B`` (module docstring) over the unknowns ``states`` and
+    ``parameters`` (index arrays into the columns of ``jacobian``; the rest are held)."""
+    h = hessian.tocsr()
+    a = jacobian.tocsc()
+    a_s, a_p = a[:, states], a[:, parameters]
+    k_ss = sp.bmat([[h[states][:, states], a_s.T], [a_s, None]], format="csc")
+    b = sp.vstack([h[states][:, parameters], a_p]).toarray()
+    x = _lu(k_ss, "Hessian of the states with the constraints").solve(b)
+    h_pp = h[parameters][:, parameters].toarray()
+    red = h_pp - b.T @ x
+    return 0.5 * (red + red.T)
+
+
+def flat_directions(hessian: np.ndarray, names: list[str]) -> list[dict[str, Any]]:
+    """The flat directions of a (reduced) Hessian over the parameters ``names`` (module
+    docstring), flattest first."""
+    d = np.sqrt(np.clip(np.diag(hessian), 0.0, None))
+    out = []
+    for i in np.flatnonzero(d == 0):  # a parameter the objective does not see at all
+        out.append({"eigenvalue": 0.0, "collinearity_index": None, "parameters": {names[i]: 1.0}})
+    seen = d > 0
+    if seen.any():
+        s = np.flatnonzero(seen)
+        norm = hessian[np.ix_(s, s)] / np.outer(d[s], d[s])
+        w, v = np.linalg.eigh(norm)
+        for k in np.flatnonzero(w < FLAT):
+            vec = v[:, k] * np.sign(v[np.argmax(np.abs(v[:, k])), k])
+            order = np.argsort(-np.abs(vec))
+            dominant = {names[s[j]]: round(float(vec[j]), 3) for j in order
+                        if abs(vec[j]) >= DOMINANT}
+            out.append({"eigenvalue": float(w[k]),
+                        "collinearity_index": float(1 / np.sqrt(w[k])) if w[k] > 0 else None,
+                        "parameters": dominant})
+    return out
+
+
+def _inverse(hessian: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric matrix through its eigenvalues; directions without positive
+    curvature get infinite variance."""
+    w, v = np.linalg.eigh(hessian)
+    tiny = np.finfo(float).eps * max(np.max(np.abs(w), initial=0.0), 1e-300) * w.size
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_w = np.where(w > tiny, 1.0 / np.where(w > tiny, w, 1.0), np.inf)
+    cov = (v * inv_w) @ v.T if np.all(np.isfinite(inv_w)) else _infinite(v, inv_w)
+    return 0.5 * (cov + cov.T)
+
+
+def _infinite(v: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
+    """A covariance with infinite variance along the directions where ``inv_w`` is infinite:
+    the finite part, plus infinity on every entry those directions touch."""
+    finite = np.isfinite(inv_w)
+    cov = (v[:, finite] * inv_w[finite]) @ v[:, finite].T
+    touched = np.any(np.abs(v[:, ~finite]) > 1e-8, axis=1)
+    cov[np.ix_(touched, touched)] = np.inf
+    return cov
+
+
+def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
+                          lower: np.ndarray, upper: np.ndarray, parameter_index: np.ndarray,
+                          parameter_scale: np.ndarray, names: tuple[str, ...], *,
+                          residual_sum_of_squares: float, n_residuals: int,
+                          objective_weight: float) -> Uncertainty:
+    """Standard errors, correlation and flat directions of the parameters at an optimum.
+
+    Parameters
+    ----------
+    functions : dict of casadi.Function
+        The NLP over the scaled unknowns ``z``: ``objective`` and ``constraints`` (all
+        equalities ``g(z) = 0``), and where assembled ``gradient``, ``jacobian`` and
+        ``hessian`` (upper triangle of the Hessian of ``lam_f f + lam_g' g``), as in
+        :class:`~motionid.core.transcribed.TranscribedNLP`.
+    z : ndarray
+        The optimum (scaled unknowns).
+    lower, upper : ndarray
+        Bounds on ``z``.
+    parameter_index : ndarray of int
+        Where the law's parameters sit in ``z``.
+    parameter_scale : ndarray
+        Physical value of one scaled unit of each parameter (SI units).
+    names : tuple of str
+        The parameters' names.
+    residual_sum_of_squares : float
+        ``SSE`` of the tracking residuals (their unit squared, e.g. rad^2).
+    n_residuals : int
+        How many residuals ``SSE`` sums.
+    objective_weight : float
+        The objective's tracking term divided by ``SSE``.
+
+    Returns
+    -------
+    Uncertainty
+
+    Raises
+    ------
+    MotionIdError
+        Where the constraint Jacobian or the states' KKT block is singular, or fewer residuals
+        than fitted unknowns.
+    """
+    t0 = time.perf_counter()
+    z = np.asarray(z, dtype=float).ravel()
+    pidx = np.asarray(parameter_index, dtype=int)
+    free = _free(z, np.asarray(lower, float), np.asarray(upper, float))
+    gradient, jacobian, hessian = _derivatives(functions, z)
+    cols = np.flatnonzero(free)
+    a_free = jacobian[:, cols]
+    lam, stationarity = _multipliers(gradient[cols], a_free)
+    is_p = np.zeros(z.size, bool)
+    is_p[pidx] = True
+    states = np.flatnonzero(free & ~is_p)
+    p_free = np.flatnonzero(free[pidx])
+    fitted = cols.size - jacobian.shape[0]
+    dof = int(n_residuals) - fitted
+    if dof <= 0:
+        raise MotionIdError(f"parameter uncertainty: {n_residuals} residuals for {fitted} "
+                            "fitted unknowns leave no degrees of freedom")
+    red = reduced_hessian(hessian(lam), jacobian, states, pidx[p_free])
+    s2 = float(residual_sum_of_squares) / dof
+    scale = np.asarray(parameter_scale, float)[p_free]
+    cov_free = 2.0 * objective_weight * s2 * _inverse(red) * np.outer(scale, scale)
+    n = pidx.size
+    cov = np.zeros((n, n))
+    cov[np.ix_(p_free, p_free)] = cov_free
+    se = np.full(n, np.nan)
+    se[p_free] = np.sqrt(np.diag(cov_free))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        corr = cov / np.outer(se, se)
+    corr[np.isinf(cov)] = np.nan
+    np.fill_diagonal(corr, np.where(np.isfinite(se), 1.0, np.nan))
+    held = tuple(names[i] for i in range(n) if not free[pidx[i]])
+    flat = flat_directions(red, [names[i] for i in p_free])
+    return Uncertainty(tuple(names), se, cov, corr, s2, dof, int(n_residuals), fitted, held,
+                       flat, stationarity, time.perf_counter() - t0)
+
+
+def format_uncertainty(record: dict[str, Any]) -> list[str]:
+    """Summary lines of a result's ``uncertainty``: residual SD and degrees of freedom, held
+    parameters, flat directions, the largest correlations (|r| >= 0.9)."""
+    u = record.get("uncertainty") or {}
+    if not u:
+        return []
+    if "error" in u:
+        return [f"no standard errors: {u['error']}"]
+    lines = [f"standard errors: Laplace approximation, residual SD {u['residual_sd']:.3g} "
+             f"with {u['degrees_of_freedom']} degrees of freedom"]
+    if u.get("held_at_bounds"):
+        lines.append("held at a bound (no standard error): " + ", ".join(u["held_at_bounds"]))
+    for d in u.get("flat_directions", []):
+        combo = " ".join(f"{c:+.2f} {n}" for n, c in d["parameters"].items())
+        lines.append(f"flat direction (normalized curvature {d['eigenvalue']:.1e}): {combo}")
+    corr = record.get("correlation") or {}
+    names, matrix = corr.get("names", []), corr.get("matrix", [])
+    strong = [(abs(matrix[i][j]), names[i], names[j], matrix[i][j])
+              for i in range(len(names)) for j in range(i + 1, len(names))
+              if matrix[i][j] is not None and abs(matrix[i][j]) >= 0.9]
+    for _, a, b, r in sorted(strong, reverse=True)[:5]:
+        lines.append(f"correlation {a} / {b}: {r:+.3f}")
+    return lines
