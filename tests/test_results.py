@@ -78,7 +78,9 @@ def test_load_result_has_a_short_repr_and_parameter_table_with_units(saved, iden
     assert df.loc["kp_ankle", "unit"] == "N m/rad" and df.loc["kd_hip", "unit"] == "N m s/rad"
     assert df.loc["kp_ankle", "value"] == pytest.approx(identified.parameters["kp_ankle"])
     assert {"spread_std", "lower", "upper"} <= set(df.columns)
-    assert "standard_error" not in df.columns  # absent until a result carries them
+    se = dict(zip(identified.uncertainty.names, identified.uncertainty.standard_errors,
+                  strict=True))
+    assert df["standard_error"].to_dict() == pytest.approx(se)  # the producer's, in the file
     # an in-memory Identification loads the same
     assert motionid.load_result(identified).parameters == r.parameters
 
@@ -94,8 +96,9 @@ def test_standard_errors_appear_in_the_table_and_the_gains_figure_when_present(s
     bars = [c for c in fig.axes[0].containers if hasattr(c, "errorbar")][0]
     widths = [seg[1][0] - seg[0][0] for seg in bars.errorbar.lines[2][0].get_segments()]
     assert widths == pytest.approx([2 * data["standard_errors"][n] for n in ("kp_ankle", "kp_hip")])
-    plain = motionid.load_result(saved).plot_gains()
-    assert "agreeing starts" in plain.get_suptitle()
+    assert "standard error" in motionid.load_result(saved).plot_gains().get_suptitle()
+    data.pop("standard_errors")  # a result without them: the spread over agreeing starts
+    assert "agreeing starts" in motionid.load_result(data).plot_gains().get_suptitle()
 
 
 def test_gains_figure_puts_stiffness_and_damping_on_separate_panels(saved):

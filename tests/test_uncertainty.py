@@ -143,3 +143,36 @@ def test_standard_errors_match_the_spread_per_parameter(plant, name):
                   realizations=50)
     assert all(1 / 1.5 < r < 1.5 for r in c["ratio"]), dict(zip(c["names"], c["ratio"],
                                                                 strict=True))
+
+
+def test_lag_one_autocorrelation_of_white_and_smooth_residuals():
+    """Near 0 for white noise, near the coefficient for AR(1) residuals, time on axis -2."""
+    from motionid.core.uncertainty import lag_one_autocorrelation
+
+    rng = np.random.default_rng(0)
+    white = rng.normal(size=(2, 5000, 2))
+    assert abs(lag_one_autocorrelation(white)) < 0.03
+    ar = np.zeros((5000, 2))
+    for t in range(1, 5000):
+        ar[t] = 0.9 * ar[t - 1] + white[0, t]
+    assert lag_one_autocorrelation(ar) == pytest.approx(0.9, abs=0.03)
+    assert lag_one_autocorrelation(ar[:, 0]) == pytest.approx(0.9, abs=0.03)
+
+
+def test_derivatives_derived_by_casadi_give_the_assembled_result(tiny):
+    """A family that hands only its objective and constraints (CasADi derives gradient,
+    Jacobian and Hessian of the Lagrangian) gets the same uncertainty as the standing NLP's
+    assembled derivatives."""
+    from motionid.core.uncertainty import parameter_uncertainty
+
+    pb, tp, sol = tiny
+    lay = tp.layout
+    z = lay.pack(sol.states, list(sol.parameters.values()))
+    err = pb.tracking_errors(sol.states)
+    bare = {k: tp.functions[k] for k in ("objective", "constraints")}
+    u = parameter_uncertainty(bare, z, tp.z_lower, tp.z_upper,
+                              lay.n_states_total + np.arange(lay.n_p), lay.parameter_scale,
+                              tuple(sol.parameters), residuals=err,
+                              objective_weight=DEG**2 / err.size)
+    ref = tp.uncertainty(sol)
+    np.testing.assert_allclose(u.covariance, ref.covariance, rtol=1e-6, atol=0)

@@ -10,9 +10,9 @@ state, are optimized out). With ``S`` the free states and ``P`` the free paramet
     H_red = H_PP - B' K_SS^-1 B,   K_SS = [[H_SS, A_S'], [A_S, 0]],   B = [[H_SP], [A_P]],
 
 which is the inverse of the parameter block of the inverse KKT matrix. One sparse LU of
-``K_SS`` (SciPy's SuperLU) and one solve per parameter give it; 100 s at 50 nodes/s (about
-40 000 rows) takes about a second. Unknowns at an active bound are held (removed); a parameter
-held at its bound gets no standard error.
+``K_SS`` (SciPy's SuperLU in a bandwidth-reducing order) and one solve per parameter give
+it; 100 s of PD at 50 nodes/s (40 000 rows) takes about half a second. Unknowns at an active
+bound are held (removed); a parameter held at its bound gets no standard error.
 
 The tracking term of the objective is ``objective_weight * SSE`` with ``SSE`` the sum of
 ``n_residuals`` squared residuals. For Gaussian residuals of variance ``s2`` the negative log
@@ -39,6 +39,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from motionid.errors import MotionIdError
 
@@ -49,6 +50,8 @@ FLAT = 1e-3
 AT_BOUND = 1e-6
 #: Components of a flat direction's unit eigenvector at least this large name it.
 DOMINANT = 0.3
+#: Residuals whose lag-1 autocorrelation exceeds this are warned about in the summary.
+CORRELATED = 0.5
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,10 @@ class Uncertainty:
     flat_directions : list of dict
         ``{"eigenvalue", "collinearity_index", "parameters": {name: component}}`` per flat
         direction (normalized eigenvalue, dominant components of the unit eigenvector).
+    residual_autocorrelation : float
+        Lag-1 autocorrelation of the residuals in time (pooled over the series): the standard
+        errors assume independent residuals, and understate the uncertainty where it is
+        large (filtered data, model error).
     stationarity : float
         Largest ``|grad f + A' lam|`` over the free unknowns relative to ``max(1, |grad f|)``
         with least-squares multipliers: near zero at a KKT point.
@@ -98,6 +105,7 @@ class Uncertainty:
     held: tuple[str, ...] = ()
     flat_directions: list[dict[str, Any]] = field(default_factory=list)
     stationarity: float = float("nan")
+    residual_autocorrelation: float = float("nan")
     seconds: float = 0.0
 
     def record(self) -> dict[str, Any]:
@@ -117,9 +125,19 @@ class Uncertainty:
                 "degrees_of_freedom": self.degrees_of_freedom,
                 "n_residuals": self.n_residuals, "fitted_unknowns": self.fitted,
                 "held_at_bounds": list(self.held), "flat_directions": self.flat_directions,
+                "residual_autocorrelation": _num(self.residual_autocorrelation),
                 "stationarity": _num(self.stationarity), "seconds": round(self.seconds, 3),
             },
         }
+
+
+def lag_one_autocorrelation(residuals: np.ndarray) -> float:
+    """``sum(e_t e_t+1) / sum(e_t^2)`` along the second-last axis of ``residuals`` (time; the
+    only axis of a vector), pooled over the other axes; NaN for residuals all zero."""
+    e = np.asarray(residuals, dtype=float)
+    e = e[:, None] if e.ndim == 1 else np.moveaxis(e, -2, 0)
+    den = float(np.sum(e**2))
+    return float(np.sum(e[1:] * e[:-1]) / den) if den > 0 else float("nan")
 
 
 def _num(v: float) -> float | None:
@@ -163,21 +181,41 @@ def _free(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return (z - lower > tol) & (upper - z > tol)
 
 
-def _lu(matrix: sp.spmatrix, what: str):
-    try:
-        return spla.splu(sp.csc_matrix(matrix))
-    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-        raise MotionIdError(f"parameter uncertainty: the {what} is singular ({exc})") from exc
+class _Factor:
+    """A sparse LU of a square matrix whose graph is a chain (collocation in time): a
+    reverse Cuthill-McKee ordering makes it banded, and SuperLU in that order (row pivoting
+    only) keeps the fill in the band. With SuperLU's own column ordering the KKT block of
+    100 s of PD (40 000 rows) filled to 77 million entries, 1.4 GB and 17 s."""
+
+    def __init__(self, matrix: sp.spmatrix, what: str) -> None:
+        m = sp.csr_matrix(matrix)
+        self.order = reverse_cuthill_mckee(m, symmetric_mode=False)
+        try:
+            self.lu = spla.splu(sp.csc_matrix(m[self.order][:, self.order]),
+                                permc_spec="NATURAL")
+        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+            raise MotionIdError(f"parameter uncertainty: the {what} is singular ({exc})") from exc
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``matrix^-1 rhs`` (a vector or columns)."""
+        out = np.empty(np.shape(rhs))
+        out[self.order] = self.lu.solve(np.asarray(rhs, dtype=float)[self.order])
+        return out
 
 
-def _multipliers(gradient: np.ndarray, jacobian: sp.csc_matrix) -> tuple[np.ndarray, float]:
-    """Least-squares multipliers ``lam`` of ``grad f + A' lam = 0`` and the stationarity."""
-    n, m = jacobian.shape[1], jacobian.shape[0]
-    aug = sp.bmat([[sp.identity(n), jacobian.T], [jacobian, None]], format="csc")
-    sol = _lu(aug, "constraint Jacobian (rank-deficient)").solve(np.r_[-gradient, np.zeros(m)])
+def _multipliers(gradient: np.ndarray, jacobian: sp.csc_matrix, states: np.ndarray,
+                 free: np.ndarray) -> tuple[np.ndarray, float]:
+    """Multipliers ``lam`` with ``grad f + A' lam = 0`` on the free ``states`` (least
+    squares), and the stationarity over all ``free`` unknowns (parameters included)."""
+    a_s = jacobian[:, states]
+    n, m = states.size, jacobian.shape[0]
+    aug = sp.bmat([[sp.identity(n), a_s.T], [a_s, None]], format="csc")
+    sol = _Factor(aug, "constraint Jacobian in the states (rank-deficient)").solve(
+        np.r_[-gradient[states], np.zeros(m)])
     lam = sol[n:]
-    resid = gradient + jacobian.T @ lam
-    return lam, float(np.max(np.abs(resid), initial=0.0) / max(1.0, np.max(np.abs(gradient))))
+    resid = (gradient + jacobian.T @ lam)[free]
+    return lam, float(np.max(np.abs(resid), initial=0.0)
+                      / max(1.0, np.max(np.abs(gradient[free]), initial=0.0)))
 
 
 def reduced_hessian(hessian: sp.csc_matrix, jacobian: sp.csc_matrix, states: np.ndarray,
@@ -189,7 +227,7 @@ def reduced_hessian(hessian: sp.csc_matrix, jacobian: sp.csc_matrix, states: np.
     a_s, a_p = a[:, states], a[:, parameters]
     k_ss = sp.bmat([[h[states][:, states], a_s.T], [a_s, None]], format="csc")
     b = sp.vstack([h[states][:, parameters], a_p]).toarray()
-    x = _lu(k_ss, "Hessian of the states with the constraints").solve(b)
+    x = _Factor(k_ss, "Hessian of the states with the constraints").solve(b)
     h_pp = h[parameters][:, parameters].toarray()
     red = h_pp - b.T @ x
     return 0.5 * (red + red.T)
@@ -242,8 +280,7 @@ def _infinite(v: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
 def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
                           lower: np.ndarray, upper: np.ndarray, parameter_index: np.ndarray,
                           parameter_scale: np.ndarray, names: tuple[str, ...], *,
-                          residual_sum_of_squares: float, n_residuals: int,
-                          objective_weight: float) -> Uncertainty:
+                          residuals: np.ndarray, objective_weight: float) -> Uncertainty:
     """Standard errors, correlation and flat directions of the parameters at an optimum.
 
     Parameters
@@ -263,10 +300,9 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
         Physical value of one scaled unit of each parameter (SI units).
     names : tuple of str
         The parameters' names.
-    residual_sum_of_squares : float
-        ``SSE`` of the tracking residuals (their unit squared, e.g. rad^2).
-    n_residuals : int
-        How many residuals ``SSE`` sums.
+    residuals : ndarray, shape (..., samples, channels)
+        The tracking residuals at the optimum (e.g. rad), time along the second-last axis;
+        ``SSE`` is the sum of their squares.
     objective_weight : float
         The objective's tracking term divided by ``SSE``.
 
@@ -285,20 +321,19 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
     pidx = np.asarray(parameter_index, dtype=int)
     free = _free(z, np.asarray(lower, float), np.asarray(upper, float))
     gradient, jacobian, hessian = _derivatives(functions, z)
-    cols = np.flatnonzero(free)
-    a_free = jacobian[:, cols]
-    lam, stationarity = _multipliers(gradient[cols], a_free)
     is_p = np.zeros(z.size, bool)
     is_p[pidx] = True
     states = np.flatnonzero(free & ~is_p)
     p_free = np.flatnonzero(free[pidx])
-    fitted = cols.size - jacobian.shape[0]
-    dof = int(n_residuals) - fitted
+    lam, stationarity = _multipliers(gradient, jacobian, states, free)
+    fitted = int(free.sum()) - jacobian.shape[0]
+    res = np.asarray(residuals, dtype=float)
+    dof = res.size - fitted
     if dof <= 0:
-        raise MotionIdError(f"parameter uncertainty: {n_residuals} residuals for {fitted} "
+        raise MotionIdError(f"parameter uncertainty: {res.size} residuals for {fitted} "
                             "fitted unknowns leave no degrees of freedom")
     red = reduced_hessian(hessian(lam), jacobian, states, pidx[p_free])
-    s2 = float(residual_sum_of_squares) / dof
+    s2 = float(np.sum(res**2)) / dof
     scale = np.asarray(parameter_scale, float)[p_free]
     cov_free = 2.0 * objective_weight * s2 * _inverse(red) * np.outer(scale, scale)
     n = pidx.size
@@ -312,8 +347,8 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
     np.fill_diagonal(corr, np.where(np.isfinite(se), 1.0, np.nan))
     held = tuple(names[i] for i in range(n) if not free[pidx[i]])
     flat = flat_directions(red, [names[i] for i in p_free])
-    return Uncertainty(tuple(names), se, cov, corr, s2, dof, int(n_residuals), fitted, held,
-                       flat, stationarity, time.perf_counter() - t0)
+    return Uncertainty(tuple(names), se, cov, corr, s2, dof, res.size, fitted, held, flat,
+                       stationarity, lag_one_autocorrelation(res), time.perf_counter() - t0)
 
 
 def format_uncertainty(record: dict[str, Any]) -> list[str]:
@@ -326,6 +361,11 @@ def format_uncertainty(record: dict[str, Any]) -> list[str]:
         return [f"no standard errors: {u['error']}"]
     lines = [f"standard errors: Laplace approximation, residual SD {u['residual_sd']:.3g} "
              f"with {u['degrees_of_freedom']} degrees of freedom"]
+    r = u.get("residual_autocorrelation")
+    if r is not None and r > CORRELATED:
+        lines.append(f"warning: the residuals are correlated in time (lag-1 autocorrelation "
+                     f"{r:.3f}); the standard errors assume independent residuals and are too "
+                     f"small (for AR(1) residuals by about {np.sqrt((1 + r) / (1 - r)):.0f}x)")
     if u.get("held_at_bounds"):
         lines.append("held at a bound (no standard error): " + ", ".join(u["held_at_bounds"]))
     for d in u.get("flat_directions", []):

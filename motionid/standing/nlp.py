@@ -87,8 +87,9 @@ class TranscribedProblem(TranscribedNLP):
     def uncertainty(self, solution: Solution) -> Uncertainty:
         """Standard errors, correlation and flat directions of ``solution``'s parameters
         (:func:`~motionid.core.uncertainty.parameter_uncertainty`): the residuals are the
-        tracking errors [rad] of every tracked angle, node and episode; the objective weighs
-        their squares by ``(180/pi)^2 / count``."""
+        tracking errors [rad] of every tracked angle, node and episode (episodes counted as
+        independent observations); the objective weighs their squares by
+        ``(180/pi)^2 / count``."""
         pb, lay = self.problem, self.layout
         names = pb.controller.parameter_names
         err = pb.tracking_errors(solution.states)
@@ -96,8 +97,7 @@ class TranscribedProblem(TranscribedNLP):
         return parameter_uncertainty(
             self.functions, z, self.z_lower, self.z_upper,
             lay.n_states_total + np.arange(lay.n_p), lay.parameter_scale, tuple(names),
-            residual_sum_of_squares=float(np.sum(err**2)), n_residuals=int(err.size),
-            objective_weight=DEG**2 / err.size)
+            residuals=err, objective_weight=DEG**2 / err.size)
 
 
 def _is_zero(expr) -> bool:
