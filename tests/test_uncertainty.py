@@ -176,3 +176,25 @@ def test_derivatives_derived_by_casadi_give_the_assembled_result(tiny):
                               objective_weight=DEG**2 / err.size)
     ref = tp.uncertainty(sol)
     np.testing.assert_allclose(u.covariance, ref.covariance, rtol=1e-6, atol=0)
+
+
+def test_a_delayed_law_gets_finite_standard_errors(plant):
+    """FPDTD with a delay bound beyond its delays: the earliest history nodes' rates enter
+    only through one joint's delay line and in part not at all; they leave the states' KKT
+    block singular unless left out and regularized. Every parameter not at a bound (on 6 s
+    the weakly determined passive hip stiffness may be), the delays included, gets a finite
+    standard error, and the delays are recovered within a few of them."""
+    from motionid import identify
+    from motionid.standing.validation import TRUE_FPDTD, true_bounds, validation_recording
+
+    rec = validation_recording(plant, 0, duration=12.0).window(5.0, 11.0)
+    res = identify(rec, make_controller("fpdtd", max_delay=0.2), plant=plant, starts=0,
+                   initial=[TRUE_FPDTD], workers=1, bounds=true_bounds(TRUE_FPDTD))
+    u = res.uncertainty
+    assert u is not None, res.extras.get("uncertainty")
+    assert set(u.held) <= {"kpass_ankle", "kpass_hip"}
+    free = [i for i, n in enumerate(u.names) if n not in u.held]
+    assert np.all(np.isfinite(u.standard_errors[free])) and np.all(u.standard_errors[free] > 0)
+    for name in ("delay_ankle", "delay_hip"):
+        i = u.names.index(name)
+        assert abs(res.parameters[name] - TRUE_FPDTD[name]) < 5 * u.standard_errors[i]

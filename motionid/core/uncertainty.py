@@ -41,15 +41,27 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from motionid.core.diagnostics import NEAR_BOUND
 from motionid.errors import MotionIdError
 
 #: A normalized reduced-Hessian eigenvalue below this marks a flat direction.
 FLAT = 1e-3
 #: An unknown within this fraction of its bounds' width (or of 1 where unbounded) of a bound
-#: is held at it.
-AT_BOUND = 1e-6
+#: is held at it: what the diagnostics call "at its bound".
+AT_BOUND = NEAR_BOUND
+#: Curvatures of the reduced Hessian below this fraction of the largest (flat directions, or
+#: negative within rounding) are raised to it: the parameters along them get large, finite
+#: standard errors instead of infinite ones from a curvature whose sign is noise.
+FLOOR = 1e-8
+#: Regularization of the states' KKT block, relative to its largest Hessian entry: the
+#: directions no residual sees (history rates of a delayed law that only one joint's delay
+#: line reaches, in a combination that cancels) make it singular; they stay out of the
+#: parameters' curvature unless a parameter couples into them, which then shows as flat.
+REGULARIZATION = 1e-10
 #: Components of a flat direction's unit eigenvector at least this large name it.
 DOMINANT = 0.3
+#: Flat directions and strong correlations a summary lists (the result file has all).
+SHOWN = 5
 #: Residuals whose lag-1 autocorrelation exceeds this are warned about in the summary.
 CORRELATED = 0.5
 
@@ -64,7 +76,7 @@ class Uncertainty:
         Parameter names, in the law's order.
     standard_errors : ndarray
         One-sigma standard error of each parameter (SI units of the parameter); NaN for a
-        parameter held at a bound, infinite along a direction with no curvature.
+        parameter held at a bound; large along a flat direction (:data:`FLOOR`).
     covariance : ndarray, shape (n_p, n_p)
         Covariance (SI units); zero rows and columns for held parameters.
     correlation : ndarray, shape (n_p, n_p)
@@ -87,6 +99,9 @@ class Uncertainty:
         Lag-1 autocorrelation of the residuals in time (pooled over the series): the standard
         errors assume independent residuals, and understate the uncertainty where it is
         large (filtered data, model error).
+    negative_curvature : int
+        Directions of the reduced Hessian with negative curvature beyond :data:`FLOOR`: the
+        point is a saddle in the parameters, or the solver stopped short of the optimum.
     stationarity : float
         Largest ``|grad f + A' lam|`` over the free unknowns relative to ``max(1, |grad f|)``
         with least-squares multipliers: near zero at a KKT point.
@@ -106,6 +121,7 @@ class Uncertainty:
     flat_directions: list[dict[str, Any]] = field(default_factory=list)
     stationarity: float = float("nan")
     residual_autocorrelation: float = float("nan")
+    negative_curvature: int = 0
     seconds: float = 0.0
 
     def record(self) -> dict[str, Any]:
@@ -126,6 +142,7 @@ class Uncertainty:
                 "n_residuals": self.n_residuals, "fitted_unknowns": self.fitted,
                 "held_at_bounds": list(self.held), "flat_directions": self.flat_directions,
                 "residual_autocorrelation": _num(self.residual_autocorrelation),
+                "negative_curvature": self.negative_curvature,
                 "stationarity": _num(self.stationarity), "seconds": round(self.seconds, 3),
             },
         }
@@ -181,6 +198,15 @@ def _free(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return (z - lower > tol) & (upper - z > tol)
 
 
+def _entering(jacobian: sp.spmatrix, hessian: sp.spmatrix) -> np.ndarray:
+    """Unknowns that enter the constraints or the Lagrangian's curvature at this point (a
+    nonzero in their column). The others are left out: the earliest history nodes of a law
+    whose delays are shorter than their bound reach no delay line, and their rates are
+    undetermined."""
+    used = np.asarray(abs(jacobian).sum(axis=0)).ravel() > 0
+    return used | (np.asarray(abs(hessian).sum(axis=0)).ravel() > 0)
+
+
 class _Factor:
     """A sparse LU of a square matrix whose graph is a chain (collocation in time): a
     reverse Cuthill-McKee ordering makes it banded, and SuperLU in that order (row pivoting
@@ -221,11 +247,15 @@ def _multipliers(gradient: np.ndarray, jacobian: sp.csc_matrix, states: np.ndarr
 def reduced_hessian(hessian: sp.csc_matrix, jacobian: sp.csc_matrix, states: np.ndarray,
                     parameters: np.ndarray) -> np.ndarray:
     """``H_PP - B' K_SS^-1 B`` (module docstring) over the unknowns ``states`` and
-    ``parameters`` (index arrays into the columns of ``jacobian``; the rest are held)."""
+    ``parameters`` (index arrays into the columns of ``jacobian``; the rest are held), with
+    ``K_SS`` regularized by :data:`REGULARIZATION`."""
     h = hessian.tocsr()
     a = jacobian.tocsc()
     a_s, a_p = a[:, states], a[:, parameters]
-    k_ss = sp.bmat([[h[states][:, states], a_s.T], [a_s, None]], format="csc")
+    h_ss = h[states][:, states]
+    delta = REGULARIZATION * max(1.0, float(abs(h_ss).max()) if h_ss.nnz else 1.0)
+    k_ss = sp.bmat([[h_ss + delta * sp.identity(states.size), a_s.T],
+                    [a_s, -delta * sp.identity(a.shape[0])]], format="csc")
     b = sp.vstack([h[states][:, parameters], a_p]).toarray()
     x = _Factor(k_ss, "Hessian of the states with the constraints").solve(b)
     h_pp = h[parameters][:, parameters].toarray()
@@ -256,25 +286,14 @@ def flat_directions(hessian: np.ndarray, names: list[str]) -> list[dict[str, Any
     return out
 
 
-def _inverse(hessian: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric matrix through its eigenvalues; directions without positive
-    curvature get infinite variance."""
+def _inverse(hessian: np.ndarray) -> tuple[np.ndarray, int]:
+    """Inverse of a symmetric matrix through its eigenvalues, each raised to at least
+    :data:`FLOOR` times the largest, and the count of eigenvalues below minus that floor
+    (negative curvature beyond rounding: a saddle, or an optimum not reached)."""
     w, v = np.linalg.eigh(hessian)
-    tiny = np.finfo(float).eps * max(np.max(np.abs(w), initial=0.0), 1e-300) * w.size
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv_w = np.where(w > tiny, 1.0 / np.where(w > tiny, w, 1.0), np.inf)
-    cov = (v * inv_w) @ v.T if np.all(np.isfinite(inv_w)) else _infinite(v, inv_w)
-    return 0.5 * (cov + cov.T)
-
-
-def _infinite(v: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
-    """A covariance with infinite variance along the directions where ``inv_w`` is infinite:
-    the finite part, plus infinity on every entry those directions touch."""
-    finite = np.isfinite(inv_w)
-    cov = (v[:, finite] * inv_w[finite]) @ v[:, finite].T
-    touched = np.any(np.abs(v[:, ~finite]) > 1e-8, axis=1)
-    cov[np.ix_(touched, touched)] = np.inf
-    return cov
+    floor = FLOOR * max(np.max(np.abs(w), initial=0.0), 1e-300)
+    cov = (v / np.maximum(w, floor)) @ v.T
+    return 0.5 * (cov + cov.T), int(np.sum(w < -floor))
 
 
 def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
@@ -326,16 +345,19 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
     states = np.flatnonzero(free & ~is_p)
     p_free = np.flatnonzero(free[pidx])
     lam, stationarity = _multipliers(gradient, jacobian, states, free)
-    fitted = int(free.sum()) - jacobian.shape[0]
+    h = hessian(lam)
+    states = states[_entering(jacobian, h)[states]]
+    fitted = states.size + p_free.size - jacobian.shape[0]
     res = np.asarray(residuals, dtype=float)
     dof = res.size - fitted
     if dof <= 0:
         raise MotionIdError(f"parameter uncertainty: {res.size} residuals for {fitted} "
                             "fitted unknowns leave no degrees of freedom")
-    red = reduced_hessian(hessian(lam), jacobian, states, pidx[p_free])
+    red = reduced_hessian(h, jacobian, states, pidx[p_free])
     s2 = float(np.sum(res**2)) / dof
     scale = np.asarray(parameter_scale, float)[p_free]
-    cov_free = 2.0 * objective_weight * s2 * _inverse(red) * np.outer(scale, scale)
+    inverse, negative = _inverse(red)
+    cov_free = 2.0 * objective_weight * s2 * inverse * np.outer(scale, scale)
     n = pidx.size
     cov = np.zeros((n, n))
     cov[np.ix_(p_free, p_free)] = cov_free
@@ -343,17 +365,18 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
     se[p_free] = np.sqrt(np.diag(cov_free))
     with np.errstate(divide="ignore", invalid="ignore"):
         corr = cov / np.outer(se, se)
-    corr[np.isinf(cov)] = np.nan
     np.fill_diagonal(corr, np.where(np.isfinite(se), 1.0, np.nan))
     held = tuple(names[i] for i in range(n) if not free[pidx[i]])
     flat = flat_directions(red, [names[i] for i in p_free])
     return Uncertainty(tuple(names), se, cov, corr, s2, dof, res.size, fitted, held, flat,
-                       stationarity, lag_one_autocorrelation(res), time.perf_counter() - t0)
+                       stationarity, lag_one_autocorrelation(res), negative,
+                       time.perf_counter() - t0)
 
 
 def format_uncertainty(record: dict[str, Any]) -> list[str]:
-    """Summary lines of a result's ``uncertainty``: residual SD and degrees of freedom, held
-    parameters, flat directions, the largest correlations (|r| >= 0.9)."""
+    """Summary lines of a result's ``uncertainty``: residual SD and degrees of freedom, a
+    warning for correlated residuals, held parameters, the flattest directions and the
+    largest correlations (|r| >= 0.9), at most :data:`SHOWN` of each."""
     u = record.get("uncertainty") or {}
     if not u:
         return []
@@ -366,16 +389,22 @@ def format_uncertainty(record: dict[str, Any]) -> list[str]:
         lines.append(f"warning: the residuals are correlated in time (lag-1 autocorrelation "
                      f"{r:.3f}); the standard errors assume independent residuals and are too "
                      f"small (for AR(1) residuals by about {np.sqrt((1 + r) / (1 - r)):.0f}x)")
+    if u.get("negative_curvature"):
+        lines.append(f"warning: the reduced Hessian has {u['negative_curvature']} direction(s) "
+                     "of negative curvature: not a minimum in the parameters (or not converged)")
     if u.get("held_at_bounds"):
         lines.append("held at a bound (no standard error): " + ", ".join(u["held_at_bounds"]))
-    for d in u.get("flat_directions", []):
+    flat = u.get("flat_directions", [])
+    for d in flat[:SHOWN]:
         combo = " ".join(f"{c:+.2f} {n}" for n, c in d["parameters"].items())
         lines.append(f"flat direction (normalized curvature {d['eigenvalue']:.1e}): {combo}")
+    if len(flat) > SHOWN:
+        lines.append(f"... and {len(flat) - SHOWN} more flat directions (in the result file)")
     corr = record.get("correlation") or {}
     names, matrix = corr.get("names", []), corr.get("matrix", [])
     strong = [(abs(matrix[i][j]), names[i], names[j], matrix[i][j])
               for i in range(len(names)) for j in range(i + 1, len(names))
               if matrix[i][j] is not None and abs(matrix[i][j]) >= 0.9]
-    for _, a, b, r in sorted(strong, reverse=True)[:5]:
+    for _, a, b, r in sorted(strong, reverse=True)[:SHOWN]:
         lines.append(f"correlation {a} / {b}: {r:+.3f}")
     return lines
