@@ -73,6 +73,16 @@ def test_a_study_runs_to_completion_and_a_rerun_does_nothing(reference, tmp_path
     spec, run, recs = reference
     assert (run.total, run.ran, run.done, run.failed) == (12, 12, 12, 0)
     assert len(recs) == 12 and all(r["status"] == "Solve_Succeeded" for r in recs.values())
+    # every start's record carries its standard errors, and the gains table the best one's
+    # (NaN for a gain held at its bound: PD's ankle damping goes to 0 on some 10 s windows)
+    assert all(set(r["standard_errors"]) == set(r["parameters"]) for r in recs.values())
+    from motionid.study.summary import gains_table, load
+
+    gains = gains_table(*load(spec.output))
+    held = {(r["parameters"][n], n) for r in recs.values()
+            for n in r["uncertainty"]["held_at_bounds"]}
+    se = gains["standard_error"]
+    assert se.dropna().gt(0).all() and se.isna().sum() <= len(held)
     again = run_study(spec, workers=2, progress=False)
     assert (again.skipped, again.ran) == (12, 0)
     assert records(spec.output) == recs  # untouched

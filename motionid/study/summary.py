@@ -106,8 +106,10 @@ def problem_table(plan: dict[str, Any], records: dict[str, list[dict]]) -> pd.Da
 
 
 def gains_table(plan: dict[str, Any], records: dict[str, list[dict]]) -> pd.DataFrame:
-    """Long table, one row per (problem, parameter): best value and spread over the agreeing
-    starts, in SI units and normalized to the reference person (``normalized``, ``normalized_std``)."""
+    """Long table, one row per (problem, parameter): best value, its standard error
+    (``standard_error``, NaN where the start's record has none) and spread over the agreeing
+    starts, in SI units and normalized to the reference person (``normalized``,
+    ``normalized_std``)."""
     rows = []
     for p in plan["problems"]:
         lab, recs = p["labels"], records.get(p["id"], [])
@@ -115,6 +117,8 @@ def gains_table(plan: dict[str, Any], records: dict[str, list[dict]]) -> pd.Data
         best, _n, spread = agreement([_solution(r) for r in recs], names, AGREEMENT)
         if best is None:
             continue
+        se = next((r.get("standard_errors") or {} for r in recs
+                   if int(r["start"]) == best.seed), {})
         for n, unit in zip(names, lab["parameter_units"], strict=True):
             std = spread[n]["std"]
             rows.append({
@@ -122,6 +126,7 @@ def gains_table(plan: dict[str, Any], records: dict[str, list[dict]]) -> pd.Data
                 "controller": lab["controller"], "episodes": lab["episodes"], "parameter": n,
                 "unit": unit, "value": best.parameters[n], "std": std,
                 "spread_percent": spread[n]["percent"],
+                "standard_error": float("nan") if se.get(n) is None else se[n],
                 "normalized": normalize(best.parameters[n], unit, lab["mass"], lab["height"]),
                 "normalized_std": abs(normalize(std, unit, lab["mass"], lab["height"])),
                 "mass": lab["mass"], "height": lab["height"],

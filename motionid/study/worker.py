@@ -25,6 +25,7 @@ from motionid.core.families import transcribe_any
 from motionid.core.multistart import can_fork, failed_solution, solve_start
 from motionid.core.solution import Solution
 from motionid.core.transcribed import TranscribedNLP
+from motionid.errors import MotionIdError
 from motionid.study.fit_excerpt import fit_excerpt
 from motionid.study.plan import StartTask
 
@@ -137,4 +138,16 @@ def execute(task: StartTask, problem: Any = None) -> dict[str, Any]:
         return failed_record(task, "Exception", f"building the NLP: {type(exc).__name__}: {exc}")
     build = time.perf_counter() - t0
     sol = solve_start(tp, task.initial, task.start, task.timeout, task.monitors, task.solver)
-    return record(task, sol, build)
+    return {**record(task, sol, build), **uncertainty_record(tp, sol)}
+
+
+def uncertainty_record(tp: TranscribedNLP, sol: Solution) -> dict[str, Any]:
+    """A successful start's ``standard_errors``, ``correlation`` and ``uncertainty``
+    (:meth:`TranscribedNLP.uncertainty`); ``{"uncertainty": {"error": why}}`` where they cannot
+    be computed (a family without them), nothing for a failed start."""
+    if not sol.success:
+        return {}
+    try:
+        return tp.uncertainty(sol).record()
+    except MotionIdError as exc:
+        return {"uncertainty": {"error": str(exc)}}
