@@ -250,7 +250,7 @@ def test_the_readme_notebook_example_runs_as_written(saved, tmp_path, monkeypatc
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     block = next(b for b in re.findall(r"```python\n(.*?)```", readme, re.S)
                  if "load_result" in b)
-    assert len(block.strip().splitlines()) == 5
+    assert len(block.strip().splitlines()) == 6
     (tmp_path / "fpd.json").write_text(saved.read_text())
     monkeypatch.chdir(tmp_path)
     namespace = {"motionid": motionid}

@@ -118,8 +118,11 @@ def test_result_file_and_summary_carry_standard_errors(tmp_path, capsys):
     assert np.all(np.abs(corr) <= 1 + 1e-9) and all(v > 0 for v in d["standard_errors"].values())
     text = capsys.readouterr().out
     assert "std error" in text and "Laplace approximation, residual SD" in text
-    table = load_result(out).to_dataframe()
-    np.testing.assert_allclose(table["standard_error"], list(d["standard_errors"].values()))
+    res = load_result(out)
+    np.testing.assert_allclose(res.to_dataframe()["standard_error"],
+                               list(d["standard_errors"].values()))
+    assert list(res.correlation.columns) == names
+    np.testing.assert_allclose(res.correlation.to_numpy(), corr)
 
 
 @pytest.mark.parametrize("name", ["pd", "fpd"])

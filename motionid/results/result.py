@@ -67,6 +67,16 @@ class Result:
         return dict(self._data.get("standard_errors") or {})
 
     @property
+    def correlation(self) -> pd.DataFrame:
+        """Correlation matrix of the parameters (names on both axes) where the result has it,
+        else an empty table."""
+        corr = self._data.get("correlation") or {}
+        names = list(corr.get("names") or [])
+        matrix = [[float("nan") if v is None else v for v in row]
+                  for row in corr.get("matrix") or []]
+        return pd.DataFrame(matrix, index=names, columns=names, dtype=float)
+
+    @property
     def rms_deg(self) -> dict[str, float]:
         """RMS tracking error per tracked joint [deg]."""
         return dict(self._data.get("rms_deg") or {})
