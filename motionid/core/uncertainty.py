@@ -12,14 +12,15 @@ state, are optimized out). With ``S`` the free states and ``P`` the free paramet
 which is the inverse of the parameter block of the inverse KKT matrix. One sparse LU of
 ``K_SS`` (SciPy's SuperLU in a bandwidth-reducing order) and one solve per parameter give
 it; 100 s of PD at 50 nodes/s (40 000 rows) takes about half a second. Unknowns at an active
-bound are held (removed); a parameter held at its bound gets no standard error.
+bound are held (removed; a parameter held at its bound gets no standard error), unknowns that
+enter nothing are left out, and ``K_SS`` is regularized (:data:`REGULARIZATION`).
 
-The tracking term of the objective is ``objective_weight * SSE`` with ``SSE`` the sum of
-``n_residuals`` squared residuals. For Gaussian residuals of variance ``s2`` the negative log
+The tracking term of the objective is ``objective_weight * SSE`` with ``SSE`` the sum of the
+``n`` squared residuals. For Gaussian residuals of variance ``s2`` the negative log
 likelihood is ``SSE / (2 s2)``, so the covariance in the scaled unknowns is
 ``2 * objective_weight * s2 * H_red^-1``, with ``s2 = SSE / dof`` and
-``dof = n_residuals - (free unknowns - constraints)`` (the parameters and every unknown the
-constraints leave free, e.g. the initial states, are fitted). A penalty in the objective acts as
+``dof = n - (free states + free parameters - constraints)`` (the parameters and every unknown
+the constraints leave free, e.g. the initial states, are fitted). A penalty in the objective acts as
 a prior. The family supplies the weight, the residuals and the derivatives (exact, CasADi); any
 family's transcribed NLP can call :func:`parameter_uncertainty`.
 
