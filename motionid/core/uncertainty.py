@@ -389,7 +389,8 @@ def format_uncertainty(record: dict[str, Any]) -> list[str]:
     if r is not None and r > CORRELATED:
         lines.append(f"warning: the residuals are correlated in time (lag-1 autocorrelation "
                      f"{r:.3f}); the standard errors assume independent residuals and are too "
-                     f"small (for AR(1) residuals by about {np.sqrt((1 + r) / (1 - r)):.0f}x)")
+                     "small (for AR(1) residuals and slowly varying states by up to about "
+                     f"{np.sqrt((1 + r) / (1 - r)):.0f}x)")
     if u.get("negative_curvature"):
         lines.append(f"warning: the reduced Hessian has {u['negative_curvature']} direction(s) "
                      "of negative curvature: not a minimum in the parameters (or not converged)")
