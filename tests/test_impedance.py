@@ -184,3 +184,32 @@ def test_condition_one_recovers_the_generated_stance_stiffness_and_baseline():
         for phase in (1, 2):
             assert c1["rel_error"][f"kp_{joint}_{phase}"] < 10.0, (joint, phase, c1)
     assert c1["baseline_rms_error_percent"] < 5.0
+
+
+@pytest.mark.parametrize("phases", [1, 4])
+def test_the_law_fit_recovers_a_law_from_the_torques_it_made(walk, phases):
+    """Torques made by a known law on the data's states: the bounded least-squares fit of the
+    first start gives back its gains and baseline (with the default ridge the baseline's
+    smoothing pulls the gains a little where a phase's deviations vary slowly; without it the
+    fit is exact)."""
+    from motionid.walking.impedance_problem import TORQUE_INDEX
+    from motionid.walking.impedance_start import _joint_indices, law_columns, law_fit
+    from motionid.walking.problem import NX
+
+    law = ImpedanceController(phases=phases, knots=12)
+    pb = impedance_problem(walk, controller=law, window=(0.6, 6.0))
+    nodes = transcribe_impedance(pb).data_nodes()
+    rng = np.random.default_rng(7)
+    true = np.zeros(law.n_p)
+    true[:law.n_gains] = rng.uniform(0.1, 0.6, law.n_gains) * pb.upper[:law.n_gains]
+    for i, j in enumerate(law.joints):
+        true[law.baseline_slice(j)] = 20.0 * np.sin(np.linspace(0, 2 * np.pi, 13) + i)
+        a, _ = law_columns(pb, nodes, j)
+        nodes[1:, NX + TORQUE_INDEX[("left", j)]] = a @ true[_joint_indices(pb, j)]
+    exact, rms = law_fit(pb, nodes, ridge=0.0)
+    np.testing.assert_allclose(exact, true, rtol=1e-6, atol=1e-6)
+    assert max(rms.values()) < 1e-6
+    fitted, rms = law_fit(pb, nodes)
+    np.testing.assert_allclose(fitted[:law.n_gains], true[:law.n_gains], rtol=0.05, atol=0.2)
+    np.testing.assert_allclose(fitted[law.n_gains:], true[law.n_gains:], atol=1.0)
+    assert max(rms.values()) < 1.0

@@ -4,7 +4,9 @@ multistart runner (source chapter VIII).
 One open-loop tracking solve shared by the starts makes the data's states dynamically
 consistent and gives the baseline-torque estimate
 (:meth:`~motionid.walking.impedance_nlp.TranscribedImpedance.prepare`); ``starts`` seeded
-random starts of the gains, uniform within their bounds as in the source, run in forked workers
+starts: the first the law fitted to the initialization's torques
+(:mod:`~motionid.walking.impedance_start`), the others random, the gains uniform within their
+bounds as in the source; they run in forked workers
 with a hard timeout, the stall watchdog and progress lines; a start that fails is kept with
 its status.
 """
@@ -53,7 +55,9 @@ def identify_impedance(
     """Identify a joint-impedance law by multi-start direct collocation.
 
     ``plant``, ``starts`` (default 10), ``seed``, ``workers``, ``window``, ``bounds``,
-    ``monitors``, ``initial`` and ``progress`` are those of :func:`motionid.identify`;
+    ``monitors``, ``initial`` and ``progress`` are those of :func:`motionid.identify`; without
+    ``initial`` the first of the ``starts`` is the law fitted to the open-loop
+    initialization's torques (seed -1), the others random;
     ``solver_options`` go over the walking family's
     :data:`~motionid.walking.identify.DEFAULT_SOLVER`.
 
@@ -93,9 +97,11 @@ def identify_impedance(
                                       window=window, bounds=bounds, weights=weights)
     if start_nodes is not None:
         pb = replace(pb, start_nodes=_nodes_of(start_nodes, pb))
-    tasks = start_guesses(pb, list(initial or []), start_count(starts, False), seed,
-                          watch.checkpoint)
+    count = start_count(starts, False)
+    tasks = start_guesses(pb, list(initial or []), count, seed, watch.checkpoint)  # checks
     tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
+    if not initial and tw.law_start is not None and count > 0:
+        tasks = start_guesses(pb, [tw.law_start], count - 1, seed, watch.checkpoint)
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,
                            transcribed=tw, monitors=watch)
     extras: dict[str, Any] = {}

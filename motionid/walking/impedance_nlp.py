@@ -15,7 +15,9 @@ on :mod:`motionid.core.assembly`); IPOPT with MUMPS solves it.
 Every start begins from one open-loop tracking solve of the same NLP shared by the starts (the
 law's parameters held at zero, all six joints on open-loop torques, the walking family's
 initialization objective: :meth:`TranscribedImpedance.open_loop_nlp`), and the baseline samples
-from the least-squares fit of that solve's torques at the controlled joints.
+from the least-squares fit of that solve's torques at the controlled joints; the law fitted
+to those torques (gains and baseline) is the first start
+(:mod:`motionid.walking.impedance_start`).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from motionid.core.transcribed import TranscribedNLP, build_solvers
 from motionid.plants.gait import NQ
 from motionid.walking.impedance_blocks import NODE_SCALE, NWI, interval_blocks, interval_data
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
+from motionid.walking.impedance_start import baseline_fit, law_fit
 from motionid.walking.initial import initial_states
 from motionid.walking.problem import NTAU, NX
 from motionid.walking.transcription import TORQUE_SCALE
@@ -50,8 +53,6 @@ OPEN_LOOP_WEIGHTS = {"tracking": 1.0, "motion": 0.0, "torque": 0.0, "impedance":
 #: minute (delayed pivots) on 3 s of the bundled walk; scaled (8) it converged in 420
 #: iterations, 170 s on the loaded machine (BENCHMARKS.md, "Joint impedance").
 OPEN_LOOP_MUMPS_SCALING = 8
-#: Ridge weight of the baseline fit to the initialization's torques (on sample differences).
-BASELINE_RIDGE = 1e-3
 
 
 def _rows(pb: ImpedanceProblem) -> list[int]:
@@ -69,6 +70,9 @@ class TranscribedImpedance(TranscribedNLP):
     baseline_start : ndarray, optional
         Baseline samples [N m] (all joints, the law's order) a start without its own begins
         from.
+    law_start : ndarray, optional
+        The law's parameters (SI) fitted to the initialization's torques
+        (:func:`~motionid.walking.impedance_start.law_fit`).
     open_loop : Solution, optional
         The open-loop initialization's solve.
     options : SolverOptions, optional
@@ -77,6 +81,7 @@ class TranscribedImpedance(TranscribedNLP):
 
     start: np.ndarray | None = None
     baseline_start: np.ndarray | None = None
+    law_start: np.ndarray | None = None
     open_loop: Solution | None = None
     options: SolverOptions | None = None
     fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
@@ -89,16 +94,14 @@ class TranscribedImpedance(TranscribedNLP):
 
     def with_start(self, nodes: np.ndarray) -> TranscribedImpedance:
         """A copy whose starts begin from ``nodes`` (N x 24, torques [N m]); the controlled
-        joints' torques there give the baseline estimate and are then zeroed."""
+        joints' torques there give the baseline estimate and the law fitted to them
+        (:mod:`motionid.walking.impedance_start`), and are then zeroed."""
         pb = self.problem
         nodes = np.array(nodes, dtype=float).reshape(pb.n_nodes, NWI)
-        b = pb.baseline_matrix()[1:]
-        k = b.shape[1]
-        d = np.diff(np.eye(k), axis=0)
-        lhs = b.T @ b + BASELINE_RIDGE * len(b) * d.T @ d
-        samples = [np.linalg.solve(lhs, b.T @ nodes[1:, NX + r]) for r in _rows(pb)]
+        baseline = baseline_fit(pb, nodes)
+        law, _ = law_fit(pb, nodes)
         nodes[:, [NX + r for r in _rows(pb)]] = 0.0
-        return replace(self, start=nodes, baseline_start=np.concatenate(samples))
+        return replace(self, start=nodes, baseline_start=baseline, law_start=law)
 
     def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
                 ) -> TranscribedImpedance:
