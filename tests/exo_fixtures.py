@@ -42,7 +42,7 @@ def moore_config() -> ExoConfig:
 
 @lru_cache(maxsize=1)
 def moore_sensors() -> np.ndarray:
-    return sensor_matrix(moore_recording())
+    return sensor_matrix(moore_recording(), max_gap=ExoConfig().stale_after)
 
 
 def moore_events() -> dict[str, GaitEvents]:

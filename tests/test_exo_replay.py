@@ -10,8 +10,10 @@ import pytest
 from exo_fixtures import DATA, moore_body, moore_config, moore_events, moore_recording, moore_sensors
 
 from motionid.exo import layout as L
+from motionid.exo import safety as S
 from motionid.exo.codegen import CStep, compile_shared, find_compiler, write_c
 from motionid.exo.controller import ExoController
+from motionid.exo.landing_report import stride_report
 from motionid.exo.personalise import personalise, swing_data
 from motionid.exo.replay import replay, run_controller
 from motionid.exo.swing_sim import simulate_swings
@@ -38,13 +40,23 @@ def test_predicted_foot_placement_against_the_measured_landing(rep):
     assert abs(p["bias_m"]) <= 0.015 and p["rms_m"] <= 0.04
 
 
-def test_the_recordings_marker_glitches_trip_the_rate_check_and_recover(rep):
-    # at 8.73 s and 12.77 s the recorded right knee jumps by 0.16 rad in 10 ms (a gap in the
-    # motion capture): the rate check makes the right leg passive, a full stance later it is back
-    faults = [(round(t, 2), leg, bits) for t, leg, bits in rep.log]
-    assert (8.73, "right", 4) in faults and (12.77, "right", 4) in faults
-    assert [b for _, leg, b in faults if leg == "left"] == []
-    assert all(b in (0, 4) for _, _, b in faults)
+def test_the_recordings_motion_capture_holes_are_lost_data_and_both_legs_recover(rep):
+    # at 8.72 s and 12.76 s the recording has no sample for 40 ms (a motion-capture hole): the
+    # replay gives the controller NaN sensors there (8 ticks), both legs turn passive with the
+    # NaN bit (the swinging right leg also with the stance-leg bit) and come back after a full
+    # stance; nothing else faults
+    faults = [(round(t, 3), leg, bits) for t, leg, bits in rep.log]
+    nan, lost = S.SENSOR_NAN, S.SENSOR_NAN | S.STANCE_LEG_SENSOR
+    for t0 in (8.72, 12.76):
+        assert {(t0, "right", nan), (t0, "left", nan), (t0, "right", lost)} <= set(faults)
+    assert all(b in (0, nan, lost) for _, _, b in faults) and len(faults) == 10
+    cleared = sorted(t for t, _, b in faults if b == 0)  # at the toe offs after a full stance
+    assert cleared == pytest.approx([9.835, 10.49, 13.755, 14.42], abs=0.006)
+    lost = ~np.isfinite(rep.sensors[:, 1:]).all(axis=1)
+    assert lost.sum() == 16 and np.all(np.isnan(rep.commands[lost][:, L.C_LEG[0] + L.C_TARGET_X]))
+    # no rate spike next to a hole (filtered on a uniform grid, not sample by sample)
+    rates = rep.sensors[:, [L.S_LEG[i] + j for i in (0, 1) for j in (L.S_HIP_RATE, L.S_KNEE_RATE)]]
+    assert np.nanmax(np.abs(rates)) < 7.0
 
 
 def test_python_step_is_well_inside_the_200_hz_budget(rep):
@@ -52,13 +64,25 @@ def test_python_step_is_well_inside_the_200_hz_budget(rep):
 
 
 def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
-    sim = simulate_swings(moore_sensors(), moore_config(), moore_body())
+    cfg = moore_config()
+    sim = simulate_swings(moore_sensors(), cfg, moore_body())
     e = sim.landing_error
-    assert e.size >= 25 and sim.passive_landings.size == 0
-    assert np.all(sim.driven_fraction > 0.95)
-    assert np.median(e) <= 0.02
-    assert np.mean(e <= 0.02) >= 0.65
-    assert np.quantile(e, 0.9) <= 0.035
+    # the two swings over the motion-capture holes (stance-leg data lost: NaN and stance-leg
+    # sensor bits) and the two swings of the legs that stood during them (no full clean stance
+    # yet) are passive and reported, not counted; every other swing is driven throughout
+    assert np.round(sim.passive_landings, 2).tolist() == [8.95, 9.62, 12.87, 13.55]
+    assert e.size == 25 and np.all(sim.driven_fraction == 1.0)
+    # the landing figure on the bundled walk (BENCHMARKS.md): 19 of 25 within 2 cm, the misses
+    # within 3.2 cm; they land while the estimator's target moves at 2-3 m/s
+    assert np.median(e) <= 0.0115
+    assert (e <= 0.02).sum() >= 19 and e.max() <= 0.032
+    rows = [r for r in stride_report(sim, cfg) if not r["passive"]]
+    assert len(rows) == 25 and all(r["swing_s"] > cfg.swing_duration for r in rows)
+    assert [r["landing_error_m"] for r in rows] == pytest.approx(e.tolist())
+    assert np.median([r["target_speed_m_s"] for r in rows]) > 1.5
+    passive = [r for r in stride_report(sim, cfg) if r["passive"]]
+    assert [r["lost_data"] for r in passive] == [True, False, True, False]
+    assert all(r["fault_bits"] == S.SENSOR_NAN | S.STANCE_LEG_SENSOR for r in passive[::2])
 
 
 def test_personalised_gains_paths_and_the_peer_regression():

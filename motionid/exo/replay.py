@@ -121,6 +121,9 @@ def replay(recording: WalkingRecording, config: ExoConfig,
         Tick rate [Hz] (default ``config.rate_hz``).
     lowpass_hz : float or None
         Low-pass of the recorded angles before differentiating [Hz] (default 10).
+        Ticks inside a hole of the recording longer than ``config.stale_after`` carry NaN
+        sensors (:func:`~motionid.exo.sensors.sensor_matrix`): the lost data reach the
+        controller's checks as they would on a device.
     match_tolerance : float
         A reference event with no detected one within this [s] counts as missed (0.15).
 
@@ -128,7 +131,7 @@ def replay(recording: WalkingRecording, config: ExoConfig,
     -------
     Replay
     """
-    sens = sensor_matrix(recording, rate_hz or config.rate_hz, lowpass_hz)
+    sens = sensor_matrix(recording, rate_hz or config.rate_hz, lowpass_hz, config.stale_after)
     ctl = ExoController(config)
     cmd, secs = run_controller(ctl, sens)
     t = sens[:, 0]

@@ -179,6 +179,19 @@ def _hip_accelerations(sensors: np.ndarray, config: ExoConfig, lowpass_hz: float
     return out
 
 
+def _filled(sensors: np.ndarray) -> np.ndarray:
+    """The sensors with rows lost to a recording hole (NaN, :func:`motionid.exo.sensors.
+    sensor_matrix` ``max_gap``) interpolated in time: the body moved on while the data were
+    lost, so the simulated hip follows the interpolated motion."""
+    out = sensors.copy()
+    lost = ~np.isfinite(sensors[:, 1:]).all(axis=1)
+    if lost.any() and not lost.all():
+        t = sensors[:, 0]
+        for j in range(1, sensors.shape[1]):
+            out[lost, j] = np.interp(t[lost], t[~lost], sensors[~lost, j])
+    return out
+
+
 def _swing_ankle(row: list[float], leg: int, config: ExoConfig) -> tuple[float, float]:
     """Leg ``leg``'s ankle relative to the other leg's ankle [m] for one sensor row."""
     r = np.array([row])
@@ -238,6 +251,8 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     ----------
     sensors : ndarray, shape (ticks, 13)
         Recorded sensors (:func:`motionid.exo.sensors.sensor_matrix`) at ``config.rate_hz``.
+        Rows of NaN (a hole in the recording, ``max_gap``) reach the controller as lost data;
+        the simulated hip follows the motion interpolated across them.
     config : ExoConfig
     body : GaitParameters
         Segment masses and inertias of the wearer.
@@ -257,7 +272,9 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     leg_i = LegInertia.from_parameters(body, config.thigh, config.shank, device)
     g = body["g"]
     t = sensors[:, 0]
-    hip_acc = _hip_accelerations(sensors, config, accel_lowpass_hz)
+    lost = ~np.isfinite(sensors[:, 1:]).all(axis=1)
+    phys = _filled(sensors)
+    hip_acc = _hip_accelerations(phys, config, accel_lowpass_hz)
     ctl = ExoController(config)
     cmds = np.empty((t.size, L.N_COMMANDS))
     seen = np.empty_like(sensors)
@@ -271,10 +288,10 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     prev_phase = [None, None]
     last_target = [(math.nan, math.nan), (math.nan, math.nan)]
     for k in range(t.size):
-        row = _with_simulated_legs(sensors[k].tolist(), state)
-        out = ctl.step(row)
+        row = _with_simulated_legs(phys[k].tolist(), state)
+        seen[k] = sensors[k] if lost[k] else row
+        out = ctl.step(seen[k].tolist() if lost[k] else row)
         cmds[k] = out
-        seen[k] = row
         for i in (0, 1):
             o, so = L.C_LEG[i], L.S_LEG[i]
             phase = out[o + L.C_PHASE]
