@@ -4,7 +4,8 @@ For every swing of :func:`motionid.exo.swing_sim.simulate_swings` that ends in a
 (:func:`stride_report`): its timing against the controller's planned swing duration, the
 landing error and how far the commanded point was pulled in from the estimator's target
 (reach, angle limits), how often the torques sat at their limits, the ankle's distance from
-its reference in the last ticks, how fast the landing target moved in the last 50 ms, and
+its reference in the last ticks, how far and how fast the landing target moved late in the
+swing, and
 whether the swing was passive (the controller's fault bits) or had lost sensor data (a hole in
 the recording).
 """
@@ -67,6 +68,8 @@ def _one(sim: SwingSimulation, config: ExoConfig, leg: int, k0: int, k1: int,
     n = min(TARGET_SPEED_TICKS, k1 - 1 - k0)
     tg = c[:, o + L.C_TARGET_X]
     row["target_speed_m_s"] = float(abs(tg[k1 - 1] - tg[k1 - 1 - n]) / (t[k1 - 1] - t[k1 - 1 - n]))
+    half = k0 + int(np.searchsorted(t[k0:k1] - t[k0], config.swing_duration / 2))
+    row["target_travel_m"] = float(tg[k1 - 1] - tg[min(half, k1 - 1)])
     return row
 
 
@@ -87,8 +90,9 @@ def stride_report(sim: SwingSimulation, config: ExoConfig) -> list[dict[str, Any
         sensor during the swing), ``passive``, ``landing_error_m`` and ``target_shortfall_m``
         (None when passive) and, for driven swings, ``hip_saturated_fraction`` and
         ``knee_saturated_fraction`` (of the driven ticks), ``tracking_error_m`` (ankle minus its
-        reference at 50, 25, 10 and 5 ms before the heel strike) and ``target_speed_m_s`` (of
-        the landing target over the last 50 ms).
+        reference at 50, 25, 10 and 5 ms before the heel strike), ``target_speed_m_s`` (of
+        the landing target over the last 50 ms) and ``target_travel_m`` (how far the target
+        moved from half the planned swing to the landing).
     """
     out = []
     for leg in (0, 1):
