@@ -53,7 +53,7 @@ def _target_rate(rec, sens, cfg, gp, rate: float) -> dict:
 
 def _print_strides(rows: list[dict]) -> None:
     print("leg heel-strike swing/T [s]  error short [cm]  sat hip/knee  track -50/-25/-10/-5 ms [cm]"
-          "  target [m/s] [cm]")
+          "  target [m/s] [cm]  knee min")
     for r in rows:
         head = (f"{r['leg'][0].upper()} {r['heel_strike_s']:6.2f}  {r['swing_s']:.3f}/"
                 f"{r['planned_swing_s']:.3f}")
@@ -63,7 +63,8 @@ def _print_strides(rows: list[dict]) -> None:
         tr = " ".join(f"{v * 100:4.1f}" for v in r["tracking_error_m"].values())
         print(f"{head}  {r['landing_error_m'] * 100:5.2f} {r['target_shortfall_m'] * 100:4.1f}"
               f"  {r['hip_saturated_fraction']:4.0%} {r['knee_saturated_fraction']:4.0%}  {tr}"
-              f"  {r['target_speed_m_s']:4.1f} {r['target_travel_m'] * 100:+5.1f}")
+              f"  {r['target_speed_m_s']:4.1f} {r['target_travel_m'] * 100:+5.1f}"
+              f"  {r['knee_min_late_rad']:+.2f}")
 
 
 def main() -> None:

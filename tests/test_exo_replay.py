@@ -80,6 +80,10 @@ def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
     assert len(rows) == 25 and all(r["swing_s"] > cfg.swing_duration for r in rows)
     assert [r["landing_error_m"] for r in rows] == pytest.approx(e.tolist())
     assert np.median([r["target_speed_m_s"] for r in rows]) > 1.5
+    assert all(r["target_travel_m"] > 0.1 for r in rows)  # the target runs ahead late in swing
+    # the long (left) steps that miss end with the knee on its extension stop
+    left_misses = [r for r in rows if r["landing_error_m"] > 0.02 and r["leg"] == "left"]
+    assert len(left_misses) >= 3 and all(r["knee_min_late_rad"] < 0 for r in left_misses)
     passive = [r for r in stride_report(sim, cfg) if r["passive"]]
     assert [r["lost_data"] for r in passive] == [True, False, True, False]
     assert all(r["fault_bits"] == S.SENSOR_NAN | S.STANCE_LEG_SENSOR for r in passive[::2])

@@ -5,7 +5,7 @@ For every swing of :func:`motionid.exo.swing_sim.simulate_swings` that ends in a
 landing error and how far the commanded point was pulled in from the estimator's target
 (reach, angle limits), how often the torques sat at their limits, the ankle's distance from
 its reference in the last ticks, how far and how fast the landing target moved late in the
-swing, and
+swing, whether the knee ran onto its extension stop, and
 whether the swing was passive (the controller's fault bits) or had lost sensor data (a hole in
 the recording).
 """
@@ -68,6 +68,8 @@ def _one(sim: SwingSimulation, config: ExoConfig, leg: int, k0: int, k1: int,
     n = min(TARGET_SPEED_TICKS, k1 - 1 - k0)
     tg = c[:, o + L.C_TARGET_X]
     row["target_speed_m_s"] = float(abs(tg[k1 - 1] - tg[k1 - 1 - n]) / (t[k1 - 1] - t[k1 - 1 - n]))
+    knee = sim.sensors[k1 - TARGET_SPEED_TICKS:k1 + 1, L.S_LEG[leg] + L.S_KNEE]
+    row["knee_min_late_rad"] = float(np.min(knee))
     half = k0 + int(np.searchsorted(t[k0:k1] - t[k0], config.swing_duration / 2))
     row["target_travel_m"] = float(tg[k1 - 1] - tg[min(half, k1 - 1)])
     return row
@@ -92,7 +94,8 @@ def stride_report(sim: SwingSimulation, config: ExoConfig) -> list[dict[str, Any
         ``knee_saturated_fraction`` (of the driven ticks), ``tracking_error_m`` (ankle minus its
         reference at 50, 25, 10 and 5 ms before the heel strike), ``target_speed_m_s`` (of
         the landing target over the last 50 ms) and ``target_travel_m`` (how far the target
-        moved from half the planned swing to the landing).
+        moved from half the planned swing to the landing), ``knee_min_late_rad`` (the least
+        knee flexion over the last 50 ms; below 0 the knee is on its extension stop).
     """
     out = []
     for leg in (0, 1):
