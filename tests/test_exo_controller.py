@@ -106,6 +106,8 @@ def test_config_json_round_trip_and_bad_settings(tmp_path):
         ExoConfig(step_range=(0.5, 0.1))
     with pytest.raises(MotionIdError, match="sum to 1"):
         ExoConfig(path_x=(0.5, 0.2))
+    with pytest.raises(MotionIdError, match="reach_soft_fraction = 0.999 must be below reach_fraction"):
+        ExoConfig(reach_soft_fraction=0.999)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"p1": 1.0, "gain": 2}))
     with pytest.raises(MotionIdError, match=r"bad.json: unknown setting\(s\) \['gain'\]"):

@@ -16,6 +16,7 @@ from motionid.exo.controller import ExoController
 from motionid.exo.landing_report import stride_report
 from motionid.exo.personalise import personalise, swing_data
 from motionid.exo.replay import replay, run_controller
+from motionid.exo.strides import ankles
 from motionid.exo.swing_sim import simulate_swings
 from motionid.io.walking_csv import read_walking_csv
 from motionid.plants.gait_parameters import GaitParameters
@@ -59,6 +60,22 @@ def test_the_recordings_motion_capture_holes_are_lost_data_and_both_legs_recover
     assert np.nanmax(np.abs(rates)) < 7.0
 
 
+def test_the_reference_approaches_the_legs_reach_smoothly(rep):
+    cfg = moore_config()
+    reach = cfg.thigh + cfg.shank
+    for i in (0, 1):
+        o = L.C_LEG[i]
+        act = rep.commands[:, o + L.C_ACTIVE] == 1.0
+        ref = rep.sensors[act].copy()
+        ref[:, L.S_LEG[i] + L.S_HIP] = rep.commands[act, o + L.C_HIP_REF]
+        ref[:, L.S_LEG[i] + L.S_KNEE] = rep.commands[act, o + L.C_KNEE_REF]
+        x, y, _, _ = ankles(ref, i, cfg.thigh, cfg.shank)
+        d = np.hypot(x, y) / reach
+        assert d.max() < cfg.reach_fraction  # never at the reach itself
+        assert d.max() > cfg.reach_soft_fraction + 0.01  # the long steps use the soft zone
+        assert np.all(rep.commands[act, o + L.C_KNEE_REF] > 0.08)
+
+
 def test_python_step_is_well_inside_the_200_hz_budget(rep):
     assert rep.summary()["step_seconds_python"] <= 0.5e-3
 
@@ -72,18 +89,18 @@ def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
     # yet) are passive and reported, not counted; every other swing is driven throughout
     assert np.round(sim.passive_landings, 2).tolist() == [8.95, 9.62, 12.87, 13.55]
     assert e.size == 25 and np.all(sim.driven_fraction == 1.0)
-    # the landing figure on the bundled walk (BENCHMARKS.md): 19 of 25 within 2 cm, the misses
-    # within 3.2 cm; they land while the estimator's target moves at 2-3 m/s
-    assert np.median(e) <= 0.0115
-    assert (e <= 0.02).sum() >= 19 and e.max() <= 0.032
+    # the landing figure on the bundled walk (BENCHMARKS.md): 21 of 25 within 2 cm, the misses
+    # within 3.6 cm; the landing target still moves at 1-3 m/s when they land
+    assert np.median(e) <= 0.0075
+    assert (e <= 0.02).sum() >= 21 and e.max() <= 0.036
     rows = [r for r in stride_report(sim, cfg) if not r["passive"]]
     assert len(rows) == 25 and all(r["swing_s"] > cfg.swing_duration for r in rows)
     assert [r["landing_error_m"] for r in rows] == pytest.approx(e.tolist())
     assert np.median([r["target_speed_m_s"] for r in rows]) > 1.5
     assert all(r["target_travel_m"] > 0.1 for r in rows)  # the target runs ahead late in swing
-    # the long (left) steps that miss end with the knee on its extension stop
-    left_misses = [r for r in rows if r["landing_error_m"] > 0.02 and r["leg"] == "left"]
-    assert len(left_misses) >= 3 and all(r["knee_min_late_rad"] < 0 for r in left_misses)
+    # the smooth reach limit keeps every knee off its extension stop (a hard clip of the target
+    # at the reach sent 9 of the 13 long left steps onto it)
+    assert all(r["knee_min_late_rad"] > 0.0 for r in rows)
     passive = [r for r in stride_report(sim, cfg) if r["passive"]]
     assert [r["lost_data"] for r in passive] == [True, False, True, False]
     assert all(r["fault_bits"] == S.SENSOR_NAN | S.STANCE_LEG_SENSOR for r in passive[::2])

@@ -63,6 +63,7 @@ def config_source(config: ExoConfig) -> str:
         ("step_lo", _g(c.step_range[0])), ("step_hi", _g(c.step_range[1])),
         ("target_rate_max", _g(c.target_rate_max)),
         ("reach", _g(c.reach_fraction * (c.thigh + c.shank))),
+        ("reach_soft", _g(c.reach_soft_fraction * (c.thigh + c.shank))),
         ("ik_max_iter", str(c.ik_max_iter)), ("ik_tol", _g(c.ik_tol)),
     ]
     body = ",\n".join(f"    .{k} = {v}" for k, v in fields)

@@ -76,9 +76,15 @@ class ExoConfig:
         The landing target moves at most this fast during a swing [m/s] (4; in walking it
         moves up to about 2.5 m/s near heel strike).
     reach_fraction : float
-        The swing-ankle target is pulled towards the hip to at most this fraction of
+        The swing-ankle target is pulled towards the hip to less than this fraction of
         ``thigh + shank`` (0.999, a knee of about 5 degrees), so the IK is asked only reachable
         points.
+    reach_soft_fraction : float
+        Beyond this fraction of ``thigh + shank`` (0.98, a knee of about 23 degrees) the target's
+        distance from the hip is compressed smoothly towards ``reach_fraction``
+        (``r0 + (r1 - r0) tanh((d - r0) / (r1 - r0))``): a hard clip sent the knee's reference
+        to its limit at the rate cap, and the shank, too fast to brake at the torque limit, hit
+        the extension stop in 9 of 13 long steps of the bundled walk.
     ik_max_iter : int
         Newton iterations per attempt (8); ``ik_tol`` the residual that ends them [m] (1e-10).
     """
@@ -118,6 +124,7 @@ class ExoConfig:
     knee_torque_max: float = 100.0
     step_range: tuple[float, float] = (-0.3, 0.9)
     reach_fraction: float = 0.999
+    reach_soft_fraction: float = 0.98
     target_rate_max: float = 4.0
     ik_max_iter: int = 8
     ik_tol: float = 1e-10
@@ -155,6 +162,9 @@ class ExoConfig:
                                 f"segment (thigh {self.thigh} m, shank {self.shank} m)")
         if self.reach_fraction >= 1.0:
             raise MotionIdError(f"exo setting reach_fraction must be below 1, got {self.reach_fraction}")
+        if self.reach_soft_fraction >= self.reach_fraction:
+            raise MotionIdError(f"exo setting reach_soft_fraction = {self.reach_soft_fraction} must be "
+                                f"below reach_fraction = {self.reach_fraction}")
         if self.stale_after < 1.0 / self.rate_hz:
             raise MotionIdError(f"exo setting stale_after = {self.stale_after} s is shorter than one "
                                 f"tick (1/rate_hz = {1.0 / self.rate_hz:g} s)")

@@ -15,7 +15,8 @@ Per tick (:meth:`ExoController.step`):
    cannot throw the swing).
 4. **Path** (eq. 7.2): per axis ``P_sta + (P_des - P_sta) sum_n A_n (t/T)^n`` relative to the
    stance ankle, ``P_sta`` the swing ankle at toe off, ``P_des = (x_fp, landing_height)``.
-5. **IK** (eq. 7.3), the target first pulled inside ``reach_fraction`` of the leg's reach, by
+5. **IK** (eq. 7.3), the target first pulled inside ``reach_fraction`` of the leg's reach
+   (smoothly from ``reach_soft_fraction`` on, so the knee does not arrive at its limit at speed), by
    Newton's method from the last reference (:mod:`motionid.exo.ik`); the reference rates are
    the backward differences of the reference angles over the tick, as in the walking
    identification (the measured rates on the first tick of a swing). Differencing the
@@ -97,6 +98,7 @@ class ExoController:
         self._omega0 = c.omega0
         self._px, self._py = c.path_x, c.path_y
         self._reach = c.reach_fraction * (c.thigh + c.shank)
+        self._soft = c.reach_soft_fraction * (c.thigh + c.shank)
         self.reset()
         self._c = (c.thigh, c.shank, c.p1, c.p2, c.swing_duration, c.landing_height)
 
@@ -207,9 +209,11 @@ class ExoController:
         tx = leg.sta_x + dx * _shape(self._px, sn) + ax
         ty = leg.sta_y + dy * _shape(self._py, sn) + ay
         dist = math.sqrt(tx * tx + ty * ty)
-        if dist > self._reach:
-            tx *= self._reach / dist
-            ty *= self._reach / dist
+        if dist > self._soft:  # smooth pull inside the reach (tanh < 1)
+            span = self._reach - self._soft
+            pulled = self._soft + span * math.tanh((dist - self._soft) / span)
+            tx *= pulled / dist
+            ty *= pulled / dist
         h, k, ok, iters = newton_ik(tx, ty, trunk, leg.hip_ref, leg.knee_ref, thigh, shank,
                                     c.ik_max_iter, c.ik_tol)
         if not ok:

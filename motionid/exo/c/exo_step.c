@@ -206,9 +206,11 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
     double tx = L->sta_x + dx * shape(c->path_x, c->nx, sn) + ax;
     double ty = L->sta_y + dy * shape(c->path_y, c->ny, sn) + ay;
     double dist = sqrt(tx * tx + ty * ty);
-    if (dist > c->reach) {
-        tx *= c->reach / dist;
-        ty *= c->reach / dist;
+    if (dist > c->reach_soft) { /* smooth pull inside the reach (tanh < 1) */
+        double span = c->reach - c->reach_soft;
+        double pulled = c->reach_soft + span * tanh((dist - c->reach_soft) / span);
+        tx *= pulled / dist;
+        ty *= pulled / dist;
     }
     double h = L->hip_ref, k = L->knee_ref;
     int iters = 0;

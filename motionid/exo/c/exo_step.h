@@ -22,7 +22,8 @@ typedef struct {
     double stale_after;
     double hip_lo, hip_hi, knee_lo, knee_hi, trunk_lo, trunk_hi, rate_max, grf_lo, grf_hi;
     double hip_ref_lo, hip_ref_hi, knee_ref_lo, knee_ref_hi, ref_rate_max;
-    double hip_torque_max, knee_torque_max, step_lo, step_hi, target_rate_max, reach;
+    double hip_torque_max, knee_torque_max, step_lo, step_hi, target_rate_max, reach,
+        reach_soft;
     int ik_max_iter;
     double ik_tol;
 } exo_config;
