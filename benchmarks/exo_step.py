@@ -37,6 +37,53 @@ WALK, EVENTS = DATA / "moore2013_s15_walking.csv", DATA / "moore2013_s15_events.
 MASS, HEIGHT = 79.4, 1.832
 
 
+def _cross(rec, gp, other: str) -> list[dict]:
+    """Personalised on another walk (free and tied gains), replayed on the bundled excerpt."""
+    cross = []
+    from motionid.cli.exo import _read_walk
+
+    orec, omarkers, _ = _read_walk(other, MASS)
+    for tied in (False, True):
+        oc = personalise(orec, gp["lb"], gp["lc"], gp.leg_length, markers=omarkers, tied=tied)
+        orep = replay(rec, oc, read_gait_events(EVENTS))
+        osim = simulate_swings(orep.sensors, oc, gp)
+        m = oc.meta["personalisation"]
+        cross.append({"personalised_on": str(other), "tied": tied, "p1": oc.p1, "p2": oc.p2,
+                      "swing_duration_s": oc.swing_duration, "swings": m["swings"],
+                      "swings_left_out": m["swings_left_out"],
+                      "in_sample_placement_r2": m["placement_r2_heel_strike"],
+                      "in_sample_rms_m": m["gain_fit_rms_m"],
+                      "peer_r2": m["peer_regression"]["r2"],
+                      "excerpt_placement_r2": orep.placement["r2"],
+                      "excerpt_bias_m": orep.placement["bias_m"],
+                      "excerpt_rms_m": orep.placement["rms_m"],
+                      "landing_median_m": float(np.median(osim.landing_error)),
+                      "landing_max_m": float(osim.landing_error.max()),
+                      "within_2cm": int((osim.landing_error <= 0.02).sum())})
+        c = cross[-1]
+        print(f"personalised on {Path(other).name} ({'tied' if tied else 'free'}): P1 {c['p1']:.3f} "
+              f"P2 {c['p2']:.3f}, {c['swings']} swings (+{c['swings_left_out']} left out), "
+              f"in-sample R^2 {c['in_sample_placement_r2']:.3f}; on the excerpt R^2 "
+              f"{c['excerpt_placement_r2']:.3f}, bias {c['excerpt_bias_m'] * 100:+.1f} cm, RMS "
+              f"{c['excerpt_rms_m'] * 100:.1f} cm, landing median {c['landing_median_m'] * 100:.2f}"
+              f" cm, {c['within_2cm']}/{osim.landing_error.size} within 2 cm")
+    return cross
+
+
+def _torque_limit(sens, cfg, gp, lim: float) -> dict:
+    """Landing with both joints' torque limited to ``lim`` [N m]."""
+    sm = simulate_swings(sens, cfg.replace(hip_torque_max=lim, knee_torque_max=lim), gp)
+    act = sm.commands[:, 3] == 1
+    sat = float(np.mean(np.abs(sm.commands[act, 1]) >= lim * (1 - 1e-9)))
+    row = {"torque_max": lim, "median_m": float(np.median(sm.landing_error)),
+           "max_m": float(sm.landing_error.max()), "within_2cm": int((sm.landing_error <= 0.02).sum()),
+           "strides": int(sm.landing_error.size), "knee_saturated_fraction": sat}
+    print(f"torque limit {lim:g} N m: landing median {row['median_m'] * 100:.2f} cm, max "
+          f"{row['max_m'] * 100:.2f} cm, {row['within_2cm']}/{row['strides']} within 2 cm, knee "
+          f"saturated {sat:.0%} of driven ticks")
+    return row
+
+
 def _target_rate(rec, sens, cfg, gp, rate: float) -> dict:
     """Landing and placement with the landing target's rate limited to ``rate`` [m/s]."""
     c = cfg.replace(target_rate_max=rate)
@@ -117,52 +164,11 @@ def main() -> None:
     out.update({"p1": cfg.p1, "p2": cfg.p2, "swing_duration_s": cfg.swing_duration,
                 "personalisation": cfg.meta["personalisation"], "faults": s["faults"],
                 **sim.summary()})
-    sweep = []
-    for lim in args.torque_limits:
-        sm = simulate_swings(sens, cfg.replace(hip_torque_max=lim, knee_torque_max=lim), gp)
-        act = sm.commands[:, 3] == 1
-        sat = float(np.mean(np.abs(sm.commands[act, 1]) >= lim * (1 - 1e-9)))
-        sweep.append({"torque_max": lim, "median_m": float(np.median(sm.landing_error)),
-                      "max_m": float(sm.landing_error.max()),
-                      "within_2cm": int((sm.landing_error <= 0.02).sum()),
-                      "strides": int(sm.landing_error.size), "knee_saturated_fraction": sat})
-        print(f"torque limit {lim:g} N m: landing median {sweep[-1]['median_m'] * 100:.2f} cm, max "
-              f"{sweep[-1]['max_m'] * 100:.2f} cm, {sweep[-1]['within_2cm']}/{sweep[-1]['strides']} "
-              f"within 2 cm, knee saturated {sat:.0%} of driven ticks")
-    out["torque_limit_sweep"] = sweep
+    out["torque_limit_sweep"] = [_torque_limit(sens, cfg, gp, v) for v in args.torque_limits]
     out["target_rate_sweep"] = [_target_rate(rec, sens, cfg, gp, v) for v in args.target_rate_limits]
     out["strides"] = stride_report(sim, cfg)
     _print_strides(out["strides"])
-    cross = []
-    for other in args.personalise_on:
-        from motionid.cli.exo import _read_walk
-
-        orec, omarkers, _ = _read_walk(other, MASS)
-        for tied in (False, True):
-            oc = personalise(orec, gp["lb"], gp["lc"], gp.leg_length, markers=omarkers, tied=tied)
-            orep = replay(rec, oc, read_gait_events(EVENTS))
-            osim = simulate_swings(orep.sensors, oc, gp)
-            m = oc.meta["personalisation"]
-            cross.append({"personalised_on": str(other), "tied": tied, "p1": oc.p1, "p2": oc.p2,
-                          "swing_duration_s": oc.swing_duration, "swings": m["swings"],
-                          "swings_left_out": m["swings_left_out"],
-                          "in_sample_placement_r2": m["placement_r2_heel_strike"],
-                          "in_sample_rms_m": m["gain_fit_rms_m"],
-                          "peer_r2": m["peer_regression"]["r2"],
-                          "excerpt_placement_r2": orep.placement["r2"],
-                          "excerpt_bias_m": orep.placement["bias_m"],
-                          "excerpt_rms_m": orep.placement["rms_m"],
-                          "landing_median_m": float(np.median(osim.landing_error)),
-                          "landing_max_m": float(osim.landing_error.max()),
-                          "within_2cm": int((osim.landing_error <= 0.02).sum())})
-            c = cross[-1]
-            print(f"personalised on {Path(other).name} ({'tied' if tied else 'free'}): P1 {c['p1']:.3f} "
-                  f"P2 {c['p2']:.3f}, {c['swings']} swings (+{c['swings_left_out']} left out), "
-                  f"in-sample R^2 {c['in_sample_placement_r2']:.3f}; on the excerpt R^2 "
-                  f"{c['excerpt_placement_r2']:.3f}, bias {c['excerpt_bias_m'] * 100:+.1f} cm, RMS "
-                  f"{c['excerpt_rms_m'] * 100:.1f} cm, landing median {c['landing_median_m'] * 100:.2f}"
-                  f" cm, {c['within_2cm']}/{osim.landing_error.size} within 2 cm")
-    out["cross"] = cross
+    out["cross"] = [c for other in args.personalise_on for c in _cross(rec, gp, other)]
     Path(args.output).write_text(json.dumps(out, indent=1))
     e = sim.landing_error
     print(f"ticks {out['ticks']}; Python step median {out['python_step_s_median'] * 1e6:.1f} us "

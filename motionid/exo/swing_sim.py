@@ -179,17 +179,17 @@ def _hip_accelerations(sensors: np.ndarray, config: ExoConfig, lowpass_hz: float
     return out
 
 
-def _filled(sensors: np.ndarray) -> np.ndarray:
+def _filled(sensors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The sensors with rows lost to a recording hole (NaN, :func:`motionid.exo.sensors.
-    sensor_matrix` ``max_gap``) interpolated in time: the body moved on while the data were
-    lost, so the simulated hip follows the interpolated motion."""
+    sensor_matrix` ``max_gap``) interpolated in time, and which rows were lost: the body moved
+    on while the data were lost, so the simulated hip follows the interpolated motion."""
     out = sensors.copy()
     lost = ~np.isfinite(sensors[:, 1:]).all(axis=1)
     if lost.any() and not lost.all():
         t = sensors[:, 0]
         for j in range(1, sensors.shape[1]):
             out[lost, j] = np.interp(t[lost], t[~lost], sensors[~lost, j])
-    return out
+    return out, lost
 
 
 def _swing_ankle(row: list[float], leg: int, config: ExoConfig) -> tuple[float, float]:
@@ -272,8 +272,7 @@ def simulate_swings(sensors: np.ndarray, config: ExoConfig, body: GaitParameters
     leg_i = LegInertia.from_parameters(body, config.thigh, config.shank, device)
     g = body["g"]
     t = sensors[:, 0]
-    lost = ~np.isfinite(sensors[:, 1:]).all(axis=1)
-    phys = _filled(sensors)
+    phys, lost = _filled(sensors)
     hip_acc = _hip_accelerations(phys, config, accel_lowpass_hz)
     ctl = ExoController(config)
     cmds = np.empty((t.size, L.N_COMMANDS))
