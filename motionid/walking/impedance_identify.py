@@ -108,7 +108,7 @@ def identify_impedance(
     if tw.open_loop is not None:
         extras["open_loop_initialization"] = tw.open_loop
     return Identification.from_starts(pb, solutions, provenance=provenance(seed, solver, watch),
-                                      **extras)
+                                      **extras).with_uncertainty(tw)
 
 
 def _nodes_of(source: np.ndarray | Identification, problem: ImpedanceProblem) -> np.ndarray:

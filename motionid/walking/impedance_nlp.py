@@ -35,6 +35,7 @@ from motionid.core.multistart import solve_start
 from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
+from motionid.core.uncertainty import Uncertainty, parameter_uncertainty
 from motionid.plants.gait import NQ
 from motionid.walking.impedance_blocks import NODE_SCALE, NWI, interval_blocks, interval_data
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
@@ -180,6 +181,22 @@ class TranscribedImpedance(TranscribedNLP):
             rms=rms, seed=int(seed),
             extras={"torques": tau, "open_loop_torques": nodes_out[0][:, NX:],
                     "objective_terms": {k[5:]: v for k, v in terms.items()}})
+
+
+    def uncertainty(self, solution: Solution) -> Uncertainty:
+        """Standard errors, correlation and flat directions of ``solution``'s gains and
+        baseline samples (:func:`~motionid.core.uncertainty.parameter_uncertainty`): the
+        residuals are the tracking errors [rad] of the seven angles at every node; the
+        objective weighs their squares by ``weights["tracking"] / N``."""
+        pb, lay = self.problem, self.layout
+        names = pb.controller.parameter_names
+        nodes = np.column_stack([solution.states[0], solution.extras["open_loop_torques"]])
+        z = np.asarray(lay.pack(nodes[None], [solution.parameters[n] for n in names]))
+        return parameter_uncertainty(
+            self.functions, z, self.z_lower, self.z_upper,
+            lay.n_states_total + np.arange(lay.n_p), lay.parameter_scale, tuple(names),
+            residuals=pb.tracking_errors(solution.states),
+            objective_weight=pb.weights["tracking"] / pb.n_nodes)
 
 
 def _node_bounds(pb: ImpedanceProblem) -> tuple[np.ndarray, np.ndarray]:
