@@ -213,3 +213,27 @@ def test_the_law_fit_recovers_a_law_from_the_torques_it_made(walk, phases):
     np.testing.assert_allclose(fitted[:law.n_gains], true[:law.n_gains], rtol=0.05, atol=0.2)
     np.testing.assert_allclose(fitted[law.n_gains:], true[law.n_gains:], atol=1.0)
     assert max(rms.values()) < 1.0
+
+
+def test_an_impedance_result_has_standard_errors_for_its_free_parameters(walk):
+    """The family's hook into the engine's Laplace approximation: every parameter named,
+    those held at a bound without a standard error, the free ones finite and positive when
+    the fit leaves residuals."""
+    from types import SimpleNamespace
+
+    from motionid.walking.problem import NX
+
+    law = ImpedanceController(joints=("ankle",), phases=1, knots=10)
+    pb = impedance_problem(walk, controller=law, window=(0.6, 2.4))
+    tw = transcribe_impedance(pb).with_start(transcribe_impedance(pb).data_nodes())
+    nodes = tw.start.copy()
+    nodes[:, 2:9] += 0.01 * np.random.default_rng(0).standard_normal((pb.n_nodes, 7))
+    p = np.clip(tw.law_start, pb.lower + 1.0, pb.upper)  # gains off their bounds
+    sol = SimpleNamespace(states=nodes[None, :, :NX], extras={"open_loop_torques": nodes[:, NX:]},
+                          parameters=dict(zip(law.parameter_names, p, strict=True)))
+    rec = tw.uncertainty(sol).record()
+    se = rec["standard_errors"]
+    assert list(se) == list(law.parameter_names)
+    free = [v for v in se.values() if v is not None]
+    assert len(free) >= law.n_p - 2 and all(np.isfinite(free)) and min(free) > 0
+    assert rec["uncertainty"]["degrees_of_freedom"] > 0

@@ -87,15 +87,24 @@ def cmd_identify_impedance(args: argparse.Namespace) -> int:
 
 
 def print_gains(result: dict) -> None:
-    """The status, R^2 and the gains (the baseline samples are in the JSON)."""
+    """The status, R^2, the gains with their standard errors ("held" at a bound) and the
+    uncertainty's summary lines (the baseline samples are in the JSON)."""
     print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
           f"{len(result['starts'])} starts within 5 % of the best")
+    from motionid.core.uncertainty import format_uncertainty
+
     print_trust(result)
+    se = result.get("standard_errors") or {}
     for n, v in (result["parameters"] or {}).items():
         if n.startswith("tb_"):
             continue
         sp = result["spread"].get(n, {}).get("percent", float("nan"))
-        print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")
+        err = se.get(n)
+        err_text = "" if not se else (" ±       held" if err is None else f" ± {err:>10.4f}")
+        print(f"  {n:<14}{v:>12.4f}{err_text}  spread {sp:6.2f} %  "
+              f"{result['parameter_units'][n]}")
+    for line in format_uncertainty(result):
+        print(f"  {line}")
 
 
 def cmd_validate_impedance(args: argparse.Namespace) -> int:
