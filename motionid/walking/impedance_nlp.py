@@ -50,6 +50,10 @@ from motionid.walking.transcription import TORQUE_SCALE
 #: within a dozen iterations.
 OPEN_LOOP_WEIGHTS = {"tracking": 1.0, "motion": 0.0, "torque": 0.0, "impedance": 0.0,
                      "periodicity": 0.0, "effort": 1e-3, "acceleration": 1e-6}
+#: The second open-loop solve, from the first's solution: its effort and accelerations kept
+#: the first 0.5-0.7 deg RMS off exact generated data (10 s), which left the law fitted to its
+#: torques, and every start, in a local optimum (BENCHMARKS.md, "Condition 1").
+REFINE_WEIGHTS = {**OPEN_LOOP_WEIGHTS, "effort": 1e-7, "acceleration": 1e-10}
 #: MUMPS scaling of the open-loop initialization: unscaled, single iterations took up to a
 #: minute (delayed pivots) on 3 s of the bundled walk; scaled (8) it converged in 420
 #: iterations, 170 s on the loaded machine (BENCHMARKS.md, "Joint impedance").
@@ -107,31 +111,36 @@ class TranscribedImpedance(TranscribedNLP):
     def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
                 ) -> TranscribedImpedance:
         """The starts' trajectory: the problem's ``start_nodes``, else the open-loop
-        initialization (:meth:`open_loop_nlp`) from the data's states, in a forked process
-        killed after ``timeout`` [s] and watched by ``monitors`` (without their checkpoint).
-        Done once for all starts."""
+        initialization (:meth:`open_loop_nlp`) from the data's states, then again with
+        :data:`REFINE_WEIGHTS` from its solution, each in a forked process killed after
+        ``timeout`` [s] and watched by ``monitors`` (without their checkpoint); the last that
+        converged gives the nodes. Done once for all starts."""
         pb = self.problem
         if self.start is not None:
             return self
         if pb.start_nodes is not None:
             return self.with_start(pb.start_nodes)
-        tw0 = self.open_loop_nlp()
         watch = replace(monitors or Monitors(), checkpoint=None)
-        sol = solve_start(tw0, np.zeros(pb.controller.n_p), 0, timeout or 1e9, watch,
-                          tw0.options)
         nodes = self.data_nodes()
-        if sol.success:
-            nodes[:, :NX] = sol.states[0]
-            nodes[:, NX:] = sol.extras["torques"]
-        return replace(self.with_start(nodes), open_loop=sol)
+        first = None
+        for weights in (OPEN_LOOP_WEIGHTS, REFINE_WEIGHTS):
+            tw0 = self.open_loop_nlp(weights, nodes)
+            sol = solve_start(tw0, np.zeros(pb.controller.n_p), 0, timeout or 1e9, watch,
+                              tw0.options)
+            if not sol.success:
+                break
+            nodes = np.column_stack([sol.states[0], sol.extras["torques"]])
+            first = first or sol
+        return replace(self.with_start(nodes), open_loop=sol if sol.success else first or sol)
 
-    def open_loop_nlp(self) -> TranscribedImpedance:
+    def open_loop_nlp(self, weights: dict[str, float] | None = None,
+                      start: np.ndarray | None = None) -> TranscribedImpedance:
         """The problem's NLP with every joint on open-loop torques (the law's parameters held
         at zero, the controlled joints' open-loop torques free), the objective weights
         :data:`OPEN_LOOP_WEIGHTS` and MUMPS scaling :data:`OPEN_LOOP_MUMPS_SCALING`: the
         tracking solve that makes the data's states dynamically consistent before the starts,
         beginning at the data's states."""
-        pb = replace(self.problem, weights=dict(OPEN_LOOP_WEIGHTS))
+        pb = replace(self.problem, weights=dict(weights or OPEN_LOOP_WEIGHTS))
         options = replace(self.options or SolverOptions(), mumps_scaling=OPEN_LOOP_MUMPS_SCALING)
         tw = transcribe_impedance(pb, options, label="open-loop initialization")
         lo, hi = tw.z_lower.copy(), tw.z_upper.copy()
@@ -139,7 +148,7 @@ class TranscribedImpedance(TranscribedNLP):
             i = np.arange(1, pb.n_nodes) * NWI + NX + r
             lo[i], hi[i] = -500.0 / TORQUE_SCALE, 500.0 / TORQUE_SCALE
         return replace(tw, z_lower=lo, z_upper=hi, fixed=np.ones(tw.layout.n_p, dtype=bool),
-                       start=self.data_nodes())
+                       start=self.data_nodes() if start is None else start)
 
     def start_parameters(self, parameters: np.ndarray) -> np.ndarray:
         """``parameters`` (SI) within the bounds, with the baseline estimate where all its
