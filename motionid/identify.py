@@ -82,7 +82,8 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     ----------------
     starts : int
         Random starts (default 10, or 0 with ``start_from``), drawn by the law
-        (``Law.random_parameters``): uniform within the bounds for most standing laws.
+        (``Law.random_parameters``): uniform within the bounds for most standing laws; for
+        the networks around the law pre-trained on the recording's torques (``pretrain``).
     seed : int
         Seed of the starts (default 0); start ``i`` uses ``numpy.random.default_rng([seed, i])``.
     workers : int, optional
@@ -108,6 +109,11 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         from (rule 14 of :mod:`motionid.controllers.base`). Walking: a foot-placement result or
         checkpoint; its parameters are the first guess and its trajectory the start of every
         solve. See BENCHMARKS.md, "Every standing controller on the bundled recording".
+    pretrain : bool, optional
+        Standing: draw the random starts around the law fitted to the torques the recording
+        implies (:func:`motionid.standing.pretrain.around_pretrained`), uniform +-1 per weight
+        with bounds +-5 around it; default (None) for the laws whose solver hints say so (NN,
+        NNTD). See BENCHMARKS.md, "NN from starts around the pre-trained network".
     nodes_per_second, scheme, episodes, process_noise, noise_seed, initial_states
         Standing only: collocation node rate (default 50 /s), ``"midpoint"`` (default) or
         ``"backward-euler"``, episodes of stochastic identification (default 1), their torque

@@ -51,8 +51,8 @@ def cmd_identify(args) -> int:
     _check_export(args)
     rec = _prepare(lab_recording(args.recording, args), args)
     plant = plant_from_args(args, rec)
-    chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from))
-              if v is not None}
+    chosen = {k: v for k, v in (("starts", args.starts), ("start_from", args.start_from),
+                                ("pretrain", args.pretrain)) if v is not None}
     res = identify(
         rec, _controller_from_args(args, rec), plant=plant, **chosen, seed=args.seed,
         workers=args.workers, nodes_per_second=args.nodes_per_second, scheme=args.scheme,
@@ -210,6 +210,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="start at a simpler law's identified optimum (PD for fpd/table, FPD for "
                         "fpdtd/lsctd/nn/nntd, FPD or NN for nntd), or the same law's result "
                         "with fewer --episodes: its parameters embedded and its states")
+    i.add_argument("--pretrain", action=argparse.BooleanOptionalAction, default=None,
+                   help="draw the random starts around the law fitted to the torques the "
+                        "recording implies [on for nn/nntd]")
     i.add_argument("--seed", type=types.seed, default=0, help="seed of the starts [0]")
     i.add_argument("--workers", type=int, default=None, help="worker processes [cores]")
     i.add_argument("--scheme", choices=sorted(SCHEMES), default="midpoint")

@@ -85,6 +85,10 @@ class NeuralNetwork(Controller):
         Scale ``s`` of the hidden units' pre-activations (default :data:`HIDDEN_SCALE`; see
         the module docstring). The same law for every value; the weights' values and the
         meaning of ``weight_bound`` change with it.
+    input_scale : sequence of 4 float
+        The states are divided by these [rad, rad, rad/s, rad/s] before the first layer
+        (default :data:`INPUT_SCALE`; ``(1, 1, 1, 1)`` feeds the raw states, as the source).
+        Like the hidden scale, a reparameterization of the same law.
     """
 
     #: the two-link standing plant: ankle and hip angles and rates, ankle and hip torques
@@ -95,7 +99,8 @@ class NeuralNetwork(Controller):
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
                  negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,
-                 weight_decay: float = WEIGHT_DECAY, hidden_scale: float = HIDDEN_SCALE) -> None:
+                 weight_decay: float = WEIGHT_DECAY, hidden_scale: float = HIDDEN_SCALE,
+                 input_scale: Sequence[float] = INPUT_SCALE) -> None:
         if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
             raise MotionIdError(f"{self.name}: hidden must be a positive integer, got {hidden!r}")
         try:
@@ -115,6 +120,14 @@ class NeuralNetwork(Controller):
                 and np.isfinite(hidden_scale) and hidden_scale > 0):
             raise MotionIdError(f"{self.name}: hidden_scale must be a positive number, "
                                 f"got {hidden_scale!r}")
+        try:
+            scale = tuple(float(v) for v in input_scale)
+        except (TypeError, ValueError):
+            scale = ()
+        if len(scale) != len(STATE_LABELS) or not all(np.isfinite(v) and v > 0 for v in scale):
+            raise MotionIdError(f"{self.name}: input_scale must be {len(STATE_LABELS)} positive "
+                                f"numbers [rad, rad, rad/s, rad/s], got {input_scale!r}")
+        self.input_scale = scale
         self.weight_decay = float(weight_decay)
         self.hidden_scale = float(hidden_scale)
         self.hidden = int(hidden)
@@ -167,7 +180,7 @@ class NeuralNetwork(Controller):
 
     def torque(self, x: Any, p: Any, delayed: Any = None) -> Any:
         """Joint torques [N m]."""
-        scale = ca.DM(INPUT_SCALE)
+        scale = ca.DM(self.input_scale)
         u = ca.vertcat(*((x if (d == 0 or delayed is None) else delayed(d)) / scale
                          for d in self.delays))
         w1, b1, w2, b2 = self._split(p)
@@ -207,7 +220,7 @@ class NeuralNetwork(Controller):
         b1 = rng.uniform(-jitter, jitter, H)
         w2 = np.zeros((2, H))
         w1[:2, :] = 0.0
-        w1[:2, :4] = -k * np.asarray(INPUT_SCALE) / TORQUE_SCALE
+        w1[:2, :4] = -k * np.asarray(self.input_scale) / TORQUE_SCALE
         b1[:2] = bias
         w2[0, 0] = w2[1, 1] = 1.0
         s = self.hidden_scale
@@ -223,7 +236,8 @@ class NeuralNetwork(Controller):
         """Weights whose network equals a smaller one exactly (e.g. an NN inside the NNTD).
 
         ``other`` must have at most this network's hidden units, a subset of its delays and
-        the same activation; its hidden scale may differ (its weights are converted). Its
+        the same activation; its hidden and input scales may differ (its weights are
+        converted). Its
         units are copied into the first hidden units (weights on delays it lacks are zero);
         the other units get small random input weights (``+-jitter``, seeded) and zero output
         weights, as in :meth:`embed_fpd`.
@@ -249,7 +263,9 @@ class NeuralNetwork(Controller):
         b1_o = q[h_o * i_o:h_o * i_o + h_o]
         w2_o = q[h_o * i_o + h_o:h_o * i_o + 3 * h_o].reshape(2, h_o)
         ratio = other.hidden_scale / self.hidden_scale  # the same pre-activations, torques
-        w1_o, b1_o, w2_o = w1_o * ratio, b1_o * ratio, w2_o / ratio
+        inputs = np.tile(np.asarray(self.input_scale) / np.asarray(other.input_scale),
+                         len(other.delays))
+        w1_o, b1_o, w2_o = w1_o * ratio * inputs, b1_o * ratio, w2_o / ratio
         rng = np.random.default_rng(seed)
         H = self.hidden
         w1 = rng.uniform(-jitter, jitter, (H, self.n_inputs))
@@ -264,10 +280,11 @@ class NeuralNetwork(Controller):
         return np.concatenate([w1.ravel(), b1, w2.ravel(), q[-2:]])
 
     def parameters_from(self, saved: Controller, parameters: Any) -> np.ndarray | None:
-        """As :meth:`Controller.parameters_from`, and weights saved at another hidden scale
-        converted to this one (the same network, :meth:`embed_network`)."""
+        """As :meth:`Controller.parameters_from`, and weights saved at another hidden or input
+        scale converted to this one (the same network, :meth:`embed_network`)."""
         same = super().parameters_from(saved, parameters)
-        if same is not None or self.config_differences(saved) != {"hidden_scale"}:
+        if same is not None or not self.config_differences(saved) <= {"hidden_scale",
+                                                                       "input_scale"}:
             return same
         return self.check_parameters(self.embed_network(saved, saved.check_parameters(parameters)))
 
@@ -276,7 +293,8 @@ class NeuralNetwork(Controller):
         hidden scale."""
         return {"controller": self.name, "hidden": self.hidden, "delays": list(self.delays),
                 "negative_slope": self.negative_slope, "weight_bound": self.weight_bound,
-                "weight_decay": self.weight_decay, "hidden_scale": self.hidden_scale}
+                "weight_decay": self.weight_decay, "hidden_scale": self.hidden_scale,
+                "input_scale": list(self.input_scale)}
 
 
 class NN(NeuralNetwork):

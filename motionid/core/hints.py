@@ -29,24 +29,37 @@ class SolverHints:
     random_start_mumps_scaling : int or None
         The same for the law's random starts (None: ``mumps_scaling``).
     random_starts_converge : bool
-        False where the law's random starts were measured not to converge:
+        False where the law's random starts within its bounds (not around a pre-trained law)
+        were measured not to converge:
         :func:`motionid.identify` and a study file that lists the law then warn, naming the
         simpler law to start from (:func:`motionid.standing.nesting.nested_start_name`).
+    pretrained_spread : float or None
+        With a value, the law's random starts are drawn around the law pre-trained on the
+        torques the recording implies (:mod:`motionid.standing.pretrain`), uniform within
+        ``+-pretrained_spread`` times the parameter scale, instead of within the bounds; None:
+        within the bounds.
+    pretrained_band : float or None
+        With pre-trained starts, the bounds become ``+-pretrained_band`` times the parameter
+        scale around the pre-trained parameters (None: the law's bounds).
     """
 
     indefinite_hessian: bool = False
     mumps_scaling: int = 0
     random_start_mumps_scaling: int | None = None
     random_starts_converge: bool = True
+    pretrained_spread: float | None = None
+    pretrained_band: float | None = None
 
 
 DEFAULT = SolverHints()
 
 #: The networks: output weights times hidden units are bilinear, so the unregularized KKT
-#: matrix has the wrong inertia from the first iteration on; 0 of 5 uniform and 0 of 3
-#: small-weight random NN starts converged on 30 s, the FPD-nested start does (BENCHMARKS.md,
-#: "NN from random starts").
-_NETWORK = SolverHints(indefinite_hessian=True, random_starts_converge=False)
+#: matrix has the wrong inertia from the first iteration on. From the measured states, 0 of 5
+#: uniform and 0 of 3 small-weight random NN starts converged on 30 s; around the network
+#: pre-trained on the implied torques (+-1 per weight, bounds +-5 around it, as the source)
+#: they do (BENCHMARKS.md, "NN from starts around the pre-trained network").
+_NETWORK = SolverHints(indefinite_hessian=True, random_starts_converge=False,
+                       pretrained_spread=1.0, pretrained_band=5.0)
 
 HINTS: dict[str, SolverHints] = {
     "nn": _NETWORK,

@@ -38,11 +38,17 @@ ProgressCallback = Callable[[int, int, Solution], None]
 _WORKER: dict = {}
 
 
-def start_parameters(problem: Any, seed: int, start: int) -> np.ndarray:
+def start_parameters(problem: Any, seed: int, start: int,
+                     around: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Parameter guess of start ``start``, seeded by (seed, start): the controller's
     :meth:`~motionid.controllers.base.Controller.random_parameters` within the bounds (uniform
-    for most laws)."""
+    for most laws), or with ``around = (center, spread)`` uniform within ``center +- spread``
+    (clipped to the bounds; e.g. around a pre-trained law, :mod:`motionid.standing.pretrain`)."""
     rng = np.random.default_rng([int(seed), int(start)])
+    if around is not None:
+        center, spread = around
+        return np.clip(center + rng.uniform(-1.0, 1.0, center.size) * spread,
+                       problem.lower, problem.upper)
     return problem.controller.random_parameters(rng, problem.lower, problem.upper)
 
 
@@ -61,9 +67,10 @@ def start_count(starts: Any, nested: bool) -> int:
 
 
 def start_guesses(problem: Any, guesses: list, starts: int, seed: int,
-                  checkpoint: Any = None) -> list[tuple[int, np.ndarray]]:
+                  checkpoint: Any = None, around: tuple[np.ndarray, np.ndarray] | None = None
+                  ) -> list[tuple[int, np.ndarray]]:
     """The ``(seed, parameters)`` of every start: the given guesses first (seeds -1, -2, ...),
-    then ``starts`` random ones (:func:`start_parameters`).
+    then ``starts`` random ones (:func:`start_parameters`, with ``around``).
 
     Raises
     ------
@@ -73,7 +80,7 @@ def start_guesses(problem: Any, guesses: list, starts: int, seed: int,
     """
     ctrl = problem.controller
     tasks = [(-(i + 1), ctrl.check_parameters(p)) for i, p in enumerate(guesses)]
-    tasks += [(i, start_parameters(problem, seed, i)) for i in range(starts)]
+    tasks += [(i, start_parameters(problem, seed, i, around)) for i in range(starts)]
     if not tasks:
         raise MotionIdError("nothing to do: starts=0 and no initial guesses")
     if checkpoint is not None:

@@ -24,6 +24,7 @@ from motionid.plants import Plant, SegmentParameters, StandingPlant
 from motionid.recording import Recording
 from motionid.standing.memory_estimate import check_identification
 from motionid.standing.nesting import nested_start_name, start_from
+from motionid.standing.pretrain import around_pretrained
 from motionid.standing.problem import IdentificationProblem
 
 
@@ -40,8 +41,9 @@ def standing_plant(recording: Recording, plant: Plant | None) -> Plant:
     return StandingPlant(SegmentParameters(**seg))
 
 
-def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool) -> None:
-    if starts and not nested and not hints_for(ctrl).random_starts_converge:
+def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool,
+                                pretrained: bool) -> None:
+    if starts and not nested and not pretrained and not hints_for(ctrl).random_starts_converge:
         simpler = nested_start_name(ctrl)
         warnings.warn(MotionIdWarning(
             f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
@@ -80,11 +82,15 @@ def identify_standing(
     progress: ProgressCallback | None = None,
     initial_states: np.ndarray | None = None,
     start_from: str | Path | dict | Identification | None = None,
+    pretrain: bool | None = None,
 ) -> Identification:
     """Identify a standing-balance law by multi-start direct collocation.
 
     Parameters are those of :func:`motionid.identify`, whose docstring gives their meaning
-    and defaults; ``starts`` defaults to 10, or 0 with ``start_from``.
+    and defaults; ``starts`` defaults to 10, or 0 with ``start_from``. ``pretrain``: draw the
+    random starts around the law pre-trained on the torques the recording implies
+    (:func:`motionid.standing.pretrain.around_pretrained`; None: where the law's
+    :class:`~motionid.core.hints.SolverHints` say so, the networks).
 
     Returns
     -------
@@ -93,7 +99,11 @@ def identify_standing(
     ctrl = make_controller(controller) if isinstance(controller, str) else controller
     plant = standing_plant(recording, plant)
     starts = start_count(starts, start_from is not None)
-    _warn_random_network_starts(ctrl, starts, start_from is not None)
+    hints = hints_for(ctrl)
+    if pretrain and hints.pretrained_spread is None:
+        raise MotionIdError(f"{ctrl.name}: no pre-trained starts for this law (pretrain=True)")
+    pretrained = bool(starts) and hints.pretrained_spread is not None and pretrain is not False
+    _warn_random_network_starts(ctrl, starts, start_from is not None, pretrained)
     solver, watch = split_settings(solver_options, monitors)
     check_identification(recording.duration, nodes_per_second, episodes, ctrl,
                          resolve_bounds(ctrl, bounds)[1], starts + len(initial or []), workers)
@@ -102,13 +112,17 @@ def identify_standing(
         episodes=episodes, process_noise=process_noise, noise_seed=noise_seed, bounds=bounds)
     if initial_states is not None:
         problem = _with_start_states(problem, initial_states)
+    around = None
+    if pretrained:
+        problem, around, _ = around_pretrained(problem, hints.pretrained_spread,
+                                               hints.pretrained_band, tuple(bounds or ()))
     guesses = list(initial or [])
     if start_from is not None:
         nested, nested_states = _start_from(start_from, ctrl, problem)
         guesses.insert(0, nested)
         if initial_states is None and nested_states is not None:
             problem = replace(problem, start_states=nested_states)
-    tasks = start_guesses(problem, guesses, starts, seed, watch.checkpoint)
+    tasks = start_guesses(problem, guesses, starts, seed, watch.checkpoint, around)
     transcribed = transcribe_any(problem, solver)
     solutions = run_starts(problem, tasks, solver, workers=workers, progress=progress,
                            monitors=watch, transcribed=transcribed)

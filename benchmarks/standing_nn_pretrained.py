@@ -1,0 +1,102 @@
+"""NN on the bundled recording from random starts around the pre-trained network (issue 27).
+
+The network is first fitted to the torques the measured states imply
+(:mod:`motionid.standing.pretrain`); each random start is that fit plus a uniform
+perturbation of ``+-spread`` per weight, from the measured states, with the bounds ``+-band``
+around the fit (or the law's own bounds with ``--band 0``). Prints the pre-training and, per
+start, its status, iterations, seconds and fit RMS, and writes them as JSON.
+
+Formulations (``--option name=value``, the :class:`~motionid.controllers.neural.NN` options):
+e.g. the source's is ``--option negative_slope=0.3 hidden_scale=1 input_scale=1,1,1,1
+weight_decay=0``.
+
+Usage::
+
+    python benchmarks/standing_nn_pretrained.py --length 20 --starts 4 \\
+        [--option negative_slope=0.3 ...] [--spread 1] [--band 5] --output OUT.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from motionid.bundled import bundled_recording
+from motionid.controllers import NN
+from motionid.core.multistart import run_starts, start_guesses
+from motionid.core.solver import SolverOptions
+from motionid.plants import SegmentParameters, StandingPlant
+from motionid.standing.pretrain import around_pretrained
+from motionid.standing.problem import IdentificationProblem
+
+
+def parse_option(text: str) -> tuple[str, object]:
+    """``name=value``: a float, or a comma-separated list of floats."""
+    name, _, value = text.partition("=")
+    parts = [float(v) for v in value.split(",")]
+    return name, parts if "," in value else parts[0]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--start", type=float, default=160.0, help="window start [s] (160)")
+    ap.add_argument("--length", type=float, default=100.0, help="window length [s] (100)")
+    ap.add_argument("--starts", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--spread", type=float, default=1.0)
+    ap.add_argument("--band", type=float, default=5.0, help="bounds around the fit (0: the law's)")
+    ap.add_argument("--option", nargs="*", default=[], help="NN options name=value")
+    ap.add_argument("--max-iter", type=int, default=3000)
+    ap.add_argument("--max-wall-time", type=float, default=600.0)
+    ap.add_argument("--tol", type=float, default=1e-6)
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--output", type=Path)
+    a = ap.parse_args(argv)
+
+    options = dict(parse_option(o) for o in a.option)
+    if "hidden" in options:
+        options["hidden"] = int(options["hidden"])
+    net = NN(**options)
+    full = bundled_recording().filtered(6.0)
+    rec = full.window(a.start, a.start + a.length)
+    plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
+    problem = IdentificationProblem.from_recording(rec, plant, net, nodes_per_second=50,
+                                                   scheme="midpoint")
+    problem, around, fit = around_pretrained(problem, a.spread, a.band or None)
+    print(f"pretrained: torque RMS {np.round(fit.rms_torque, 2).tolist()} N m of "
+          f"{np.round(fit.torque_std, 2).tolist()}, {fit.iterations} it, {fit.seconds:.1f} s",
+          flush=True)
+    tasks = start_guesses(problem, [], a.starts, a.seed, around=around)
+    solver = SolverOptions(tol=a.tol, max_iter=a.max_iter, max_wall_time=a.max_wall_time)
+    t0 = time.perf_counter()
+
+    def show(done, total, s):
+        rms = f"{np.degrees(s.rms_total):.3f}" if s.success else "-"
+        print(f"start {s.seed}: {s.status}, {s.iterations} it, {s.seconds:.1f} s, fit {rms} deg",
+              flush=True)
+
+    sols = run_starts(problem, tasks, solver, workers=a.workers, progress=show)
+    rows = [{"seed": s.seed, "status": s.status, "success": s.success,
+             "iterations": s.iterations, "seconds": s.seconds,
+             "rms_deg": float(np.degrees(s.rms_total)) if s.success else None} for s in sols]
+    ok = [r for r in rows if r["success"]]
+    out = {"window": [a.start, a.start + a.length], "options": options, "spread": a.spread,
+           "band": a.band, "tol": a.tol, "controller": net.to_dict(),
+           "pretrain": {"rms_torque": fit.rms_torque.tolist(), "seconds": fit.seconds,
+                        "iterations": fit.iterations},
+           "starts": rows, "converged": len(ok),
+           "best_rms_deg": min((r["rms_deg"] for r in ok), default=None),
+           "wall_s": time.perf_counter() - t0}
+    print(json.dumps({k: v for k, v in out.items() if k != "starts"}))
+    if a.output:
+        a.output.write_text(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
