@@ -1,10 +1,12 @@
 """NN on the bundled recording from random starts around the pre-trained network (issue 27).
 
-The network is first fitted to the torques the measured states imply
+``motionid.identify(rec, NN(...), starts=N)``, the default path of ``motionid identify
+--controller nn``: the network is first fitted to the torques the measured states imply
 (:mod:`motionid.standing.pretrain`); each random start is that fit plus a uniform
 perturbation of ``+-spread`` per weight, from the measured states, with the bounds ``+-band``
-around the fit (or the law's own bounds with ``--band 0``). Prints the pre-training and, per
-start, its status, iterations, seconds and fit RMS, and writes them as JSON.
+around the fit (``--band 0``: the law's own bounds); spread and band replace the law's solver
+hints for the run. Prints the pre-training and, per start, its status, iterations, seconds and
+fit RMS, and writes them as JSON.
 
 Formulations (``--option name=value``, the :class:`~motionid.controllers.neural.NN` options):
 e.g. the source's is ``--option negative_slope=0.3 hidden_scale=1 input_scale=1,1,1,1
@@ -22,17 +24,17 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from motionid.bundled import bundled_recording
 from motionid.controllers import NN
-from motionid.core.multistart import run_starts, start_guesses
+from motionid.core.hints import HINTS
 from motionid.core.solver import SolverOptions
+from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
-from motionid.standing.pretrain import around_pretrained
-from motionid.standing.problem import IdentificationProblem
 
 
 def parse_option(text: str) -> tuple[str, object]:
@@ -51,10 +53,13 @@ def main(argv=None) -> int:
     ap.add_argument("--spread", type=float, default=1.0)
     ap.add_argument("--band", type=float, default=5.0, help="bounds around the fit (0: the law's)")
     ap.add_argument("--option", nargs="*", default=[], help="NN options name=value")
-    ap.add_argument("--max-iter", type=int, default=3000)
-    ap.add_argument("--max-wall-time", type=float, default=600.0)
-    ap.add_argument("--tol", type=float, default=1e-6)
+    ap.add_argument("--max-iter", type=int, default=1000, help="[1000, the default]")
+    ap.add_argument("--max-wall-time", type=float, default=900.0, help="per start [900 s]")
+    ap.add_argument("--tol", type=float, default=1e-8, help="IPOPT tol [1e-8, the default]")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--mumps-scaling", type=int, default=None,
+                    help="MUMPS scaling of every start (default: the law's hints)")
+    ap.add_argument("--episodes", type=int, default=1, help="stochastic episodes [1]")
     ap.add_argument("--output", type=Path)
     a = ap.parse_args(argv)
 
@@ -65,14 +70,10 @@ def main(argv=None) -> int:
     full = bundled_recording().filtered(6.0)
     rec = full.window(a.start, a.start + a.length)
     plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
-    problem = IdentificationProblem.from_recording(rec, plant, net, nodes_per_second=50,
-                                                   scheme="midpoint")
-    problem, around, fit = around_pretrained(problem, a.spread, a.band or None)
-    print(f"pretrained: torque RMS {np.round(fit.rms_torque, 2).tolist()} N m of "
-          f"{np.round(fit.torque_std, 2).tolist()}, {fit.iterations} it, {fit.seconds:.1f} s",
-          flush=True)
-    tasks = start_guesses(problem, [], a.starts, a.seed, around=around)
-    solver = SolverOptions(tol=a.tol, max_iter=a.max_iter, max_wall_time=a.max_wall_time)
+    HINTS["nn"] = replace(HINTS["nn"], pretrained_spread=a.spread,
+                          pretrained_band=a.band or None)
+    solver = SolverOptions(tol=a.tol, max_iter=a.max_iter, max_wall_time=a.max_wall_time,
+                           mumps_scaling=a.mumps_scaling)
     t0 = time.perf_counter()
 
     def show(done, total, s):
@@ -80,15 +81,20 @@ def main(argv=None) -> int:
         print(f"start {s.seed}: {s.status}, {s.iterations} it, {s.seconds:.1f} s, fit {rms} deg",
               flush=True)
 
-    sols = run_starts(problem, tasks, solver, workers=a.workers, progress=show)
+    res = identify(rec, net, plant=plant, starts=a.starts, seed=a.seed, workers=a.workers,
+                   episodes=a.episodes, solver_options=solver, progress=show)
+    pre = res.to_dict(trajectories=False)["problem"]["pretrained"]
+    print(f"pretrained: torque RMS {pre['rms_torque']} N m, {pre['iterations']} it, "
+          f"{pre['seconds']} s")
+    sols = res.starts
     rows = [{"seed": s.seed, "status": s.status, "success": s.success,
              "iterations": s.iterations, "seconds": s.seconds,
              "rms_deg": float(np.degrees(s.rms_total)) if s.success else None} for s in sols]
     ok = [r for r in rows if r["success"]]
     out = {"window": [a.start, a.start + a.length], "options": options, "spread": a.spread,
-           "band": a.band, "tol": a.tol, "controller": net.to_dict(),
-           "pretrain": {"rms_torque": fit.rms_torque.tolist(), "seconds": fit.seconds,
-                        "iterations": fit.iterations},
+           "band": a.band, "tol": a.tol, "mumps_scaling": a.mumps_scaling, "controller": net.to_dict(),
+           "episodes": a.episodes, "pretrained": {k: v for k, v in pre.items()
+                                                   if k != "parameters"},
            "starts": rows, "converged": len(ok),
            "best_rms_deg": min((r["rms_deg"] for r in ok), default=None),
            "wall_s": time.perf_counter() - t0}

@@ -5,11 +5,12 @@ fixed input scales so that the weights are of order one, at each configured dela
 the two joint torques, ``tau = torque_scale * (W2 f(s (W1 u + b1)) / s + b2)`` with the hidden
 scale ``s`` (``hidden_scale``, default 0.1).
 
-Activation (smooth leaky ReLU of the source, as printed):
-``f(x) = x + c (x - sqrt(x^2 + 1e-4)) / 2`` with ``c = 0.7`` (slope 1 for x >> 0 and ``1 + c``
-for x << 0). The source's text reads like a conventional leaky ReLU with slope 0.3 below zero,
-which is ``c = -0.7``; choose with ``negative_slope`` (slope for x << 0 is ``negative_slope``,
-``c = negative_slope - 1``; the printed form is ``negative_slope = 1.7``).
+Activation (smooth leaky ReLU): ``f(x) = x + c (x - sqrt(x^2 + 1e-4)) / 2``, slope 1 for
+x >> 0 and ``negative_slope = 1 + c`` for x << 0. The source prints ``c = 0.7`` (slope 1.7
+below zero, :data:`PRINTED_NEGATIVE_SLOPE`), but its published code (Wang's chapter IV
+scripts) used ``f(a) = a + (0.7/50) ln(1 + exp(-50 a))``: slope 1 above zero and **0.3**
+below, a conventional leaky ReLU (:data:`CODE_NEGATIVE_SLOPE`; ``negative_slope=0.3``, whose
+bend is ``sqrt(1e-4) = 0.01`` wide here against ``1/50`` there).
 
 The hidden scale changes the parameterization, not the law: the activation is the printed one
 for every ``s``, and ``(W1, b1, W2)`` at scale ``s`` is the same network as
@@ -42,8 +43,10 @@ STATE_LABELS = ("ankle", "hip", "ankle_rate", "hip_rate")
 INPUT_SCALE = (0.05, 0.1, 0.2, 0.5)
 #: Output scale [N m].
 TORQUE_SCALE = 100.0
-#: Printed activation: slope 1.7 for x << 0.
+#: Printed activation: slope 1.7 for x << 0 ...
 PRINTED_NEGATIVE_SLOPE = 1.7
+#: ... and the one of the source's code: 0.3.
+CODE_NEGATIVE_SLOPE = 0.3
 SMOOTHING = 1e-4
 #: Default weight decay [deg^2]: 0.6 % of the FPD fit's objective on the bundled recording;
 #: ``weight_decay=0`` is the source's objective.
@@ -72,7 +75,8 @@ class NeuralNetwork(Controller):
         Input delays [s]; ``(0,)`` is the NN of the source, ``(0, 0.06, 0.12, 0.18)`` with 8
         hidden units the NNTD.
     negative_slope : float
-        Activation slope for large negative inputs (1.7 as printed; 0.3 conventional).
+        Activation slope for large negative inputs (1.7 as printed; 0.3 as the source's code,
+        see the module docstring).
     weight_bound : float
         Bound on the magnitude of every weight and bias (default 10, dimensionless).
     weight_decay : float

@@ -55,11 +55,13 @@ DEFAULT = SolverHints()
 
 #: The networks: output weights times hidden units are bilinear, so the unregularized KKT
 #: matrix has the wrong inertia from the first iteration on. From the measured states, 0 of 5
-#: uniform and 0 of 3 small-weight random NN starts converged on 30 s; around the network
+#: uniform and 0 of 3 small-weight random NN starts converged on 30 s. Around the network
 #: pre-trained on the implied torques (+-1 per weight, bounds +-5 around it, as the source)
-#: they do (BENCHMARKS.md, "NN from starts around the pre-trained network").
-_NETWORK = SolverHints(indefinite_hessian=True, random_starts_converge=False,
-                       pretrained_spread=1.0, pretrained_band=5.0)
+#: 2 of 4 converged on 20 s unscaled, the other two stalling MUMPS; scaled (8), 4 of 4
+#: (BENCHMARKS.md, "NN from starts around the pre-trained network").
+_NETWORK = SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8,
+                       random_starts_converge=False, pretrained_spread=1.0,
+                       pretrained_band=5.0)
 
 HINTS: dict[str, SolverHints] = {
     "nn": _NETWORK,

@@ -89,8 +89,8 @@ def identify_standing(
     Parameters are those of :func:`motionid.identify`, whose docstring gives their meaning
     and defaults; ``starts`` defaults to 10, or 0 with ``start_from``. ``pretrain``: draw the
     random starts around the law pre-trained on the torques the recording implies
-    (:func:`motionid.standing.pretrain.around_pretrained`; None: where the law's
-    :class:`~motionid.core.hints.SolverHints` say so, the networks).
+    (:func:`motionid.standing.pretrain.around_pretrained`; None: without ``start_from``,
+    where the law's :class:`~motionid.core.hints.SolverHints` say so, the networks).
 
     Returns
     -------
@@ -102,7 +102,8 @@ def identify_standing(
     hints = hints_for(ctrl)
     if pretrain and hints.pretrained_spread is None:
         raise MotionIdError(f"{ctrl.name}: no pre-trained starts for this law (pretrain=True)")
-    pretrained = bool(starts) and hints.pretrained_spread is not None and pretrain is not False
+    pretrained = bool(starts) and hints.pretrained_spread is not None and (
+        pretrain or (pretrain is None and start_from is None))
     _warn_random_network_starts(ctrl, starts, start_from is not None, pretrained)
     solver, watch = split_settings(solver_options, monitors)
     check_identification(recording.duration, nodes_per_second, episodes, ctrl,

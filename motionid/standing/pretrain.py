@@ -275,7 +275,8 @@ def around_pretrained(problem: IdentificationProblem, spread: float, band: float
               "rms_torque": dict(zip(problem.plant.torque_names, fit.rms_torque.tolist(),
                                      strict=True)),
               "spread": float(spread), "band": None if band is None else float(band),
-              "regularization": float(regularization)}
+              "regularization": float(regularization), "iterations": fit.iterations,
+              "seconds": round(fit.seconds, 3)}
     out = replace(problem, lower=lower, upper=upper,
                   meta={**problem.meta, "pretrained": record})
     return out, (fit.parameters, spread * scale), fit
