@@ -10,7 +10,10 @@ x >> 0 and ``negative_slope = 1 + c`` for x << 0. The source prints ``c = 0.7`` 
 below zero, :data:`PRINTED_NEGATIVE_SLOPE`), but its published code (Wang's chapter IV
 scripts) used ``f(a) = a + (0.7/50) ln(1 + exp(-50 a))``: slope 1 above zero and **0.3**
 below, a conventional leaky ReLU (:data:`CODE_NEGATIVE_SLOPE`; ``negative_slope=0.3``, whose
-bend is ``sqrt(1e-4) = 0.01`` wide here against ``1/50`` there).
+bend is ``sqrt(1e-4) = 0.01`` wide here against ``1/50`` there). The default is 0.3: from
+starts around the pre-trained NN on 20 s of the bundled recording its best fit was 0.486 deg
+against 0.533 with 1.7 (BENCHMARKS.md, "NN from starts around the pre-trained network").
+Results written before 2026-12-22 name their slope (1.7 then).
 
 The hidden scale changes the parameterization, not the law: the activation is the printed one
 for every ``s``, and ``(W1, b1, W2)`` at scale ``s`` is the same network as
@@ -57,8 +60,8 @@ HIDDEN_SCALE = 0.1
 LEGACY_HIDDEN_SCALE = 1.0
 
 
-def activation(x: Any, negative_slope: float = PRINTED_NEGATIVE_SLOPE) -> Any:
-    """Smooth leaky ReLU: slope 1 for x >> 0, ``negative_slope`` for x << 0 (source eq. 4.x)."""
+def activation(x: Any, negative_slope: float = CODE_NEGATIVE_SLOPE) -> Any:
+    """Smooth leaky ReLU: slope 1 for x >> 0, ``negative_slope`` for x << 0 (module docstring)."""
     c = negative_slope - 1.0
     return x + c * (x - ca.sqrt(x * x + SMOOTHING)) / 2 if isinstance(x, ca.SX | ca.MX | ca.DM) \
         else x + c * (x - np.sqrt(x * x + SMOOTHING)) / 2
@@ -75,8 +78,8 @@ class NeuralNetwork(Controller):
         Input delays [s]; ``(0,)`` is the NN of the source, ``(0, 0.06, 0.12, 0.18)`` with 8
         hidden units the NNTD.
     negative_slope : float
-        Activation slope for large negative inputs (1.7 as printed; 0.3 as the source's code,
-        see the module docstring).
+        Activation slope for large negative inputs (default 0.3 as the source's code; 1.7 as
+        printed, see the module docstring).
     weight_bound : float
         Bound on the magnitude of every weight and bias (default 10, dimensionless).
     weight_decay : float
@@ -102,7 +105,7 @@ class NeuralNetwork(Controller):
     name = "nn"
 
     def __init__(self, hidden: int = 4, delays: Sequence[float] = (0.0,),
-                 negative_slope: float = PRINTED_NEGATIVE_SLOPE, weight_bound: float = 10.0,
+                 negative_slope: float = CODE_NEGATIVE_SLOPE, weight_bound: float = 10.0,
                  weight_decay: float = WEIGHT_DECAY, hidden_scale: float = HIDDEN_SCALE,
                  input_scale: Sequence[float] = INPUT_SCALE) -> None:
         if not isinstance(hidden, int | np.integer) or isinstance(hidden, bool) or hidden < 1:
