@@ -155,6 +155,8 @@ def test_solver_options_from_the_command_line_reach_the_solver_settings():
 
 
 def test_random_network_starts_get_a_one_line_warning_naming_the_nested_start(tmp_path, capsys):
+    """Random starts within the bounds (``--no-pretrain``); by default they are drawn around
+    the pre-trained network and nothing is said (tests/test_pretrain.py)."""
     import warnings
 
     from motionid.errors import MotionIdWarning
@@ -164,7 +166,7 @@ def test_random_network_starts_get_a_one_line_warning_naming_the_nested_start(tm
     with warnings.catch_warnings():
         warnings.simplefilter("always", MotionIdWarning)  # the suite turns them into errors
         code, _, err = run(["identify", folder, "--controller", "nn", "--window", "160", "162",
-                            "--starts", "1", "--workers", "1", "--max-iter", "1",
+                            "--starts", "1", "--workers", "1", "--max-iter", "1", "--no-pretrain",
                             "--progress-every", "0", "--output", str(out)], capsys)
     assert code in (0, 1)  # one iteration: whatever IPOPT reports, the run itself ends
     lines = [ln for ln in err.splitlines() if "warning" in ln]

@@ -205,8 +205,9 @@ def test_random_starts_of_a_network_warn_and_name_the_law_to_start_from(recordin
     rec = recording.window(160.0, 161.0)
     # the suite turns MotionIdWarning into an error, so the warning stops the call before
     # anything is solved
-    with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; start from the FPD optimum"):
-        identify(rec, make_controller("nntd"), plant=plant, starts=3)
+    with pytest.raises(MotionIdWarning, match=r"nntd: .* these 3 may all fail; draw them around "
+                       r"the pre-trained law .* or start from the FPD optimum"):
+        identify(rec, make_controller("nntd"), plant=plant, starts=3, pretrain=False)
     from motionid.core.hints import hints_for
 
     assert hints_for(make_controller("fpd")).random_starts_converge

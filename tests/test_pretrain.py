@@ -66,7 +66,8 @@ def test_pretraining_a_linear_law_needs_no_start(window):
 
 def test_the_cli_starts_nn_around_the_pretrained_network_by_default(tmp_path):
     out = tmp_path / "nn.json"
-    code = main(["identify", "motionid/data/wang2020_p5_t3", "--controller", "nn",
+    folder = str(bundled_recording().meta["source"])
+    code = main(["identify", folder, "--controller", "nn",
                  "--window", "160", "162", "--starts", "2", "--workers", "1",
                  "--max-iter", "3", "--quiet", "--output", str(out)])
     assert code in (0, 1)

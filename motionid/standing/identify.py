@@ -46,8 +46,9 @@ def _warn_random_network_starts(ctrl: Controller, starts: int, nested: bool,
     if starts and not nested and not pretrained and not hints_for(ctrl).random_starts_converge:
         simpler = nested_start_name(ctrl)
         warnings.warn(MotionIdWarning(
-            f"{ctrl.name}: its random starts have not converged where measured (BENCHMARKS.md), "
-            f"so these {starts} may all fail; start from the {simpler} optimum instead "
+            f"{ctrl.name}: its random starts within its bounds have not converged where "
+            f"measured (BENCHMARKS.md), so these {starts} may all fail; draw them around the "
+            f"pre-trained law (the default, pretrain=True) or start from the {simpler} optimum "
             f"(identify(..., start_from=...), motionid identify --start-from {simpler}.json)"),
             stacklevel=4)
 
