@@ -5,7 +5,7 @@ scaled NLP, known-input handling, IPOPT options, fresh process per measurement),
 law replaced by motionid's ``NN()`` (one hidden layer of 4 units, 30 dimensionless
 parameters, bounds +-10, scale 1):
 
-* ``u = x / INPUT_SCALE`` (``x = [theta_a, theta_h, omega_a, omega_h]``),
+* ``u = x / input_scale`` (``x = [theta_a, theta_h, omega_a, omega_h]``),
 * ``tau = TORQUE_SCALE * (W2 f(s (W1 u + b1)) / s + b2)``, ``TORQUE_SCALE = 100`` N m, ``s``
   the hidden scale (``NN().hidden_scale``, 0.1 since 2026-12-14; 1 in the runs before),
 * ``f(z) = z + c (z - sqrt(z^2 + 1e-4)) / 2``, ``c = negative_slope - 1 = 0.7``,
@@ -108,12 +108,12 @@ def nn_torque(x, p):
     import sympy as sm
 
     from motionid.controllers.linear import JOINTS
-    from motionid.controllers.neural import INPUT_SCALE, SMOOTHING, STATE_LABELS, TORQUE_SCALE
+    from motionid.controllers.neural import SMOOTHING, STATE_LABELS, TORQUE_SCALE
 
     ctrl = nn_controller()
     assert ctrl.delays == (0.0,)
     c = ctrl.negative_slope - 1.0
-    u = [xi / s for xi, s in zip(x, INPUT_SCALE, strict=True)]
+    u = [xi / s for xi, s in zip(x, ctrl.input_scale, strict=True)]
     hidden = []
     for h in range(ctrl.hidden):
         z = sum((p[f"w1_{h}_{lab}_d0"] * ui for lab, ui in zip(STATE_LABELS, u, strict=True)),

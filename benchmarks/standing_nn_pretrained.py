@@ -9,8 +9,8 @@ hints for the run. Prints the pre-training and, per start, its status, iteration
 fit RMS, and writes them as JSON.
 
 Formulations (``--option name=value``, the :class:`~motionid.controllers.neural.NN` options):
-e.g. the source's is ``--option negative_slope=0.3 hidden_scale=1 input_scale=1,1,1,1
-weight_decay=0``.
+e.g. the source's is ``--option hidden_scale=1 input_scale=1,1,1,1 weight_decay=0`` (slope
+0.3 is the default).
 
 Usage::
 
