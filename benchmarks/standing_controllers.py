@@ -61,11 +61,12 @@ def nested_starts(name: str, done: dict[str, dict], ctrl, rng, small_weights: bo
     return nested
 
 
-def held_out_rms(plant, ctrl, params, rec) -> dict[str, float]:
-    """RMS [deg] of simulated minus measured angles on the held-out window (inf if it fell)."""
-    held = rec.window(*HELD_OUT)
+def held_out_rms(plant, ctrl, params, rec, window=HELD_OUT) -> dict[str, float]:
+    """RMS [deg] of simulated minus measured angles on the held-out window (inf if it fell),
+    simulated from the measured state at its start (``window``: another one, e.g. the fit's)."""
+    held = rec.window(*window)
     dt = 0.01
-    n = int(round((HELD_OUT[1] - HELD_OUT[0]) / dt))
+    n = int(round((window[1] - window[0]) / dt))
     times = held.time[0] + dt * np.arange(n + 1)
     ref = held.angles_at(times, plant.coordinate_names)
     x0 = np.r_[ref[0], held.rates_at(times[:1], plant.coordinate_names)[0]]

@@ -29,6 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from standing_controllers import held_out_rms  # noqa: E402
+
 from motionid.bundled import bundled_recording
 from motionid.controllers import NN
 from motionid.core.hints import HINTS
@@ -89,7 +93,15 @@ def main(argv=None) -> int:
     sols = res.starts
     rows = [{"seed": s.seed, "status": s.status, "success": s.success,
              "iterations": s.iterations, "seconds": s.seconds,
-             "rms_deg": float(np.degrees(s.rms_total)) if s.success else None} for s in sols]
+             "rms_deg": float(np.degrees(s.rms_total)) if s.success else None,
+             "parameters": s.parameters} for s in sols]
+    for r in rows:  # forward from the window's first measured state, under its platform motion
+        if r["success"]:
+            sim = held_out_rms(plant, net, r["parameters"], full, (a.start, a.start + a.length))
+            r["simulated_fell_at"], r["simulated_rms_deg"] = sim["fell_at"], [sim["ankle"],
+                                                                               sim["hip"]]
+            print(f"start {r['seed']}: simulated {a.length:g} s: fell at {sim['fell_at']} s, "
+                  f"RMS {sim['ankle']:.2f} / {sim['hip']:.2f} deg")
     ok = [r for r in rows if r["success"]]
     out = {"window": [a.start, a.start + a.length], "options": options, "spread": a.spread,
            "band": a.band, "tol": a.tol, "mumps_scaling": a.mumps_scaling, "controller": net.to_dict(),
