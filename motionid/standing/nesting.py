@@ -6,8 +6,8 @@ stiffness, zero delays), LSCTD contains FPD (its present-state gain matrix, zero
 the networks contain FPD (:meth:`NN.embed_fpd`) and the NNTD contains the NN
 (:meth:`NN.embed_network`). Started at the simpler law's optimum, its parameters embedded
 and its state trajectory as the states, IPOPT begins at a point that is (nearly) feasible and
-already fits as well as the simpler law; this is how the networks are identified on long
-recordings.
+already fits as well as the simpler law. (The networks' random starts are drawn around the
+network pre-trained on the recording's torques instead, :mod:`motionid.standing.pretrain`.)
 
 A law can also start from its own result, e.g. identified with fewer episodes: the same seed
 gives the first episodes the same noise, so the fewer-episode optimum is feasible for them (the
