@@ -36,9 +36,18 @@ from standing_controllers import held_out_rms  # noqa: E402
 from motionid.bundled import bundled_recording
 from motionid.controllers import NN
 from motionid.core.hints import HINTS
+from motionid.core.monitors import Monitors
 from motionid.core.solver import SolverOptions
 from motionid.identify import identify
 from motionid.plants import SegmentParameters, StandingPlant
+
+
+class SourceUnitsNN(NN):
+    """NN whose random starts around the pre-trained network are +-spread of the source's
+    units (:meth:`~motionid.controllers.neural.NeuralNetwork.source_units`)."""
+
+    def perturbation_scale(self) -> np.ndarray:
+        return self.source_units()
 
 
 def parse_option(text: str) -> tuple[str, object]:
@@ -56,6 +65,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--spread", type=float, default=1.0)
     ap.add_argument("--band", type=float, default=5.0, help="bounds around the fit (0: the law's)")
+    ap.add_argument("--source-units", action="store_true",
+                    help="spread and band in the source's units of each weight (NN.source_units)")
     ap.add_argument("--option", nargs="*", default=[], help="NN options name=value")
     ap.add_argument("--max-iter", type=int, default=1000, help="[1000, the default]")
     ap.add_argument("--max-wall-time", type=float, default=900.0, help="per start [900 s]")
@@ -63,6 +74,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--mumps-scaling", type=int, default=None,
                     help="MUMPS scaling of every start (default: the law's hints)")
+    ap.add_argument("--progress-every", type=float, default=None,
+                    help="an iteration line every this many seconds [s] (none)")
     ap.add_argument("--episodes", type=int, default=1, help="stochastic episodes [1]")
     ap.add_argument("--output", type=Path)
     a = ap.parse_args(argv)
@@ -70,7 +83,7 @@ def main(argv=None) -> int:
     options = dict(parse_option(o) for o in a.option)
     if "hidden" in options:
         options["hidden"] = int(options["hidden"])
-    net = NN(**options)
+    net = (SourceUnitsNN if a.source_units else NN)(**options)
     full = bundled_recording().filtered(6.0)
     rec = full.window(a.start, a.start + a.length)
     plant = StandingPlant(SegmentParameters(**full.meta["segments"]))
@@ -86,7 +99,8 @@ def main(argv=None) -> int:
               flush=True)
 
     res = identify(rec, net, plant=plant, starts=a.starts, seed=a.seed, workers=a.workers,
-                   episodes=a.episodes, solver_options=solver, progress=show)
+                   episodes=a.episodes, solver_options=solver, progress=show,
+                   monitors=Monitors(progress_every=a.progress_every))
     pre = res.to_dict(trajectories=False)["problem"]["pretrained"]
     print(f"pretrained: torque RMS {pre['rms_torque']} N m, {pre['iterations']} it, "
           f"{pre['seconds']} s")
@@ -104,7 +118,8 @@ def main(argv=None) -> int:
                   f"RMS {sim['ankle']:.2f} / {sim['hip']:.2f} deg")
     ok = [r for r in rows if r["success"]]
     out = {"window": [a.start, a.start + a.length], "options": options, "spread": a.spread,
-           "band": a.band, "tol": a.tol, "mumps_scaling": a.mumps_scaling, "controller": net.to_dict(),
+           "band": a.band, "source_units": a.source_units, "tol": a.tol,
+           "mumps_scaling": a.mumps_scaling, "controller": net.to_dict(),
            "episodes": a.episodes, "pretrained": {k: v for k, v in pre.items()
                                                    if k != "parameters"},
            "starts": rows, "converged": len(ok),

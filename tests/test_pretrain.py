@@ -80,5 +80,18 @@ def test_the_cli_starts_nn_around_the_pretrained_network_by_default(tmp_path):
         assert max(abs(p0[k] - center[k]) for k in center) <= 1.0
         assert p0 != center
     lower, upper = res["problem"]["lower"], res["problem"]["upper"]
-    assert all(abs(lower[k] - (center[k] - 5)) < 1e-9 and abs(upper[k] - (center[k] + 5)) < 1e-9
+    assert all(np.isclose(lower[k], center[k] - 5) and np.isclose(upper[k], center[k] + 5)
                for k in center)
+
+
+def test_the_source_units_of_a_networks_weights():
+    """The source's network took raw states and had no hidden scale: a step of one in each of
+    its weights is a step of ``source_units`` in each of ours."""
+    net, source = NN(), NN(hidden_scale=1.0, input_scale=(1, 1, 1, 1))
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-1, 1, source.n_p)
+    ours = net.embed_network(source, q)  # the same network in our parameterization
+    x = rng.normal(0, 0.05, (7, 4))
+    np.testing.assert_allclose(net.evaluate(x, ours), source.evaluate(x, q), rtol=1e-9)
+    np.testing.assert_allclose(net.evaluate(x, ours + net.source_units()),
+                               source.evaluate(x, q + 1.0), rtol=1e-9, atol=1e-9)

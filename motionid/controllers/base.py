@@ -94,6 +94,11 @@ class Law(ABC):
         s = np.maximum(np.abs(lo), np.abs(hi))
         return np.where(s > 0, s, 1.0)
 
+    def perturbation_scale(self) -> np.ndarray:
+        """Unit of each parameter for random starts drawn around a given law (e.g. a
+        pre-trained one, :mod:`motionid.standing.pretrain`); default :meth:`scale`."""
+        return self.scale()
+
     def random_parameters(self, rng: np.random.Generator, lower: np.ndarray,
                           upper: np.ndarray) -> np.ndarray:
         """A random start within ``[lower, upper]`` (SI units, rule 11): uniform by default.

@@ -168,6 +168,19 @@ class NeuralNetwork(Controller):
         """Weights of order one."""
         return np.ones(len(self._names))
 
+    def source_units(self) -> np.ndarray:
+        """The source's unit of each weight in this parameterization: its network took the
+        raw states [rad, rad/s] and had no hidden scale, so one of its units is
+        ``input_scale / s`` of a first-layer weight, ``1 / s`` of a hidden bias, ``s`` of an
+        output weight and 1 of an output bias (``s`` the hidden scale): the source's weights
+        times these are this network's. Its random starts were +-1 of these around its
+        pre-trained network; motionid's are +-1 of its own (BENCHMARKS.md, "NN from starts
+        around the pre-trained network", compares the two)."""
+        s = self.hidden_scale
+        w1 = np.tile(np.asarray(self.input_scale) / s, len(self.delays) * self.hidden)
+        return np.concatenate([w1, np.full(self.hidden, 1.0 / s), np.full(2 * self.hidden, s),
+                               np.ones(2)])
+
     def max_delay(self, upper: np.ndarray) -> float:
         """The longest input delay [s]."""
         return self.delays[-1]

@@ -244,10 +244,11 @@ def around_pretrained(problem: IdentificationProblem, spread: float, band: float
     problem : IdentificationProblem
         The identification problem.
     spread : float
-        Random starts are uniform within ``+-spread * scale`` of the pre-trained parameters
-        (``scale`` the law's parameter scale; 1 for the networks' weights).
+        Random starts are uniform within ``+-spread * unit`` of the pre-trained parameters
+        (``unit`` the law's :meth:`~motionid.controllers.base.Law.perturbation_scale`: for the
+        networks the source's units of each weight).
     band : float, optional
-        With a value, the bounds become ``+-band * scale`` around the pre-trained parameters,
+        With a value, the bounds become ``+-band * unit`` around the pre-trained parameters,
         except for the parameters named in ``user_bounds`` (bounds the caller gave).
     regularization : float
         See :func:`pretrain`.
@@ -265,7 +266,7 @@ def around_pretrained(problem: IdentificationProblem, spread: float, band: float
 
     ctrl = problem.controller
     fit = pretrain(problem, regularization)
-    scale = ctrl.scale()
+    scale = ctrl.perturbation_scale()
     lower, upper = problem.lower.copy(), problem.upper.copy()
     if band is not None:
         free = np.array([n not in user_bounds for n in ctrl.parameter_names])
