@@ -51,6 +51,24 @@ def test_pretraining_recovers_a_network_from_the_torques_it_made(window):
     assert np.all(fit.rms_torque < 1e-5)
 
 
+def test_the_fits_jacobian_matches_finite_differences(window):
+    from motionid.controllers.delay import lags_needed
+    from motionid.standing.pretrain import _law_fit
+
+    rec, plant = window
+    pb = IdentificationProblem.from_recording(rec, plant, LSCTD(), nodes_per_second=50)
+    states, _ = implied_torques(pb)
+    for law in (NN(), LSCTD()):
+        lags = lags_needed(law.max_delay(pb.upper), pb.step)
+        fit = _law_fit(law, states[:60], lags, pb.step)
+        p = np.random.default_rng(6).uniform(-1, 1, law.n_p) * (1 if law.name == "nn" else 50)
+        t0, jac = (np.asarray(v) for v in fit(p))
+        h = 1e-6
+        fd = np.column_stack([(np.asarray(fit(p + h * e)[0]) - t0).T.ravel() / h
+                              for e in np.eye(law.n_p)])
+        np.testing.assert_allclose(jac, fd, rtol=1e-4, atol=1e-4 * np.abs(jac).max())
+
+
 def test_pretraining_a_linear_law_needs_no_start(window):
     """LSCTD is linear in its gains: its fit from the linear start reproduces delayed torques."""
     rec, plant = window

@@ -16,7 +16,9 @@ Pre-training fits the law's parameters to these torques by regularized least squ
 the law evaluated as the NLP does (delayed states through the same delay line along the
 interval states). For a law linear in its parameters this is linear least squares; for the
 networks it is a small nonlinear one, started from the best linear law embedded
-(:meth:`~motionid.controllers.neural.NeuralNetwork.embed_fpd`). IPOPT solves it in seconds.
+(:meth:`~motionid.controllers.neural.NeuralNetwork.embed_fpd`). A Levenberg-Marquardt loop on
+the law's torques and their exact Jacobian (CasADi) solves it in seconds (5-8 s for the NN on
+100 s of the bundled recording, at a load of 4-7 on 2 cores).
 
 The source (Wang's chapter IV code) pre-trained its NN the same way on its inverse-dynamics
 torques and started every random start there, perturbed uniformly by +-1 per weight.
@@ -142,8 +144,8 @@ def _levenberg_marquardt(residual, p0: np.ndarray, lower: np.ndarray, upper: np.
 def _linear_start(controller: Controller, xe: np.ndarray, tau: np.ndarray,
                   lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """The best linear state feedback ``tau = A x + c``, embedded as an FPD law where the law
-    contains FPD; else the middle of the bounds (for a law linear in its parameters any start
-    serves)."""
+    contains FPD; else zeros, clipped into the bounds (for a law linear in its parameters any
+    start serves)."""
     from motionid.controllers import FPD
     from motionid.standing.nesting import NESTS_IN, embed
 
