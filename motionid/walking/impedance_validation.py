@@ -119,11 +119,12 @@ def walk_from_record(d: dict[str, Any]) -> WalkingRecording:
 
 
 def generation(settings: dict[str, Any], store: Path | None, log: Callable[[str], None],
-               workers: int | None, progress: ProgressCallback | None
-               ) -> tuple[WalkingRecording, dict[str, Any]]:
+               workers: int | None, progress: ProgressCallback | None,
+               solver_options: dict | None = None) -> tuple[WalkingRecording, dict[str, Any]]:
     """The generated walk and the generation's summary (``true``, ``nodes``, ``seconds``,
     ``objective``, ``weights``): read from ``store`` when it holds them for ``settings``, else
-    generated (and saved there, with the walk as ``generation_<key>.csv`` beside it)."""
+    generated (and saved there, with the walk as ``generation_<key>.csv`` beside it);
+    ``solver_options`` adds the monitors (progress lines) the settings leave out."""
     key = settings_key(settings)
     path = None if store is None else store / f"generation_{key}.json"
     saved = None if path is None else cached_part(path, key, log, required="recording")
@@ -133,7 +134,8 @@ def generation(settings: dict[str, Any], store: Path | None, log: Callable[[str]
     g = settings
     rec, info = generate_impedance_walking(
         g["speed"], g["duration"], g["seed"], g["generation_starts"], weights=g["weights"],
-        workers=workers, solver_options=g["solver_options"], progress=progress)
+        workers=workers, solver_options={**(solver_options or {}), **g["solver_options"]},
+        progress=progress)
     summary = generation_summary(info)
     if path is not None:
         save_part(path, {"settings": settings, "recording": walk_record(rec),
@@ -171,7 +173,9 @@ def identify_instance(rec: WalkingRecording, plant: GaitPlant, condition: int, i
     res = identify_impedance(data, law, plant=model, starts=settings["starts"],
                              seed=settings["seed"] + 1 + instance, workers=workers,
                              reference=ReferenceCycle.from_dict(rec.meta["reference_cycle"]),
-                             progress=progress, solver_options=settings["solver_options"],
+                             progress=progress,
+                             solver_options={**settings.get("monitors", {}),
+                                             **settings["solver_options"]},
                              weights=settings["weights"])
     if res.best is None:
         return {"instance": instance, "status": "AllStartsFailed", "factors": factors,
@@ -247,7 +251,7 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
     if generated is not None:
         rec, summary = generated[0], generation_summary(generated[1])
     else:
-        rec, summary = generation(gen_settings, folder, log, workers, progress)
+        rec, summary = generation(gen_settings, folder, log, workers, progress, solver_options)
     law, plant, true = ImpedanceController(), GaitPlant(), summary["true"]
     ident = {"generation": settings_key(gen_settings if generated is None else
                                         {"true": summary["true"]}), "starts": starts, "seed": seed,
@@ -267,7 +271,10 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
             path = None if folder is None else folder / f"c{c}_i{i}_{key}.json"
             run = None if path is None else cached_part(path, key, log, required="instance")
             if run is None:
-                run = identify_instance(rec, plant, c, i, true, ident, workers, progress)
+                watch = {k: v for k, v in (solver_options or {}).items()
+                         if k not in ident["solver_options"]}
+                run = identify_instance(rec, plant, c, i, true, {**ident, "monitors": watch},
+                                        workers, progress)
                 if path is not None:
                     save_part(path, run, key)
                     log(f"condition {c} instance {i}: {run['status']}, saved {path.name}")
