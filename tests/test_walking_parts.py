@@ -12,11 +12,12 @@ from motionid.errors import MotionIdError
 from motionid.io.walking_csv import read_walking_csv
 from motionid.plants.gait import GaitPlant
 from motionid.walking import reference
+from motionid.walking.footplacement_blocks import interval_functions
 from motionid.walking.problem import NTAU, NW, NX, WalkingProblem
 from motionid.walking.reference import foot_placement_controller
 from motionid.walking.schedule import Swing, schedule_nodes, swings_from_stance
 from motionid.walking.synthetic import belt_perturbation
-from motionid.walking.transcription import _interval_functions, transcribe_walking
+from motionid.walking.transcription import transcribe_walking
 from motionid.walking_recording import ANGLE_NAMES, WalkingRecording
 
 
@@ -109,7 +110,7 @@ def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
     p_true = np.array([0.9, 1.1, 800, 60, 500, 30.0])
     pb = WalkingProblem(plant, ctrl, y_target, sch, -1.2 * np.ones(t.size), np.zeros((t.size, 7)),
                         p_true, p_true)
-    f = _interval_functions(pb)["swing_right"]
+    f = interval_functions(pb)["swing_right"]
     rng = np.random.default_rng(0)
     q = np.r_[0.0, 0.92, 0.02, 0.1, -0.5, 0.05, -0.1, -0.1, 0.0]
     v = rng.normal(0, 0.3, 9)
@@ -130,7 +131,7 @@ def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
                      dur)).ravel()
     assert g.size == 20
     np.testing.assert_allclose(g[18:], 0.0, atol=1e-10)
-    th, tk = np.asarray(_interval_functions(pb)["pd_right"](w, w_prev, p_true / ctrl.scale())).ravel()
+    th, tk = np.asarray(interval_functions(pb)["pd_right"](w, w_prev, p_true / ctrl.scale())).ravel()
     h = pb.h
     hip_ref, hip_ref_prev = phi - q[2], w_prev[NX + NTAU] - w_prev[2]
     assert th == pytest.approx(800 * (hip_ref - q[3]) + 60 * ((hip_ref - hip_ref_prev) / h - v[3]), rel=1e-10)
@@ -140,8 +141,8 @@ def test_swing_constraints_vanish_at_closed_form_ik_and_pd_matches(plant):
 def test_ik_references_satisfy_the_swing_ik_rows(plant):
     """``TranscribedWalking.ik_references`` puts the references on the closed-form IK of the
     swing target at every swing node (the start of the open-loop initialization)."""
+    from motionid.walking.footplacement_blocks import IK_SCALE
     from motionid.walking.initial import initial_states
-    from motionid.walking.transcription import IK_SCALE
 
     ctrl, y_target = foot_placement_controller(plant)
     t = np.arange(0, 1.0001, 0.02)
@@ -153,7 +154,7 @@ def test_ik_references_satisfy_the_swing_ik_rows(plant):
     tw = transcribe_walking(pb)
     x = initial_states(plant, t, ang)
     refs = tw.ik_references(x, p)
-    f = _interval_functions(pb)["target_right"]
+    f = interval_functions(pb)["target_right"]
     ks = np.flatnonzero(sch.kind == 1)
     assert ks.size > 5
     from motionid.controllers.footplacement import ik_residual

@@ -1,6 +1,6 @@
 """Assembly of global sparse derivative matrices from per-interval blocks.
 
-Each collocation interval depends only on the states at its two nodes and on the controller
+Each collocation interval depends only on the unknowns of a few nodes and on the controller
 parameters. Its residual, Jacobian nonzeros and Hessian-of-the-Lagrangian nonzeros are evaluated
 by small CasADi functions mapped over all intervals; this module scatters those nonzeros into
 the NLP's global sparse matrices (summing where blocks overlap), with a constant sparse
@@ -157,3 +157,147 @@ class SharedNodeSum:
             terms = [terms[j] + terms[j + 1] if j + 1 < len(terms) else terms[j]
                      for j in range(0, len(terms), 2)]
         return ca.vec(terms[0])[self.valid.tolist()]
+
+
+@dataclass(frozen=True)
+class IntervalKind:
+    """One kind of per-interval block, mapped over the ``K`` intervals of that kind.
+
+    An interval sees a short vector ``v`` of local unknowns (a few nodes' unknowns, the
+    parameters it touches) and a few numbers ``d`` of its own (belt velocity, times). Its
+    residual rows, their exact Jacobian nonzeros and the upper-triangle nonzeros of the exact
+    Hessian of ``lam_f * objective + lam' residual`` with respect to ``v`` are small SX
+    functions mapped over the intervals; :attr:`index` says where each local unknown sits in
+    the decision vector ``z`` (several local unknowns may be one global one).
+
+    Attributes
+    ----------
+    residual, jacobian, hessian : casadi.Function
+        Mapped over the intervals: ``(V, D) -> rows x K``, ``(V, D) -> nnz x K`` and
+        ``(V, D, LAM, LAM_F) -> nnz_h x K``.
+    index : ndarray of int, shape (len(v), K)
+    data : ndarray, shape (len(d), K)
+    jac_rows, jac_cols, hess_rows, hess_cols : ndarray of int
+        Local positions of the Jacobian and Hessian nonzeros.
+    """
+
+    residual: ca.Function
+    jacobian: ca.Function
+    hessian: ca.Function
+    index: np.ndarray
+    data: np.ndarray
+    jac_rows: np.ndarray
+    jac_cols: np.ndarray
+    hess_rows: np.ndarray
+    hess_cols: np.ndarray
+
+    @classmethod
+    def build(cls, name: str, v: ca.SX, d: ca.SX, residual: ca.SX, index: np.ndarray,
+              data: np.ndarray, objective: ca.SX | None = None) -> IntervalKind:
+        """The mapped functions of ``residual`` (and of the interval's ``objective`` terms,
+        a scalar SX, where it has any) in the symbols ``v``, ``d``."""
+        index = np.asarray(index, dtype=np.int64)
+        data = np.asarray(data, dtype=float).reshape(d.numel(), index.shape[1])
+        lam, lam_f = ca.SX.sym("lam", residual.numel()), ca.SX.sym("lam_f")
+        lagrangian = ca.dot(lam, residual) + (0 if objective is None else lam_f * objective)
+        jac = ca.jacobian(residual, v)
+        hess = ca.triu(ca.hessian(lagrangian, v)[0])
+        jr, jc = (np.asarray(t, dtype=np.int64) for t in jac.sparsity().get_triplet())
+        hr, hc = (np.asarray(t, dtype=np.int64) for t in hess.sparsity().get_triplet())
+        k, opts = index.shape[1], {"cse": True}
+        return cls(
+            residual=ca.Function(f"{name}_residual", [v, d], [residual], opts).map(k),
+            jacobian=ca.Function(f"{name}_jac", [v, d], [_nonzeros(jac)], opts).map(k),
+            hessian=ca.Function(f"{name}_hess", [v, d, lam, lam_f], [_nonzeros(hess)],
+                                opts).map(k),
+            index=index, data=data, jac_rows=jr, jac_cols=jc, hess_rows=hr, hess_cols=hc)
+
+    @property
+    def n_intervals(self) -> int:
+        """Intervals of this kind, ``K``."""
+        return int(self.index.shape[1])
+
+    @property
+    def n_rows(self) -> int:
+        """Residual rows of one interval."""
+        return int(self.residual.size1_out(0))
+
+    def local(self, z: ca.MX) -> tuple[ca.MX, ca.DM]:
+        """The local unknowns of every interval (``len(v) x K``) gathered from ``z``, and the
+        intervals' data."""
+        V = ca.reshape(z[self.index.ravel(order="F").tolist()], self.index.shape[0],
+                       self.n_intervals)
+        return V, ca.DM(self.data)
+
+    def jacobian_triplets(self, first_row: int) -> tuple[np.ndarray, np.ndarray]:
+        """Global rows and columns of the mapped Jacobian nonzeros (interval after interval),
+        the kind's residual rows starting at constraint ``first_row``."""
+        k = np.repeat(np.arange(self.n_intervals), self.jac_rows.size)
+        rows = first_row + k * self.n_rows + np.tile(self.jac_rows, self.n_intervals)
+        return rows, self.index[np.tile(self.jac_cols, self.n_intervals), k]
+
+    def hessian_triplets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Global upper-triangle rows, columns and factors (:func:`upper_triplets`) of the
+        mapped Hessian nonzeros."""
+        k = np.repeat(np.arange(self.n_intervals), self.hess_rows.size)
+        lr = np.tile(self.hess_rows, self.n_intervals)
+        lc = np.tile(self.hess_cols, self.n_intervals)
+        return upper_triplets(lr, lc, self.index[lr, k], self.index[lc, k])
+
+
+def _nonzeros(m: ca.SX) -> ca.SX:
+    nz = m.nonzeros()
+    return ca.vertcat(*nz) if nz else ca.SX.zeros(0, 1)
+
+
+@dataclass(frozen=True)
+class AssembledBlocks:
+    """The constraints and the exact sparse derivatives of an NLP made of interval kinds.
+
+    Attributes
+    ----------
+    constraints : MX
+        The kinds' residual rows, kind after kind, interval after interval.
+    jacobian : MX
+        Their sparse Jacobian in ``z``.
+    hessian : MX
+        The upper triangle of the Hessian of ``lam_f * f + lam_g' g`` in ``z``.
+    """
+
+    constraints: ca.MX
+    jacobian: ca.MX
+    hessian: ca.MX
+
+
+def assemble_blocks(kinds: list[IntervalKind], z: ca.MX, lam_f: ca.MX, lam_g: ca.MX,
+                    constant_hessian: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                    ) -> AssembledBlocks:
+    """Scatter the kinds' residuals, Jacobian and Hessian nonzeros into the NLP's global
+    sparse matrices over the decision vector ``z``.
+
+    ``constant_hessian`` holds upper-triangle ``(rows, cols, values)`` of objective terms
+    outside the kinds whose Hessian is constant, per unit ``lam_f``.
+    """
+    n = int(z.numel())
+    g, jac_t, jac_v, hess_t, hess_v = [], [], [], [], []
+    first = 0
+    for kind in kinds:
+        V, D = kind.local(z)
+        K, m = kind.n_intervals, kind.n_rows
+        g.append(ca.vec(kind.residual(V, D)))
+        jac_t.append(kind.jacobian_triplets(first))
+        jac_v.append(ca.vec(kind.jacobian(V, D)))
+        hess_t.append(kind.hessian_triplets())
+        lam = ca.reshape(lam_g[first:first + m * K], m, K)
+        hess_v.append(ca.vec(kind.hessian(V, D, lam, ca.repmat(lam_f, 1, K))))
+        first += m * K
+    if constant_hessian is not None:
+        r, c, v = (np.asarray(a) for a in constant_hessian)
+        hess_t.append((r, c, np.ones(r.size)))
+        hess_v.append(lam_f * ca.DM(np.asarray(v, dtype=float)))
+    jr, jc = (np.concatenate(t) for t in zip(*jac_t, strict=True))
+    hr, hc, hf = (np.concatenate(t) for t in zip(*hess_t, strict=True))
+    jac = Scatter.from_triplets(first, n, jr, jc)
+    hess = Scatter.from_triplets(n, n, hr, hc, hf)
+    return AssembledBlocks(ca.vertcat(*g), jac.assemble(ca.vertcat(*jac_v)),
+                           hess.assemble(ca.vertcat(*hess_v)))

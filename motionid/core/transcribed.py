@@ -1,8 +1,8 @@
 """What every family's NLP has in common: its IPOPT solvers, one IPOPT run, and how both are
 built.
 
-A family's ``transcribe`` builds the CasADi functions of its NLP (objective, constraints and,
-where it assembles them itself, the sparse Jacobian and Hessian of the Lagrangian) over the
+A family's ``transcribe`` builds the CasADi functions of its NLP (objective, constraints and
+the assembled sparse Jacobian and Hessian of the Lagrangian) over the
 decision vector of a :class:`~motionid.core.layout.Layout`, then calls :func:`build_solvers`;
 its transcribed problem subclasses :class:`TranscribedNLP` and adds ``solve(parameters, seed,
 states) -> Solution``. The multistart runner (:mod:`motionid.core.multistart`) needs nothing
@@ -76,8 +76,8 @@ class TranscribedNLP:
     """An NLP turned into IPOPT solvers; reusable for many starts.
 
     ``functions`` holds CasADi functions of the scaled decision vector ``z``: at least
-    ``objective`` and ``constraints`` (the stall watchdog evaluates them), and ``jacobian``
-    and ``hessian`` where the family assembles them. The solvers' unknowns are ``z``
+    ``objective`` and ``constraints`` (the stall watchdog evaluates them) and the assembled
+    sparse ``jacobian`` and ``hessian``. The solvers' unknowns are ``z``
     followed by ``n_probe`` unknowns that enter nothing (``SolverOptions.skip_unperturbed``).
     """
 
@@ -192,8 +192,7 @@ class TranscribedNLP:
         return IpoptRun(status, success, message, iterations, seconds, z, f)
 
 
-def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int,
-                expressions: tuple[ca.MX, ca.MX, ca.MX] | None = None):
+def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int):
     """The NLP and its derivative functions over ``x = [z, probe]``, where the ``n_probe``
     unknowns (0 or 1) enter neither the objective nor the constraints.
 
@@ -202,17 +201,8 @@ def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int,
     for "structurally degenerate" and from then on begins every iteration's factorization from
     a third of the last regularization, instead of an unregularized one that, with a nonconvex
     Hessian, has the wrong inertia and is thrown away (``SolverOptions.skip_unperturbed``).
-    The probe's step is always zero. Without assembled ``jacobian`` and ``hessian`` functions
-    CasADi derives them from ``expressions`` (``z``, ``f``, ``g``), the NLP's own graph:
-    derived through calls of the ``functions`` instead, one walking iteration took several
-    times longer.
+    The probe's step is always zero.
     """
-    if "jacobian" not in functions:
-        if expressions is None:
-            raise MotionIdError("an NLP without assembled derivatives needs its expressions")
-        z, f, g = expressions
-        x = ca.vertcat(z, ca.MX.sym("probe", n_probe)) if n_probe else z
-        return x, {"x": x, "f": f, "g": g}, {}
     x = ca.MX.sym("x", functions["objective"].size1_in(0) + n_probe)
     z = x[: x.numel() - n_probe]
     nlp = {"x": x, "f": functions["objective"](z), "g": functions["constraints"](z)}
@@ -226,8 +216,7 @@ def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int,
 def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: int,
                   options: SolverOptions, *, indefinite_hessian: bool = False,
                   episodes: int = 1, law_scaling: int = 0,
-                  random_scaling: int | None = None, objective_unit: str = "",
-                  expressions: tuple[ca.MX, ca.MX, ca.MX] | None = None) -> dict[str, Any]:
+                  random_scaling: int | None = None, objective_unit: str = "") -> dict[str, Any]:
     """The solver fields of a :class:`TranscribedNLP` (``solver``, ``reporter``, ``n_probe``,
     ``random_solver``, ``nlp``, ``nlpsol_options``, ``ipopt_options``,
     ``random_ipopt_options``) for the NLP given by ``functions``.
@@ -237,8 +226,8 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
     label : str
         Name of the solver and of its progress lines (the law).
     functions : dict
-        CasADi functions of ``z``: ``objective``, ``constraints`` and optionally
-        ``jacobian`` and ``hessian`` (see :class:`TranscribedNLP`).
+        CasADi functions of ``z``: ``objective``, ``constraints``, ``jacobian`` and
+        ``hessian`` (see :class:`TranscribedNLP`).
     n_constraints : int
         Rows of the constraints.
     options : SolverOptions
@@ -251,17 +240,13 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
         starts (``None``: the same), see :meth:`SolverOptions.ipopt`.
     objective_unit : str
         Unit of the objective in the progress lines.
-    expressions : (MX, MX, MX), optional
-        The decision vector ``z``, objective and constraints as expressions, for an NLP whose
-        derivatives CasADi derives (no ``jacobian`` in ``functions``).
     """
     n_probe = int(options.probe(indefinite_hessian))
-    x, nlp, derivatives = _with_probe(functions, n_probe, n_constraints, expressions)
-    solver_opts: dict[str, Any] = {"print_time": False, "error_on_fail": False}
-    if derivatives:
-        solver_opts["jac_g"] = derivatives["jac_g"]
-        if options.hessian == "exact":
-            solver_opts["hess_lag"] = derivatives["hess_lag"]
+    x, nlp, derivatives = _with_probe(functions, n_probe, n_constraints)
+    solver_opts: dict[str, Any] = {"print_time": False, "error_on_fail": False,
+                                   "jac_g": derivatives["jac_g"]}
+    if options.hessian == "exact":
+        solver_opts["hess_lag"] = derivatives["hess_lag"]
     # progress lines, checkpoints and the watchdog's heartbeat ride on it, set per run
     reporter = IterationReporter(label, x.numel(), n_constraints, None,
                                  objective_unit=objective_unit)

@@ -18,10 +18,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from motionid.core.assembly import IntervalKind
 from motionid.plants.gait import NQ
+from motionid.walking.footplacement_blocks import FORCE_SCALE, TORQUE_SCALE
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
 from motionid.walking.problem import NTAU, NX
-from motionid.walking.transcription import FORCE_SCALE, TORQUE_SCALE
 
 NWI = NX + NTAU
 NODE_SCALE = np.r_[np.ones(NX), np.full(NTAU, TORQUE_SCALE)]
@@ -47,36 +48,24 @@ def _law(pb: ImpedanceProblem, x, pl, a, thm, dthm):
 
 @dataclass(frozen=True)
 class IntervalBlocks:
-    """The mapped interval functions and the global index of each local unknown.
+    """The mapped interval functions.
 
     Attributes
     ----------
-    residual, terms, jacobian, hessian : casadi.Function
-        Mapped over the intervals: the dynamics residual (18 rows), the objective terms
-        (:data:`TERMS`), the residual's Jacobian nonzeros and the upper-triangle nonzeros of
-        the Hessian of ``lam_f * weights . terms + lam' residual``.
+    kind : IntervalKind
+        The intervals' dynamics residual (18 rows), its Jacobian and the Hessian of
+        ``lam_f * weights . terms + lam' residual``, mapped, and where each local unknown sits
+        (its data: belt velocity, knot weights, reference, measured angles, pelvis target,
+        first-interval flag, parameter scales).
+    terms : casadi.Function
+        The objective terms (:data:`TERMS`), mapped over the intervals.
     applied : casadi.Function
         The applied torques (6) [N m] of one node, not mapped.
-    index : ndarray, shape (len(v), K)
-        Position in ``z`` of every local unknown of every interval.
-    data : ndarray, shape (n_data, K)
-        Per-interval numbers the blocks take (belt velocity, knot weights, reference, measured
-        angles, pelvis target, first-interval flag, parameter scales).
-    jac_rows, jac_cols, hess_rows, hess_cols : ndarray
-        Local positions of the Jacobian and Hessian nonzeros.
     """
 
-    residual: ca.Function
+    kind: IntervalKind
     terms: ca.Function
-    jacobian: ca.Function
-    hessian: ca.Function
     applied: ca.Function
-    index: np.ndarray
-    data: np.ndarray
-    jac_rows: np.ndarray
-    jac_cols: np.ndarray
-    hess_rows: np.ndarray
-    hess_cols: np.ndarray
 
 
 def interval_data(pb: ImpedanceProblem, n_states_total: int, parameter_scale: np.ndarray,
@@ -114,8 +103,6 @@ def interval_blocks(pb: ImpedanceProblem, n_states_total: int, parameter_scale: 
     K = index.shape[1]
     v = ca.SX.sym("v", 2 * NWI + NL * nj)
     d = ca.SX.sym("d", data.shape[0])
-    lam = ca.SX.sym("lam", NX)
-    lam_f = ca.SX.sym("lam_f")
     u, ap, a = d[0], d[1:3], d[3:5]
     thm, dthm = d[5:5 + nj], d[5 + nj:5 + 2 * nj]
     o = 5 + 2 * nj
@@ -140,16 +127,8 @@ def interval_blocks(pb: ImpedanceProblem, n_states_total: int, parameter_scale: 
                        ca.sumsqr(w[NX:NWI] / TORQUE_SCALE),
                        ca.sumsqr((x[NQ:NX] - x_prev[NQ:NX]) / h), ca.sumsqr(x[0:2] - pel)) / n
     wts = ca.DM([pb.weights[t] for t in TERMS[:-1]] + [pb.pelvis_weight])
-    jac = ca.jacobian(res, v)
-    hess = ca.triu(ca.hessian(lam_f * ca.dot(wts, terms) + ca.dot(lam, res), v)[0])
-    jr, jc = (np.asarray(t) for t in jac.sparsity().get_triplet())
-    hr, hc = (np.asarray(t) for t in hess.sparsity().get_triplet())
     opts = {"cse": True}
     return IntervalBlocks(
-        residual=ca.Function("imp_residual", [v, d], [res], opts).map(K),
+        kind=IntervalKind.build("imp", v, d, res, index, data, objective=ca.dot(wts, terms)),
         terms=ca.Function("imp_terms", [v, d], [terms], opts).map(K),
-        jacobian=ca.Function("imp_jac", [v, d], [ca.vertcat(*jac.nonzeros())], opts).map(K),
-        hessian=ca.Function("imp_hess", [v, d, lam, lam_f], [ca.vertcat(*hess.nonzeros())],
-                            opts).map(K),
-        applied=ca.Function("imp_applied", [v, d], [tau], opts),
-        index=index, data=data, jac_rows=jr, jac_cols=jc, hess_rows=hr, hess_cols=hc)
+        applied=ca.Function("imp_applied", [v, d], [tau], opts))

@@ -1,7 +1,7 @@
 r"""Backward-Euler direct collocation of the gait model with joint-impedance control.
 
 Unknowns per node ``k`` (24): the state ``x_k`` (9 coordinates, 9 rates) and six open-loop
-torques (stored divided by :data:`~motionid.walking.transcription.TORQUE_SCALE`; those of the
+torques (stored divided by :data:`~motionid.walking.footplacement_blocks.TORQUE_SCALE`; those of the
 controlled joints are held at zero); globally the law's gains and baseline-torque samples
 divided by their scales. Constraints at nodes ``k = 1 .. N-1``: the dynamics
 ``f(x_k, (x_k - x_{k-1})/h, tau_k, v_belt,k) = 0`` (dynamic rows divided by ``FORCE_SCALE``),
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from motionid.core.assembly import Scatter, upper_triplets
+from motionid.core.assembly import assemble_blocks
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import solve_start
@@ -37,12 +37,12 @@ from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
 from motionid.core.uncertainty import Uncertainty, parameter_uncertainty
 from motionid.plants.gait import NQ
+from motionid.walking.footplacement_blocks import TORQUE_SCALE
 from motionid.walking.impedance_blocks import NODE_SCALE, NWI, interval_blocks, interval_data
 from motionid.walking.impedance_problem import TORQUE_INDEX, ImpedanceProblem
 from motionid.walking.impedance_start import baseline_fit, law_fit
 from motionid.walking.initial import initial_states
 from motionid.walking.problem import NTAU, NX
-from motionid.walking.transcription import TORQUE_SCALE
 
 #: Objective weights of the open-loop initialization: the walking family's (tracking [rad^2],
 #: effort on the torques over 100 N m, squared accelerations). From the data's states, with
@@ -244,12 +244,8 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
     n = pb.n_nodes
     layout = Layout(NX, n, 1, ctrl.n_p, NODE_SCALE, ctrl.scale(), NTAU)
     blk = interval_blocks(pb, layout.n_states_total, layout.parameter_scale)
-    K = blk.index.shape[1]
     z = ca.MX.sym("z", layout.size)
-    V = ca.reshape(z[blk.index.ravel(order="F").tolist()], blk.index.shape[0], K)
-    D = ca.DM(blk.data)
-    g = ca.vec(blk.residual(V, D))
-    m = int(g.numel())
+    V, D = blk.kind.local(z)
     T = ca.sum2(blk.terms(V, D))
     meas0 = ca.DM(pb.measured[0])
     pel0 = ca.DM(np.zeros(2) if pb.pelvis_target is None else np.asarray(pb.pelvis_target)[0])
@@ -260,22 +256,12 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
              "periodicity": sum((P[i] - P[k]) ** 2 for i, k in ends)}
     pelvis = T[6] + ca.sumsqr(z[0:2] - pel0) / n
     f = sum(pb.weights[k] * v for k, v in terms.items()) + pb.pelvis_weight * pelvis
-    # Jacobian: the intervals' nonzeros, scattered
-    kk = np.repeat(np.arange(K), blk.jac_rows.size)
-    jac = Scatter.from_triplets(m, layout.size, kk * NX + np.tile(blk.jac_rows, K),
-                                blk.index[np.tile(blk.jac_cols, K), kk])
-    J = jac.assemble(ca.vec(blk.jacobian(V, D)))
-    # Hessian (upper triangle): intervals, node 0's tracking and pelvis terms, periodicity
-    kh = np.repeat(np.arange(K), blk.hess_rows.size)
-    lr, lc = np.tile(blk.hess_rows, K), np.tile(blk.hess_cols, K)
-    hr, hc, hf = upper_triplets(lr, lc, blk.index[lr, kh], blk.index[lc, kh])
-    c_rows, c_cols, c_vals = _constant_hessian(pb, layout, ends)
-    hess = Scatter.from_triplets(layout.size, layout.size, np.r_[hr, c_rows], np.r_[hc, c_cols],
-                                 np.r_[hf, np.ones(c_rows.size)])
+    # the intervals' nonzeros scattered, with node 0's tracking and pelvis terms and the
+    # periodicity (constant Hessians)
+    m = blk.kind.n_rows * blk.kind.n_intervals
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", m)
-    H = hess.assemble(ca.vertcat(
-        ca.vec(blk.hessian(V, D, ca.reshape(lam_g, NX, K), ca.repmat(lam_f, 1, K))),
-        lam_f * ca.DM(c_vals)))
+    nlp = assemble_blocks([blk.kind], z, lam_f, lam_g, _constant_hessian(pb, layout, ends))
+    g, J, H = nlp.constraints, nlp.jacobian, nlp.hessian
     idx0, data0 = interval_data(pb, layout.n_states_total, layout.parameter_scale, first=0)
     V0 = ca.reshape(z[idx0.ravel(order="F").tolist()], idx0.shape[0], n)
     functions = {"objective": ca.Function("f", [z], [f]),

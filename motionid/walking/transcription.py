@@ -1,29 +1,32 @@
 r"""Backward-Euler direct collocation of the closed loop *gait plant + foot-placement controller*.
 
 Unknowns per node ``k`` (26): the state ``x_k`` (9 coordinates, 9 rates), six open-loop torques
-(stored divided by :data:`TORQUE_SCALE`) and the swing leg's two IK reference angles
+(stored divided by ``TORQUE_SCALE``) and the swing leg's two IK reference angles
 ``(phi_ref, knee_ref)`` (absolute thigh angle and knee [rad]); globally the six controller
 parameters divided by their typical magnitudes. Constraints at nodes ``k = 1 .. N-1``:
 
 * dynamics ``f(x_k, (x_k - x_{k-1})/h, tau_k, v_belt,k) = 0`` (18 rows; dynamic rows divided by
-  :data:`FORCE_SCALE`), where at a swing node the swing hip and knee torques are the PD law
+  ``FORCE_SCALE``), where at a swing node the swing hip and knee torques are the PD law
   ``Kp (ref - theta) + Kd ((ref_k - ref_{k-1})/h - theta')`` (their open-loop torques are fixed
   at zero) and elsewhere all six torques are open-loop;
 * at a swing node, the inverse kinematics of the swing leg as equations (2 rows, [m] times
-  :data:`IK_SCALE`): the leg's forward kinematics at ``(phi_ref, knee_ref)`` equals the swing
+  ``IK_SCALE``): the leg's forward kinematics at ``(phi_ref, knee_ref)`` equals the swing
   target relative to the hip; the target comes from the swing path between the swing ankle's
   position at the swing's first node and the landing point
   ``x_fp = (P1 x_p + P2 x_p'/omega0) exp(omega0 (T - t))``, all in stance-ankle coordinates;
 * at the other nodes (and node 0) the reference angles equal the actual ones of the next leg to
   swing (2 rows), so the reference rate at a swing's first node is the leg's actual rate.
 
+The scales are those of :mod:`motionid.walking.footplacement_blocks`.
+
 Objective: mean over nodes of the summed squared error of the seven tracked angles [rad^2],
 plus ``effort`` times the mean summed squared open-loop torque over ``TORQUE_SCALE``, plus
 optionally ``smoothness`` times the mean summed squared accelerations and a pelvis tracking
 term (see :class:`WalkingProblem`).
 
-The NLP is written as CasADi MX over mapped SX functions of one interval (one per constraint
-type), so the exact sparse Jacobian and Hessian come from CasADi's AD; IPOPT with MUMPS solves it.
+The constraints and their exact sparse Jacobian and Hessian are assembled from per-interval
+blocks (:mod:`motionid.walking.footplacement_blocks`, on :mod:`motionid.core.assembly`); the
+objective is quadratic, with a constant Hessian. IPOPT with MUMPS solves it.
 """
 
 from __future__ import annotations
@@ -34,11 +37,8 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from motionid.controllers.footplacement import (
-    ik_residual,
-    inverse_kinematics,
-    pelvis_relative_state,
-)
+from motionid.controllers.footplacement import inverse_kinematics
+from motionid.core.assembly import assemble_blocks
 from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
@@ -47,82 +47,23 @@ from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import IpoptRun, TranscribedNLP, build_solvers
 from motionid.plants.gait import NQ
+from motionid.walking.footplacement_blocks import (
+    LEG_JOINTS,
+    NODE_SCALE,
+    interval_functions,
+    interval_kinds,
+    objective_hessian,
+)
 from motionid.walking.initial import initial_states
 from motionid.walking.problem import ANGLE_ROWS, NTAU, NW, NX, WalkingProblem
 
-TORQUE_SCALE = 100.0  # [N m]
-FORCE_SCALE = 100.0  # [N, N m]
-IK_SCALE = 10.0  # [1/m]
 #: Default weight of the squared accelerations in the synthetic generator (without it the
 #: generated walk chattered from node to node: 40 % of the accelerations changed sign every
 #: node, ankle rates up to 30 rad/s).
 DEFAULT_SMOOTHNESS = 1e-6
-LEG_JOINTS = {"right": (3, 4), "left": (6, 7)}  # hip, knee coordinate indices
-ANKLE_COLUMN = {"right": 2, "left": 4}  # landmark columns
-OTHER = {"right": "left", "left": "right"}
 #: Effort weight of the open-loop initialization (the synthetic generator's; with the
 #: identification's 1e-6 that solve did not converge in 500 iterations on 3 s of data).
 OPEN_LOOP_EFFORT = 1e-3
-#: Scale of the per-node unknowns in the decision vector: states 1, open-loop torques
-#: :data:`TORQUE_SCALE`, reference angles 1.
-NODE_SCALE = np.r_[np.ones(NX), np.full(NTAU, TORQUE_SCALE), np.ones(2)]
-
-
-def _interval_functions(problem: WalkingProblem) -> dict[str, ca.Function]:
-    plant, ctrl = problem.plant, problem.controller
-    h = problem.h
-    scale = np.asarray(ctrl.scale(), dtype=float)
-    x_prev = ca.SX.sym("x_prev", NX)
-    w = ca.SX.sym("w", NW)
-    w_prev = ca.SX.sym("w_prev", NW)
-    w0 = ca.SX.sym("w0", NW)
-    ps = ca.SX.sym("p", 6)
-    u = ca.SX.sym("u", 1)
-    t_sw = ca.SX.sym("t", 1)
-    t_dur = ca.SX.sym("T", 1)
-    x = w[0:NX]
-    tau = w[NX:NX + NTAU] * TORQUE_SCALE
-    ref = w[NX + NTAU:NW]
-    xdot = (x - x_prev) / h
-    row_scale = ca.DM(np.r_[np.ones(NQ), np.full(NQ, 1.0 / FORCE_SCALE)])
-
-    def dyn(torque):
-        return plant.residual(x, xdot, torque, u) * row_scale
-
-    def tie(leg, ww):
-        hip, knee = LEG_JOINTS[leg]
-        r = ww[NX + NTAU:NW]
-        return ca.vertcat(r[0] - (ww[2] + ww[hip]), r[1] - ww[knee])
-
-    out = {}
-    for leg in ("right", "left"):
-        out[f"open_{leg}"] = ca.Function(f"open_{leg}", [x_prev, w, u],
-                                         [ca.vertcat(dyn(tau), tie(leg, w))])
-        out[f"tie_{leg}"] = ca.Function(f"tie_{leg}", [w], [tie(leg, w)])
-        stance = OTHER[leg]
-        hip, knee = LEG_JOINTS[leg]
-        xp, yp, vxp, _ = pelvis_relative_state(plant, x, stance)
-        marks0 = plant.landmarks(w0[0:NQ])
-        start = marks0[:, ANKLE_COLUMN[leg]] - marks0[:, ANKLE_COLUMN[stance]]
-        p = ps * scale
-        tx, ty = ctrl.swing_target(t_sw, t_dur, (start[0], start[1]), xp, vxp, p[0], p[1],
-                                   problem.y_target)
-        ik = ik_residual(ref[0], ref[1], tx - xp, ty - yp, ctrl.thigh, ctrl.shank) * IK_SCALE
-        hip_ref = ref[0] - x[2]
-        hip_ref_prev = w_prev[NX + NTAU] - w_prev[2]
-        th, tk = ctrl.torques(p, x[hip], x[NQ + hip], x[knee], x[NQ + knee],
-                              hip_ref, (hip_ref - hip_ref_prev) / h,
-                              ref[1], (ref[1] - w_prev[NX + NTAU + 1]) / h)
-        j = hip - 3
-        tau_eff = ca.vertcat(tau[0:j], th, tk, tau[j + 2:NTAU])
-        out[f"swing_{leg}"] = ca.Function(
-            f"swing_{leg}", [x_prev, w, w_prev, w0, ps, u, t_sw, t_dur],
-            [ca.vertcat(dyn(tau_eff), ik)])
-        out[f"pd_{leg}"] = ca.Function(
-            f"pd_{leg}", [w, w_prev, ps], [ca.vertcat(th, tk)])
-        out[f"target_{leg}"] = ca.Function(
-            f"target_{leg}", [w, w0, ps, t_sw, t_dur], [ca.vertcat(tx - xp, ty - yp)])
-    return out
 
 
 @dataclass
@@ -324,30 +265,6 @@ def _node_bounds(problem: WalkingProblem) -> tuple[np.ndarray, np.ndarray]:
     return lw, uw
 
 
-def _constraints(problem: WalkingProblem, fns: dict, W: ca.MX, P: ca.MX) -> ca.MX:
-    """The rows of every node: the open/swing/tie blocks, each mapped over its nodes."""
-    sch = problem.schedule
-    n = problem.n_nodes
-    U = ca.DM(np.asarray(problem.belt_velocity, dtype=float).reshape(1, n))
-    rows = []
-    ks = np.arange(1, n)
-    for leg, code in (("right", 1), ("left", 2)):
-        idx = ks[(sch.kind[ks] == 0) & (sch.tied_leg[ks] == code - 1)]  # open, this leg tied
-        if idx.size:
-            f = fns[f"open_{leg}"].map(int(idx.size))
-            rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], U[:, idx.tolist()]))
-        idx = ks[sch.kind[ks] == code]
-        if idx.size:
-            f = fns[f"swing_{leg}"].map(int(idx.size))
-            k0 = sch.swing_start[idx]
-            rows.append(f(W[0:NX, (idx - 1).tolist()], W[:, idx.tolist()], W[:, (idx - 1).tolist()],
-                          W[:, k0.tolist()], ca.repmat(P, 1, int(idx.size)), U[:, idx.tolist()],
-                          ca.DM(sch.swing_time[idx]).T, ca.DM(sch.swing_duration[idx]).T))
-    leg0 = "right" if sch.tied_leg[0] == 0 else "left"
-    rows.append(fns[f"tie_{leg0}"](W[:, 0]))
-    return ca.veccat(*rows)
-
-
 def _objective(problem: WalkingProblem, W: ca.MX) -> tuple[ca.MX, ca.MX]:
     """The objective and its tracking term (mean summed squared angle error [rad^2])."""
     pb = problem
@@ -383,22 +300,26 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
     t0 = _time.perf_counter()
     ctrl = problem.controller
     layout = Layout(NX, problem.n_nodes, 1, ctrl.n_p, NODE_SCALE, ctrl.scale(), NW - NX)
-    fns = _interval_functions(problem)
+    fns = interval_functions(problem)
+    kinds = interval_kinds(problem, fns, layout.n_states_total)
+    m = sum(k.n_rows * k.n_intervals for k in kinds)
     z = ca.MX.sym("z", layout.size)
-    W, P = layout.scaled_nodes(z), layout.scaled_parameters(z)
-    g = _constraints(problem, fns, W, P)
-    f, tracking = _objective(problem, W)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", m)
+    nlp = assemble_blocks(kinds, z, lam_f, lam_g, objective_hessian(problem))
+    f, tracking = _objective(problem, layout.scaled_nodes(z))
     functions = {"objective": ca.Function("f", [z], [f]),
-                 "constraints": ca.Function("g", [z], [g]),
+                 "gradient": ca.Function("grad_f", [z], [ca.gradient(f, z)]),
+                 "constraints": ca.Function("g", [z], [nlp.constraints]),
+                 "jacobian": ca.Function("jac_g", [z], [nlp.jacobian]),
+                 "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [nlp.hessian]),
                  "tracking": ca.Function("tracking", [z], [tracking])}
-    solvers = build_solvers(label or ctrl.name, functions, int(g.numel()), options,
-                            indefinite_hessian=hints_for(ctrl).indefinite_hessian,
-                            expressions=(z, f, g))
+    solvers = build_solvers(label or ctrl.name, functions, m, options,
+                            indefinite_hessian=hints_for(ctrl).indefinite_hessian)
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
     return TranscribedWalking(
         problem=problem, layout=layout, z_lower=z_lo, z_upper=z_hi,
-        n_constraints=int(g.numel()), build_seconds=_time.perf_counter() - t0,
+        n_constraints=m, build_seconds=_time.perf_counter() - t0,
         functions=functions, fns=fns, fixed_parameters=fixed_parameters, options=options,
         **solvers)
 

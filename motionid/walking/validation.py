@@ -12,13 +12,16 @@ import time
 
 
 def run_validation(speed: float = 1.2, duration: float = 10.0, starts: int = 10, seed: int = 0,
-                   noise_deg: float = 0.5, max_iter: int = 1500, progress=None) -> tuple[dict, dict, object]:
+                   noise_deg: float = 0.5, max_iter: int = 1500, progress=None,
+                   progress_every: float | None = None) -> tuple[dict, dict, object]:
     """Synthetic walking with a known controller, then its identification (items 3-4).
 
     ``speed`` is the belt speed [m/s], ``duration`` the length of the walk [s], ``noise_deg`` the
     standard deviation of the angle noise [deg], ``seed`` seeds the perturbation, the noise and
     the random starts, ``max_iter`` is the IPOPT iteration limit of each start and ``progress``
-    an optional ``progress(done, total, solution)`` callback.
+    an optional ``progress(done, total, solution)`` callback; with ``progress_every`` [s] the
+    generation, the open-loop initialization and every start print a progress line (iteration,
+    objective, constraint violation) to stderr at most that often.
 
     Returns the validation record (``true``, ``identified``, ``errors_percent``, ``r2``,
     ``r2_per_angle``, ``starts``, timings), the full identification result dict and the
@@ -27,9 +30,11 @@ def run_validation(speed: float = 1.2, duration: float = 10.0, starts: int = 10,
     from motionid.walking.identify import identify_walking
     from motionid.walking.synthetic import generate_walking
 
-    rec, info = generate_walking(speed=speed, duration=duration, seed=seed, noise_deg=noise_deg)
+    rec, info = generate_walking(speed=speed, duration=duration, seed=seed, noise_deg=noise_deg,
+                                 solver_options={"progress_every": progress_every})
     t0 = time.perf_counter()
-    res = identify_walking(rec, starts=starts, seed=seed, solver_options={"max_iter": max_iter},
+    res = identify_walking(rec, starts=starts, seed=seed,
+                           solver_options={"max_iter": max_iter, "progress_every": progress_every},
                            progress=progress)
     seconds = time.perf_counter() - t0
     d = res.to_dict()

@@ -1,9 +1,11 @@
-"""Evaluation time of the impedance NLP's exact derivatives: assembled from per-interval
-blocks (what the solver uses) against CasADi's own AD of the same objective and constraint
-graph (what the first version used), on windows of the bundled walk.
+"""Evaluation time of a walking NLP's exact derivatives: assembled from per-interval blocks
+(what the solver uses) against CasADi's own AD of the same objective and constraint graph
+(what the first versions used), on windows of the bundled walk; the impedance family
+(windows from 0.5 s) or the foot-placement family (from 0 s).
 
-    python benchmarks/impedance_derivatives.py --windows 3 6 --repeat 5
-    python benchmarks/impedance_derivatives.py --windows 3.1 --init   # also the initialization
+    python benchmarks/assembled_derivatives.py --windows 3 6 --repeat 5
+    python benchmarks/assembled_derivatives.py --windows 3.1 --init   # also the initialization
+    python benchmarks/assembled_derivatives.py --family foot-placement --windows 2 4 --repeat 5
 """
 
 from __future__ import annotations
@@ -15,9 +17,6 @@ import casadi as ca
 import numpy as np
 
 from motionid.bundled import bundled_walk
-from motionid.controllers.impedance import ImpedanceController
-from motionid.walking.impedance_nlp import transcribe_impedance
-from motionid.walking.impedance_problem import impedance_problem
 
 
 def median_seconds(fn, args, repeat: int) -> float:
@@ -29,10 +28,29 @@ def median_seconds(fn, args, repeat: int) -> float:
     return float(np.median(times))
 
 
+def transcribed(family: str, rec, length: float):
+    """The family's NLP on ``length`` seconds of ``rec`` and a point to evaluate it at."""
+    if family == "impedance":
+        from motionid.controllers.impedance import ImpedanceController
+        from motionid.walking.impedance_nlp import transcribe_impedance
+        from motionid.walking.impedance_problem import impedance_problem
+
+        pb = impedance_problem(rec, controller=ImpedanceController(), window=(0.5, 0.5 + length))
+        tw = transcribe_impedance(pb)
+    else:
+        from motionid.walking.problem import walking_problem
+        from motionid.walking.transcription import transcribe_walking
+
+        pb = walking_problem(rec, window=(0.0, length))
+        tw = transcribe_walking(pb)
+    return pb, tw, tw.layout.pack(tw.data_nodes()[None], 0.5 * (pb.lower + pb.upper))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--family", choices=("impedance", "foot-placement"), default="impedance")
     ap.add_argument("--windows", type=float, nargs="+", default=[3.0, 6.0],
-                    help="window lengths from 0.5 s [s]")
+                    help="window lengths [s]")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--init", action="store_true",
                     help="also run the open-loop initialization and print its iterations, seconds")
@@ -42,13 +60,10 @@ def main() -> None:
           "Hessian assembled / AD [s] | AD derivation [s] |")
     print("|--:|--:|--:|--:|--:|--:|--:|")
     for length in args.windows:
-        pb = impedance_problem(rec, controller=ImpedanceController(),
-                               window=(0.5, 0.5 + length))
         t = time.perf_counter()
-        tw = transcribe_impedance(pb)
+        pb, tw, z = transcribed(args.family, rec, length)
         build = time.perf_counter() - t
         fns = tw.functions
-        z = tw.layout.pack(tw.data_nodes()[None], 0.5 * (pb.lower + pb.upper))
         lam = np.ones(tw.n_constraints)
         t = time.perf_counter()
         zs, ls = ca.MX.sym("z", z.size), ca.MX.sym("l", lam.size)
