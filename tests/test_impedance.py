@@ -6,6 +6,7 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
+from finite_differences import fd_columns
 
 from motionid.bundled import bundled_walk
 from motionid.controllers.impedance import TABLE_IX, ImpedanceController
@@ -109,15 +110,6 @@ def test_a_phase_without_nodes_and_a_window_without_a_cycle_are_refused(walk):
         impedance_problem(walk, window=(1.0, 1.5))
 
 
-def _fd_columns(fun, z, cols, eps=1e-6):
-    out = []
-    for i in cols:
-        dz = np.zeros_like(z)
-        dz[i] = eps
-        out.append((np.asarray(fun(z + dz)).ravel() - np.asarray(fun(z - dz)).ravel()) / (2 * eps))
-    return np.column_stack(out)
-
-
 @pytest.fixture(scope="module", params=[1, 2, 4], ids=["1-phase", "2-phase", "4-phase"])
 def nlp(request, walk):
     """The assembled derivatives of a short problem at a random point near the data's
@@ -144,14 +136,14 @@ def nlp(request, walk):
 def test_gradient_matches_finite_differences(nlp):
     fns, z, cols, _ = nlp
     grad = np.asarray(fns["gradient"](z)).ravel()[cols]
-    fd = _fd_columns(lambda v: fns["objective"](v), z, cols).ravel()
+    fd = fd_columns(lambda v: fns["objective"](v), z, cols).ravel()
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(grad).max()))
 
 
 def test_constraint_jacobian_matches_finite_differences(nlp):
     fns, z, cols, _ = nlp
     jac = np.asarray(ca.densify(fns["jacobian"](z)))[:, cols]
-    fd = _fd_columns(lambda v: fns["constraints"](v), z, cols)
+    fd = fd_columns(lambda v: fns["constraints"](v), z, cols)
     np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6 * np.abs(jac).max())
 
 
@@ -165,7 +157,7 @@ def test_lagrangian_hessian_matches_finite_differences_of_its_gradient(nlp):
     upper = np.asarray(ca.densify(fns["hessian"](z, 0.7, lam)))
     assert np.all(np.tril(upper, -1) == 0)
     hess = upper + np.triu(upper, 1).T
-    fd = _fd_columns(lagrangian_gradient, z, cols)
+    fd = fd_columns(lagrangian_gradient, z, cols)
     np.testing.assert_allclose(hess[:, cols], fd, rtol=1e-4, atol=1e-5 * np.abs(hess).max())
 
 

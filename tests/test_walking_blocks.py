@@ -8,6 +8,7 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
+from finite_differences import fd_columns
 
 from motionid.bundled import bundled_walk
 from motionid.walking.problem import NX, walking_problem
@@ -50,15 +51,6 @@ def _node_by_node(tw, z):
     return np.concatenate([np.asarray(r).ravel() for r in rows])
 
 
-def _fd_columns(fun, z, cols, eps=1e-6):
-    out = []
-    for i in cols:
-        dz = np.zeros_like(z)
-        dz[i] = eps
-        out.append((np.asarray(fun(z + dz)).ravel() - np.asarray(fun(z - dz)).ravel()) / (2 * eps))
-    return np.column_stack(out)
-
-
 def test_constraints_are_the_interval_functions_node_by_node(nlp):
     tw, z, _, _ = nlp
     g = np.asarray(tw.functions["constraints"](z)).ravel()
@@ -70,7 +62,7 @@ def test_gradient_matches_finite_differences(nlp):
     tw, z, _, cols = nlp
     fns = tw.functions
     grad = np.asarray(fns["gradient"](z)).ravel()[cols]
-    fd = _fd_columns(fns["objective"], z, cols).ravel()
+    fd = fd_columns(fns["objective"], z, cols).ravel()
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(grad).max()))
 
 
@@ -82,7 +74,7 @@ def test_jacobian_is_casadi_ad_and_matches_finite_differences(nlp):
     jac = np.asarray(ca.densify(fns["jacobian"](z)))
     np.testing.assert_allclose(jac, np.asarray(ca.densify(ad(z))), rtol=1e-12,
                                atol=1e-12 * np.abs(jac).max())
-    fd = _fd_columns(fns["constraints"], z, cols)
+    fd = fd_columns(fns["constraints"], z, cols)
     np.testing.assert_allclose(jac[:, cols], fd, rtol=1e-5, atol=1e-6 * np.abs(jac).max())
 
 
@@ -102,5 +94,5 @@ def test_lagrangian_hessian_is_casadi_ad_and_matches_finite_differences(nlp):
                                atol=1e-12 * scale)
     lagrangian_gradient = ca.Function("lag_grad", [zs], [
         0.7 * fns["gradient"](zs) + ca.mtimes(fns["jacobian"](zs).T, ca.DM(lam))])
-    fd = _fd_columns(lagrangian_gradient, z, cols)
+    fd = fd_columns(lagrangian_gradient, z, cols)
     np.testing.assert_allclose(hess[:, cols], fd, rtol=1e-4, atol=1e-5 * scale)

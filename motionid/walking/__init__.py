@@ -10,8 +10,10 @@ Modules, one idea each:
 * :mod:`~motionid.walking.problem` — the problem description from a recording, and its parts
   of a result file.
 * :mod:`~motionid.walking.initial` — the first guess of the states from the angles.
-* :mod:`~motionid.walking.transcription` — the backward-Euler NLP of the closed loop (open,
-  swing and tie blocks) on the engine, and the open-loop initialization.
+* :mod:`~motionid.walking.footplacement_blocks` — the NLP's per-interval blocks (open, swing
+  and tie kinds) and the objective's constant Hessian, for the engine's assembly.
+* :mod:`~motionid.walking.transcription` — the backward-Euler NLP of the closed loop on the
+  engine, and the open-loop initialization.
 * :mod:`~motionid.walking.identify` — multi-start identification through the engine's runner.
 * :mod:`~motionid.walking.synthetic` — synthetic perturbed walking made by a known controller.
 * :mod:`~motionid.walking.validation` — synthetic walking, then its identification.
