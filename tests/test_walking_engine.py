@@ -59,8 +59,8 @@ def test_a_hung_walking_start_is_killed_and_recorded_and_the_others_finish(short
 
 def test_a_stalled_walking_start_is_resumed_from_its_last_iterate(short, tmp_path, capsys):
     """The stall watchdog works on walking starts: a start stuck in iteration 5 (as in a MUMPS
-    factorization that delays pivots) is stopped and resumed from its last iterate with MUMPS
-    scaling 8, and its iterations count on."""
+    factorization that delays pivots) is stopped and resumed from its last iterate with the
+    other MUMPS scaling (77: the law's starts are scaled, 8), and its iterations count on."""
     from motionid.core.monitors import Monitors
 
     pb, tw = short
@@ -71,7 +71,7 @@ def test_a_stalled_walking_start_is_resumed_from_its_last_iterate(short, tmp_pat
                             transcribed=tw)
     finally:
         undo()
-    assert "resumed at iteration 4 with mumps_scaling 8 after iteration 5 ran" in sol.message
+    assert "resumed at iteration 4 with mumps_scaling 77 after iteration 5 ran" in sol.message
     assert "MUMPS stall" in capsys.readouterr().err
     assert sol.status == "Maximum_Iterations_Exceeded"
     assert sol.iterations == 4 + SOLVER["max_iter"] and np.all(np.isfinite(sol.states))

@@ -219,3 +219,13 @@ def test_probe_unknown_regularizes_every_walking_iteration(plant, tmp_path):
 def test_an_ipopt_option_the_walking_solve_refuses_is_raised_by_name(plant):
     with pytest.raises(MotionIdError, match="No such IPOPT option: bogus_opt"):
         _open_loop_walk(plant, 1.0, SolverOptions(extra={"bogus_opt": 1}))
+
+
+def test_identification_starts_are_mumps_scaled_and_the_solves_with_gains_held_are_not(plant):
+    """The law's MUMPS scaling (8) for the identification's NLP; none for the NLPs with the
+    parameters held (open-loop initialization, synthetic generation); a set scaling wins."""
+    held, _, _ = _open_loop_walk(plant, 1.0)
+    assert held.ipopt_options["mumps_scaling"] == 0
+    assert transcribe_walking(held.problem).ipopt_options["mumps_scaling"] == 8
+    unscaled = transcribe_walking(held.problem, SolverOptions(mumps_scaling=0))
+    assert unscaled.ipopt_options["mumps_scaling"] == 0

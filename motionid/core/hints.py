@@ -76,8 +76,13 @@ HINTS: dict[str, SolverHints] = {
     "lsctd": SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8),
     # the gait NLP is regularized in most iterations too, but on the 10 s acceptance problem
     # skipping saved 3 % of the time and ended 9 % higher (BENCHMARKS.md, "One factorization
-    # fewer per iteration"), so it is off
-    "foot-placement": SolverHints(indefinite_hessian=False),
+    # fewer per iteration"), so it is off. Unscaled, single iterations of the 10 s problem
+    # took up to 145 s (delayed pivots); scaled (8), the identification start from the same
+    # initialization took 0.58 s per iteration and found the same optimum (BENCHMARKS.md,
+    # "Walking on the block assembly"). The solves with the parameters held (open-loop
+    # initialization, synthetic generation) stay unscaled: scaled, the initialization ended
+    # elsewhere and the start from it found a 37 % higher objective.
+    "foot-placement": SolverHints(indefinite_hessian=False, mumps_scaling=8),
 }
 
 

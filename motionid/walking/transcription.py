@@ -313,8 +313,10 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
                  "jacobian": ca.Function("jac_g", [z], [nlp.jacobian]),
                  "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [nlp.hessian]),
                  "tracking": ca.Function("tracking", [z], [tracking])}
+    hints = hints_for(ctrl)
     solvers = build_solvers(label or ctrl.name, functions, m, options,
-                            indefinite_hessian=hints_for(ctrl).indefinite_hessian)
+                            indefinite_hessian=hints.indefinite_hessian,
+                            law_scaling=0 if fixed_parameters else hints.mumps_scaling)
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
     return TranscribedWalking(
