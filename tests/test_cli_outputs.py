@@ -140,6 +140,28 @@ def test_the_figure_of_a_run_whose_starts_all_failed_is_skipped_not_a_crash(tmp_
     assert json.loads(out.read_text())["parameters"] is None
 
 
+@pytest.mark.parametrize(("flags", "every"), [([], 30.0), (["--progress-every", "5"], 5.0),
+                                             (["--progress-every", "0"], None),
+                                             (["-q"], None)])
+def test_validate_walking_prints_progress_every_30_s_by_default(tmp_path, capsys, monkeypatch,
+                                                                 flags, every):
+    """Generation, initialization and every start get the progress interval; a line says what
+    runs before the generation begins (none with -q)."""
+    import motionid.walking.validation as wv
+
+    seen = {}
+
+    def fake_validation(*args, progress_every=None):
+        seen["every"] = progress_every
+        return {"true": {"p1": 1.0}, "identified": {"p1": 1.1}, "r2": 0.9}, {"full": 1}, None
+
+    monkeypatch.setattr(wv, "run_validation", fake_validation)
+    code, out, _ = run(["validate", "walking", "--starts", "1", "--duration", "4", *flags,
+                        "--output", tmp_path / "w.json"], capsys)
+    assert code == 0 and seen["every"] == every
+    assert ("walking: generating 4 s at 1.2 m/s" in out) == ("-q" not in flags)
+
+
 def test_validate_walking_keeps_its_results_when_the_output_place_vanished(tmp_path, capsys,
                                                                            monkeypatch):
     import motionid.walking.validation as wv
@@ -147,7 +169,7 @@ def test_validate_walking_keeps_its_results_when_the_output_place_vanished(tmp_p
     sub = tmp_path / "sub"
     sub.mkdir()
 
-    def fake_validation(*args):
+    def fake_validation(*args, **kwargs):
         sub.rmdir()
         sub.write_text("a file now stands where the folder was")
         return {"true": {"p1": 1.0}, "identified": {"p1": 1.1}, "r2": 0.9}, {"full": 1}, None

@@ -242,9 +242,9 @@ def _add_solver_arguments(i: argparse.ArgumentParser) -> None:
     i.add_argument("--max-iter", type=int, default=1000, help="IPOPT iteration limit [1000]")
     i.add_argument("--max-wall-time", type=float, default=None,
                    help="wall-time limit of one start [s] [3600 standing, 1800 gait]")
-    i.add_argument("--progress-every", type=float, default=60.0,
+    i.add_argument("--progress-every", type=float, default=30.0,
                    help="during a start, a progress line (iteration, objective, constraint "
-                        "violation) at most every this many seconds [60; 0: off]")
+                        "violation) at most every this many seconds [30; 0: off]")
     i.add_argument("--checkpoint", metavar="FILE.json",
                    help="write the current iterate to FILE.json every --checkpoint-every "
                         "seconds (and the last one if a start ends unconverged), to resume a "

@@ -58,9 +58,16 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
     if args.figures:
         check_folder(args.figures, "--figures")
     check_distinct(output=args.output, result=args.result)
+    if args.progress_every < 0:
+        raise MotionIdError(f"--progress-every must be >= 0 seconds, got {args.progress_every}")
+    every = None if args.quiet else args.progress_every or None
+    if not args.quiet:
+        print(f"walking: generating {args.duration:g} s at {args.speed:g} m/s, then the "
+              f"open-loop initialization and {args.starts} start(s)", flush=True)
     out, full, info = run_validation(args.speed, args.duration, args.starts, args.seed,
                                      args.noise_deg, args.max_iter,
-                                     None if args.quiet else walking_printer("walking"))
+                                     None if args.quiet else walking_printer("walking"),
+                                     progress_every=every)
     from motionid.core.provenance import provenance
 
     out["provenance"] = provenance(args.seed, command=args.command_line)
@@ -111,6 +118,10 @@ def _register_walking(vsub: argparse._SubParsersAction) -> None:
                    help="seed of perturbation, noise, starts [0]")
     w.add_argument("--noise-deg", type=float, default=0.5, help="angle noise std [deg] [0.5]")
     w.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
+    w.add_argument("--progress-every", type=float, default=30.0,
+                   help="during generation, initialization and every start, a progress line "
+                        "(iteration, objective, constraint violation) at most every this many "
+                        "seconds [30; 0: off]")
     w.add_argument("--output", required=True, help="validation JSON")
     w.add_argument("--result", help="also write the full identification result JSON")
     w.add_argument("--figures", help="folder for the PNG figures")
