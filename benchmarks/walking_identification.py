@@ -26,9 +26,9 @@ import time
 from pathlib import Path
 
 
-def _timing(iterations: int, seconds: float, status: str) -> dict:
+def _timing(iterations: int, seconds: float, status: str, objective: float) -> dict:
     return {"iterations": iterations, "seconds": seconds, "status": status,
-            "seconds_per_iteration": seconds / max(iterations, 1)}
+            "seconds_per_iteration": seconds / max(iterations, 1), "objective": objective}
 
 
 def bundled(window: tuple[float, float], starts: int, seed: int, max_iter: int,
@@ -51,8 +51,8 @@ def bundled(window: tuple[float, float], starts: int, seed: int, max_iter: int,
                                if k in ident},
             "r2": d["r2"], "starts": d["starts"], "identification_seconds":
             time.perf_counter() - t0,
-            "initialization": None if init is None else _timing(init.iterations, init.seconds,
-                                                                init.status)}
+            "initialization": None if init is None else _timing(
+                init.iterations, init.seconds, init.status, init.objective)}
 
 
 def main() -> None:
@@ -84,7 +84,7 @@ def main() -> None:
                                    progress, progress_every=a.progress_every)
     out["total_seconds"] = time.perf_counter() - t0
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    out["per_start"] = [_timing(s["iterations"], s["seconds"], s["status"])
+    out["per_start"] = [_timing(s["iterations"], s["seconds"], s["status"], s["objective"])
                         for s in out["starts"]]
     Path(a.output).write_text(json.dumps(out, indent=1))
     keys = ("generation", "initialization", "per_start", "identified", "errors_percent", "r2",
