@@ -140,7 +140,7 @@ def interval_kinds(problem: WalkingProblem, fns: dict[str, ca.Function], n_state
 
 def objective_hessian(problem: WalkingProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Upper-triangle ``(rows, cols, values)`` of the objective's constant Hessian in the
-    scaled per-node unknowns (:func:`motionid.walking.transcription.objective`)."""
+    scaled per-node unknowns (the objective of :mod:`motionid.walking.transcription`)."""
     pb = problem
     n = pb.n_nodes
     k = np.arange(n)

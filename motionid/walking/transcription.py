@@ -292,7 +292,9 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
         IPOPT settings, progress lines, checkpoint and stall watchdog (default
         ``SolverOptions()``).
     fixed_parameters : bool
-        Hold the parameters at each start's values.
+        Hold the parameters at each start's values; such solves (the open-loop initialization,
+        the synthetic generation) run without the law's MUMPS scaling
+        (:mod:`motionid.core.hints`).
     label : str, optional
         What progress lines name (default: the law).
     """
