@@ -163,18 +163,26 @@ def test_lagrangian_hessian_matches_finite_differences_of_its_gradient(nlp):
 
 @pytest.mark.slow
 def test_condition_one_recovers_the_generated_stance_stiffness_and_baseline():
-    """Two gait cycles at 1.2 m/s, one generation start and one identification start: the
-    stance-phase stiffnesses within 10 % and the baseline torques within 5 % RMS of the truth
-    (the issue's condition-1 targets, on a shorter walk than its 10 s)."""
+    """Six seconds (five cycles) at 1.2 m/s, one generation start and one identification start
+    (the fitted one), tracking alone: the stance-phase stiffnesses within 10 % and the baseline
+    torques within 5 % RMS of the truth (the issue's condition-1 targets; BENCHMARKS.md,
+    "Condition 1": two cycles do not determine the gains). A stiffness whose truth is under 5 %
+    of its bound (the generation left it near zero) is judged by its absolute error, within
+    10 % of that bound."""
+    from motionid.controllers.impedance import TABLE_IX
     from motionid.walking.impedance_validation import run_impedance_validation
 
-    out = run_impedance_validation(speed=1.2, duration=2.0, seed=0, starts=1,
+    out = run_impedance_validation(speed=1.2, duration=6.0, seed=0, starts=1,
                                    generation_starts=1, conditions=(1,), workers=1)
     c1 = out["conditions"]["1"]
     assert c1["converged"] == 1
     for joint in ("knee", "ankle"):
         for phase in (1, 2):
-            assert c1["rel_error"][f"kp_{joint}_{phase}"] < 10.0, (joint, phase, c1)
+            name, bound = f"kp_{joint}_{phase}", TABLE_IX[joint][phase - 1][0]
+            if out["true"][name] < 0.05 * bound:
+                assert c1["abs_error"][name] < 0.1 * bound, (name, c1)
+            else:
+                assert c1["rel_error"][name] < 10.0, (name, c1)
     assert c1["baseline_rms_error_percent"] < 5.0
 
 
