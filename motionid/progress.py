@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from motionid.core.solution import Solution
+if TYPE_CHECKING:
+    from motionid.core.solution import Solution
 
 
 def start_printer(label: str):
@@ -22,10 +23,11 @@ def start_printer(label: str):
         counts["ok" if sol.success else "failed"] += 1
         elapsed = time.perf_counter() - start
         eta = elapsed / done * (total - done)
-        rms = f"RMS {np.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
+        rms = f"RMS {math.degrees(sol.rms_total):.3f} deg" if sol.success else sol.message
         last = list(sol.rms.values())
-        if not sol.success and last and np.all(np.isfinite(last)):  # e.g. a wall-time limit
-            rms += f" (last iterate RMS {np.degrees(np.sqrt(np.mean(np.square(last)))):.3f} deg)"
+        if not sol.success and last and all(map(math.isfinite, last)):  # e.g. a wall-time limit
+            whole = math.sqrt(sum(v * v for v in last) / len(last))
+            rms += f" (last iterate RMS {math.degrees(whole):.3f} deg)"
         print(f"  [{label}] start {done}/{total} (ok {counts['ok']}, failed {counts['failed']}) "
               f"seed {sol.seed}: {sol.status}, {sol.iterations} it, {sol.seconds:.1f} s, {rms}; "
               f"ETA {eta:.0f} s", file=sys.stderr, flush=True)

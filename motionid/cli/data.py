@@ -10,8 +10,6 @@ import argparse
 import re
 from pathlib import Path
 
-import numpy as np
-
 from motionid.cli.outputs import FIGURE_SUFFIXES, check_output
 from motionid.errors import MotionIdError
 
@@ -48,6 +46,8 @@ def _groups(table) -> dict[str, list[str]]:
 
 
 def cmd_inspect(args) -> int:
+    import numpy as np
+
     from motionid.io import detect_format
     from motionid.lab.markers import format_gap_report, gap_report
 
@@ -101,6 +101,8 @@ def cmd_inspect(args) -> int:
 
 def _inspect_folder(folder: str) -> int:
     """A processed excerpt folder: the recording it holds (files, span, rate, ranges)."""
+    import numpy as np
+
     from motionid.io import is_excerpt_folder, read_recording
 
     if not is_excerpt_folder(folder):
@@ -172,7 +174,7 @@ def _convert_inverse_dynamics(table, args, out, write_table_csv, write_mot) -> i
         path = write_mot(cols, out, name="inverse_dynamics", comment=comment, units=units)
     else:
         path = write_table_csv(cols, out, units=units, comment=comment)
-    peak = float(np.max(res.moments["ankle"]))
+    peak = float(res.moments["ankle"].max())
     print(f"peak ankle plantarflexion moment {peak:.3f} N*m/kg")
     print(f"wrote {path}")
     return 0

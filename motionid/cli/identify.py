@@ -7,6 +7,7 @@ import argparse
 from motionid.cli import types
 from motionid.cli.impedance import add_law_arguments
 from motionid.cli.options import (
+    STANDING_LAWS,
     add_body_arguments,
     add_verbosity,
     assignments,
@@ -188,14 +189,13 @@ def _gait_summary(result: dict) -> None:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``identify`` to the ``motionid`` parser."""
     from motionid.cli.lab_input import add_identify_arguments
-    from motionid.controllers import CONTROLLERS
     from motionid.core.schemes import SCHEMES
 
     i = sub.add_parser("identify", help="identify a controller from a recording")
     i.add_argument("recording", help="recording CSV, excerpt folder (JointsGF*/Sway*), table "
                    "of processed angles, OpenSim .mot/.sto, or a lab file (C3D, D-Flow meta "
                    ".yml or mocap .txt, .trc) converted on the way (see 'lab files' below)")
-    i.add_argument("--controller", choices=[*sorted(CONTROLLERS), "foot-placement", "impedance"],
+    i.add_argument("--controller", choices=[*STANDING_LAWS, "foot-placement", "impedance"],
                    default="pd")
     i.add_argument("--plant", choices=["standing", "gait"], default="standing",
                    help="standing (2-link, platform) or gait (9-DOF walking, belt speed) [standing]")

@@ -8,6 +8,11 @@ import json
 
 from motionid.errors import MotionIdError
 
+#: The standing laws' command-line names, the keys of
+#: :data:`motionid.controllers.CONTROLLERS` (written out so that building the parser, and
+#: ``--help``, need not import the laws and CasADi; a test keeps the two equal).
+STANDING_LAWS = ("fpd", "fpdtd", "lsctd", "nn", "nntd", "pd", "table")
+
 #: Solver settings that have a flag of their own (``--solver-option`` refuses them).
 SOLVER_FLAGS = {"max_iter": "--max-iter", "max_wall_time": "--max-wall-time",
                 "progress_every": "--progress-every", "checkpoint": "--checkpoint",

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from motionid.cli import types
-from motionid.cli.options import add_body_arguments, plant_from_args
+from motionid.cli.options import STANDING_LAWS, add_body_arguments, plant_from_args
 from motionid.cli.outputs import check_output
 from motionid.errors import MotionIdError
 
@@ -55,13 +55,12 @@ def cmd_simulate(args) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``simulate`` to the ``motionid`` parser."""
-    from motionid.controllers import CONTROLLERS
 
     s = sub.add_parser("simulate", help="write a synthetic recording CSV from a known controller",
                        description="Simulate a known controller under random platform pulses. "
                        "Body model: --segments or --mass/--height; default the bundled "
                        "participant 5.")
-    s.add_argument("--controller", choices=sorted(CONTROLLERS), default="pd")
+    s.add_argument("--controller", choices=STANDING_LAWS, default="pd")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="controller parameter (SI units); defaults: the demo's true values")
     add_body_arguments(s)

@@ -7,9 +7,8 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
-
-import numpy as np
 
 from motionid.cli import types
 from motionid.cli.options import (
@@ -80,7 +79,7 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
 
         for f in write_figures(full, args.figures, true=out["true"]):
             print(f"wrote {f}")
-    return 0 if np.isfinite(out["r2"] or np.nan) else 1
+    return 0 if math.isfinite(out["r2"] or math.nan) else 1
 
 
 def _register_standing(vsub: argparse._SubParsersAction) -> None:
