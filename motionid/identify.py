@@ -1,30 +1,56 @@
-"""The one-call entry point: identify a law from a recording, standing or walking."""
+"""The one-call entry point: identify a law from a recording, standing or walking.
+
+The families' modules are imported when a call needs them: a standing identification does not
+load the gait model or the walking engine.
+"""
 
 from __future__ import annotations
 
+import importlib
 import inspect
-from typing import Any
+import sys
+from typing import TYPE_CHECKING, Any
 
-from motionid.controllers.footplacement import FootPlacementController
-from motionid.controllers.impedance import ImpedanceController
-from motionid.core.identification import Identification
 from motionid.errors import MotionIdError
-from motionid.plants.gait import GaitPlant
-from motionid.standing.identify import identify_standing
-from motionid.walking.identify import identify_walking
-from motionid.walking.impedance_identify import identify_impedance
-from motionid.walking_recording import WalkingRecording
+
+if TYPE_CHECKING:
+    from motionid.core.identification import Identification
 
 __all__ = ["family_of", "identify"]
 
-FAMILIES = {"standing": identify_standing, "walking": identify_walking}
-#: Walking laws other than the default foot-placement law, by name.
-WALKING_LAWS = {"impedance": (ImpedanceController, identify_impedance)}
+#: Each family's identification, as (module, function).
+FAMILIES = {"standing": ("motionid.standing.identify", "identify_standing"),
+            "walking": ("motionid.walking.identify", "identify_walking")}
+#: Walking laws other than the default foot-placement law, by name: their class and their
+#: identification, each as (module, name).
+WALKING_LAWS = {"impedance": (("motionid.controllers.impedance", "ImpedanceController"),
+                              ("motionid.walking.impedance_identify", "identify_impedance"))}
+#: The walking classes that decide the family, as (module, name).
+_WALKING_CLASSES = {
+    "controller": (("motionid.controllers.footplacement", "FootPlacementController"),
+                   ("motionid.controllers.impedance", "ImpedanceController")),
+    "plant": (("motionid.plants.gait", "GaitPlant"),),
+    "recording": (("motionid.walking_recording", "WalkingRecording"),),
+}
+
+
+def _load(where: tuple[str, str]) -> Any:
+    return getattr(importlib.import_module(where[0]), where[1])
+
+
+def _is_a(obj: Any, where: tuple[str, str]) -> bool:
+    """``isinstance(obj, module.name)``, False without importing ``module`` where it is not
+    imported yet (then no object of its classes exists)."""
+    module = sys.modules.get(where[0])
+    return module is not None and isinstance(obj, getattr(module, where[1]))
+
+
+def _walking(obj: Any, role: str) -> bool:
+    return any(_is_a(obj, where) for where in _WALKING_CLASSES[role])
 
 
 def _walking_law(controller: Any) -> bool:
-    return (controller in ("foot-placement", *WALKING_LAWS)
-            or isinstance(controller, (FootPlacementController, ImpedanceController)))
+    return controller in ("foot-placement", *WALKING_LAWS) or _walking(controller, "controller")
 
 
 def family_of(recording: Any, controller: Any, plant: Any) -> str:
@@ -36,11 +62,11 @@ def family_of(recording: Any, controller: Any, plant: Any) -> str:
     MotionIdError
         Where the recording, the law and the plant belong to different families.
     """
-    votes = {"recording": "walking" if isinstance(recording, WalkingRecording) else "standing"}
+    votes = {"recording": "walking" if _walking(recording, "recording") else "standing"}
     if controller is not None:
         votes["controller"] = "walking" if _walking_law(controller) else "standing"
     if plant is not None:
-        votes["plant"] = "walking" if isinstance(plant, GaitPlant) else "standing"
+        votes["plant"] = "walking" if _walking(plant, "plant") else "standing"
     if len(set(votes.values())) > 1:
         said = ", ".join(f"the {k} is {v}" for k, v in votes.items())
         name = controller if isinstance(controller, str) else type(controller).__name__
@@ -133,10 +159,11 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         data or settings.
     """
     family = family_of(recording, controller, plant)
-    fn = FAMILIES[family]
+    where = FAMILIES[family]
     for name, (cls, law_fn) in WALKING_LAWS.items():
-        if controller == name or isinstance(controller, cls):
-            fn = law_fn
+        if controller == name or _is_a(controller, cls):
+            where = law_fn
+    fn = _load(where)
     known = [n for n, p in inspect.signature(fn).parameters.items()
              if p.kind is inspect.Parameter.KEYWORD_ONLY and n != "plant"]
     unknown = sorted(set(options) - set(known))
