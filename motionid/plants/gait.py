@@ -37,12 +37,14 @@ For a person walking towards +x on a treadmill at speed ``s`` the belt velocity 
 from __future__ import annotations
 
 from functools import cached_property, lru_cache
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
 import numpy as np
 import sympy as sm
 
+from motionid.core.function_cache import cached_functions
 from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.plants.derive_gait import (
@@ -61,7 +63,16 @@ _CASADI_MODULES = [{"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}, "math"]
 
 @lru_cache(maxsize=1)
 def base_functions() -> dict[str, ca.Function]:
-    """CasADi functions of ``(q, [u,] p)`` for the derived rigid-body terms (once per process).
+    """CasADi functions of ``(q, [u,] p)`` for the derived rigid-body terms (see
+    :func:`_derive_functions`), from the disk cache of derived functions
+    (:mod:`motionid.core.function_cache`) where they are there (once per process)."""
+    here = Path(__file__).parent
+    return cached_functions("gait_plant", _derive_functions,
+                            [here / "gait.py", here / "derive_gait.py"])
+
+
+def _derive_functions() -> dict[str, ca.Function]:
+    """CasADi functions of ``(q, [u,] p)`` for the derived rigid-body terms.
 
     ``p`` holds the values of :data:`~motionid.plants.derive_gait.PARAMETER_SYMBOLS`. Outputs:
     ``mass`` (9x9), ``forcing`` (9), ``contact`` positions (2x4, rows x and y) and Jacobians

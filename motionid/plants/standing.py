@@ -1,23 +1,62 @@
 """Two-link planar standing-balance model on a translating platform (source Appendix A).
 
-The equations of motion are derived once per process by Kane's method in
-:mod:`motionid.plants.derive_standing` and turned into CasADi functions here.
+The equations of motion are derived by Kane's method in :mod:`motionid.plants.derive_standing`
+and turned here into CasADi functions of the state and the segment parameters, kept in the disk
+cache of derived functions (:mod:`motionid.core.function_cache`): a process that finds them
+there imports no sympy.
 """
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, lru_cache
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
 import numpy as np
-import sympy as sm
 
+from motionid.core.function_cache import cached_functions
 from motionid.plants.anthropometry import SegmentParameters
 from motionid.plants.base import Plant
-from motionid.plants.derive_standing import derive
 
 GRAVITY = 9.81
+
+
+def _derive_functions() -> dict[str, ca.Function]:
+    """``mass(q, p)``, ``bias(q, v, a, p)`` and ``energy(q, v, p)`` from the symbolic
+    derivation, ``p`` the segment parameters and gravity in
+    :data:`~motionid.plants.derive_standing.PARAMETER_SYMBOLS` order."""
+    import sympy as sm
+
+    from motionid.plants.derive_standing import derive
+
+    d = derive()
+    q, u, a = ca.SX.sym("q", 2), ca.SX.sym("v", 2), ca.SX.sym("a")
+    p = ca.SX.sym("p", len(d["params"]))
+    args = [*d["q"], *d["u"], d["a"], *d["params"]]
+    vals = [q[0], q[1], u[0], u[1], a, *(p[i] for i in range(p.numel()))]
+    mods = [{"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}, "math"]
+
+    def to_casadi(expr: sm.Expr) -> ca.SX:
+        return sm.lambdify(args, expr, modules=mods)(*vals) + ca.SX(0)
+
+    m = d["mass_matrix"]
+    mass = ca.vertcat(ca.horzcat(to_casadi(m[0, 0]), to_casadi(m[0, 1])),
+                      ca.horzcat(to_casadi(m[1, 0]), to_casadi(m[1, 1])))
+    bias = ca.vertcat(to_casadi(d["bias"][0]), to_casadi(d["bias"][1]))
+    energy = to_casadi(d["kinetic"] + d["potential"])
+    return {"mass": ca.Function("mass", [q, p], [mass]),
+            "bias": ca.Function("bias", [q, u, a, p], [bias]),
+            "energy": ca.Function("energy", [q, u, p], [energy])}
+
+
+@lru_cache(maxsize=1)
+def base_functions() -> dict[str, ca.Function]:
+    """The standing plant's CasADi functions of the state and the parameters (see
+    :func:`_derive_functions`), from the disk cache where they are there (once per process)."""
+    here = Path(__file__).parent
+    return cached_functions("standing_plant", _derive_functions,
+                            [here / "standing.py", here / "derive_standing.py"])
 
 
 class StandingPlant(Plant):
@@ -59,33 +98,21 @@ class StandingPlant(Plant):
     # ---- symbolic pieces -------------------------------------------------------------------
     @cached_property
     def _functions(self) -> dict[str, ca.Function]:
-        d = derive()
-        values = dict(zip(d["params"], [*self.segments.as_array(), self.gravity], strict=True))
-        q = ca.SX.sym("q", 2)
-        u = ca.SX.sym("v", 2)
-        a = ca.SX.sym("a")
-        subs = {d["q"][0]: q[0], d["q"][1]: q[1], d["u"][0]: u[0], d["u"][1]: u[1], d["a"]: a}
-        mods = [{"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}, "math"]
-        args = [*d["q"], *d["u"], d["a"]]
-
-        def to_casadi(expr: sm.Expr) -> ca.SX:
-            f = sm.lambdify(args, expr.subs(values), modules=mods)
-            return f(*(subs[s] for s in args)) + ca.SX(0)
-
-        mass = ca.vertcat(
-            ca.horzcat(to_casadi(d["mass_matrix"][0, 0]), to_casadi(d["mass_matrix"][0, 1])),
-            ca.horzcat(to_casadi(d["mass_matrix"][1, 0]), to_casadi(d["mass_matrix"][1, 1])),
-        )
-        bias = ca.vertcat(to_casadi(d["bias"][0]), to_casadi(d["bias"][1]))
-        energy = to_casadi(d["kinetic"] + d["potential"])
-        return {
-            "mass": ca.Function("mass", [q], [mass]),
-            "bias": ca.Function("bias", [q, u, a], [bias]),
-            "energy": ca.Function("energy", [q, u], [energy]),
+        base = base_functions()
+        p = ca.DM([*self.segments.as_array(), self.gravity])
+        q, u, a = ca.SX.sym("q", 2), ca.SX.sym("v", 2), ca.SX.sym("a")
+        return {  # the numbers folded into the expressions
+            "mass": ca.Function("mass", [q], [base["mass"](q, p)]),
+            "bias": ca.Function("bias", [q, u, a], [base["bias"](q, u, a, p)]),
+            "energy": ca.Function("energy", [q, u], [base["energy"](q, u, p)]),
         }
 
     @cached_property
     def _numpy_terms(self):
+        import sympy as sm
+
+        from motionid.plants.derive_standing import derive
+
         d = derive()
         values = dict(zip(d["params"], [*self.segments.as_array(), self.gravity], strict=True))
         m, b = d["mass_matrix"].subs(values), d["bias"].subs(values)
