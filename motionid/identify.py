@@ -115,7 +115,9 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     workers : int, optional
         Starts solved at a time (default: one per core), each in its own forked process
         where this process may fork (killed when it overruns the wall-time limit, see
-        :func:`~motionid.core.multistart.hard_timeout`), else in this process.
+        :func:`~motionid.core.multistart.hard_timeout`), else in this process. A run of one
+        PD or FPD start (one episode) solves it in this process unless the monitors'
+        ``own_process`` is True (:class:`~motionid.core.monitors.Monitors`).
     bounds : dict, optional
         ``{parameter: (lower, upper)}`` overriding the law's default bounds (SI units).
     solver_options : SolverOptions or dict, optional

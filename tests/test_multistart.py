@@ -51,6 +51,46 @@ def test_a_failing_start_is_recorded_and_the_others_finish(small, behaviour, sta
     assert best is not None and n == 2
 
 
+def _solving_pid(tp, tmp_path):
+    """Patch ``tp.solve`` to write the id of the process that runs it; returns the undo."""
+    real = tp.solve
+
+    def solve(p0, seed=0, states=None):
+        (tmp_path / "pid").write_text(str(os.getpid()))
+        return real(p0, seed=seed, states=states)
+
+    tp.solve = solve
+    return lambda: setattr(tp, "solve", real)
+
+
+@pytest.mark.parametrize("own, forked", [(None, False), (True, True), (False, False)])
+def test_one_pd_start_runs_in_this_process_unless_asked(small, tmp_path, own, forked):
+    """PD's hints keep a single start here (the fork costs about 0.1 s and buys a watchdog
+    its starts never needed); ``own_process=True`` asks for the fork."""
+    pb, tp = small
+    undo = _solving_pid(tp, tmp_path)
+    try:
+        sol = run_starts(pb, [(0, start_parameters(pb, 0, 0))], workers=1, transcribed=tp,
+                         monitors=Monitors(own_process=own))[0]
+    finally:
+        undo()
+    assert sol.success
+    assert (int((tmp_path / "pid").read_text()) != os.getpid()) is forked
+
+
+def test_several_starts_and_other_laws_still_fork():
+    from types import SimpleNamespace
+
+    from motionid.core.multistart import own_process
+
+    pd, lsctd = (SimpleNamespace(controller=SimpleNamespace(name=n), episodes=1)
+                 for n in ("pd", "lsctd"))
+    assert not own_process(pd, 1, Monitors())
+    assert own_process(pd, 2, Monitors())
+    assert own_process(lsctd, 1, Monitors())
+    assert own_process(SimpleNamespace(controller=pd.controller, episodes=3), 1, Monitors())
+
+
 def test_same_seed_same_starts_whatever_the_worker_count(small):
     pb, tp = small
     guesses = [(i, start_parameters(pb, 3, i)) for i in range(2)]
@@ -137,7 +177,7 @@ def test_a_stalled_start_is_resumed_from_its_last_iterate_with_mumps_scaled(smal
     assert plain.success and plain.iterations > 6
     undo = stall_at(tmp_path, 5, 30.0)  # in the callback of iteration 5: 4 are recorded
     try:
-        opts = Monitors(stall_seconds=1.0, stall_factor=5.0)
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, own_process=True)
         t = time.monotonic()
         sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
         took = time.monotonic() - t
@@ -192,7 +232,7 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     plain = run_starts(pb, [(0, p0)], workers=1, transcribed=tp)[0]
     undo = stall_at(tmp_path, 4, 30.0, times=2)
     try:
-        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=2)
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=2, own_process=True)
         sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
     finally:
         undo()
@@ -206,7 +246,7 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     (tmp_path / "none").mkdir()
     undo = stall_at(tmp_path / "none", 4, 30.0)
     try:
-        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=0)
+        opts = Monitors(stall_seconds=1.0, stall_factor=5.0, stall_resumes=0, own_process=True)
         sol = run_starts(pb, [(0, p0)], monitors=opts, workers=1, transcribed=tp)[0]
     finally:
         undo()
@@ -219,7 +259,8 @@ def test_stall_resumes_sets_how_often_a_start_is_resumed_alternating_the_scaling
     ("stall_factor", 0.5, "stall_factor must be a number >= 1, got 0.5"),
     ("stall_resumes", -1, "stall_resumes must be an integer >= 0, got -1"),
     ("stall_resumes", 1.5, "stall_resumes must be an integer >= 0, got 1.5"),
-    ("stall_resumes", True, "stall_resumes must be an integer >= 0, got True")])
+    ("stall_resumes", True, "stall_resumes must be an integer >= 0, got True"),
+    ("own_process", "yes", "own_process must be true, false or None, got 'yes'")])
 def test_a_stall_setting_that_cannot_work_is_refused_by_name(name, value, message):
     from motionid.errors import MotionIdError
 

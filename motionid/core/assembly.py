@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy import sparse
 
 
 @dataclass(frozen=True)
@@ -35,19 +34,13 @@ class Scatter:
         sp = ca.Sparsity.triplet(nrow, ncol, (unique % nrow).tolist(), (unique // nrow).tolist())
         t = rows.size
         w = np.ones(t) if factors is None else np.asarray(factors, dtype=float)
-        a = sparse.csc_matrix((w, (inverse.ravel(), np.arange(t))), shape=(unique.size, t))
-        return cls(sp, _dm_from_scipy(a))
+        # one entry per column (triplet j goes to nonzero inverse[j]): its CSC layout directly
+        scatter = ca.Sparsity(unique.size, t, list(range(t + 1)), inverse.ravel().tolist())
+        return cls(sp, ca.DM(scatter, w.tolist()))
 
     def assemble(self, values: ca.MX) -> ca.MX:
         """Sparse matrix whose nonzeros are the scattered (summed) ``values``."""
         return ca.MX(self.sparsity, ca.mtimes(self.matrix, values))
-
-
-def _dm_from_scipy(a: sparse.csc_matrix) -> ca.DM:
-    a = a.tocsc()
-    a.sort_indices()
-    sp = ca.Sparsity(a.shape[0], a.shape[1], a.indptr.tolist(), a.indices.tolist())
-    return ca.DM(sp, a.data.tolist())
 
 
 def upper_triplets(local_rows: np.ndarray, local_cols: np.ndarray, rows: np.ndarray,

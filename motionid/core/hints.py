@@ -41,6 +41,11 @@ class SolverHints:
     pretrained_band : float or None
         With pre-trained starts, the bounds become ``+-pretrained_band`` times the parameter
         scale around the pre-trained parameters (None: the law's bounds).
+    single_start_in_process : bool
+        A run of one start of a one-episode problem solves it in the calling process, not in
+        a forked one (:attr:`~motionid.core.monitors.Monitors.own_process`): for laws whose
+        starts take seconds and were not seen to stall there, where the fork's hard limit and
+        stall watchdog buy nothing and the fork costs about 0.1 s.
     """
 
     indefinite_hessian: bool = False
@@ -49,6 +54,7 @@ class SolverHints:
     random_starts_converge: bool = True
     pretrained_spread: float | None = None
     pretrained_band: float | None = None
+    single_start_in_process: bool = False
 
 
 DEFAULT = SolverHints()
@@ -63,7 +69,14 @@ _NETWORK = SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8,
                        random_starts_converge=False, pretrained_spread=1.0,
                        pretrained_band=5.0)
 
+#: PD and FPD: a start on 100 s takes seconds (FPD's slow random starts a minute or two) and
+#: none with one episode stalled in the measurements (BENCHMARKS.md, "MUMPS stalls",
+#: "Start-up and memory").
+_FAST = SolverHints(single_start_in_process=True)
+
 HINTS: dict[str, SolverHints] = {
+    "pd": _FAST,
+    "fpd": _FAST,
     "nn": _NETWORK,
     "nntd": _NETWORK,
     # delayed gains times delayed states are bilinear over four times and 34 parameters:

@@ -48,6 +48,14 @@ class Monitors:
         last iterate with the other of MUMPS's scalings 8 and 77; the next stall ends it with
         status ``Stalled`` (and its iterate in the checkpoint, where one is set). 0 records
         the first stall.
+    own_process : bool, optional
+        Solve each start in a forked process of its own, where this process may fork: killed
+        when it overruns its wall-time limit, watched for stalls. ``None`` (default): so with
+        more than one start, and for one start unless the law's solver hints say its single
+        start runs in this process
+        (:attr:`~motionid.core.hints.SolverHints.single_start_in_process`: PD and FPD with one
+        episode); ``False``: in this process whenever the starts run one at a time (no hard
+        limit, no watchdog).
     """
 
     progress_every: float | None = None
@@ -56,6 +64,7 @@ class Monitors:
     stall_seconds: float | None = 120.0
     stall_factor: float = 20.0
     stall_resumes: int = 1
+    own_process: bool | None = None
 
     def __post_init__(self) -> None:
         if self.progress_every is not None and not is_positive_number(self.progress_every):
@@ -80,6 +89,9 @@ class Monitors:
                 and self.stall_resumes >= 0):
             raise MotionIdError(f"solver option stall_resumes must be an integer >= 0, "
                                 f"got {self.stall_resumes!r}")
+        if self.own_process not in (None, True, False):
+            raise MotionIdError(f"solver option own_process must be true, false or None, "
+                                f"got {self.own_process!r}")
 
     def is_stalled(self, iterations: int, seconds: float, since_last: float) -> bool:
         """Whether a start that has made ``iterations`` iterations in ``seconds`` [s] and has

@@ -14,8 +14,6 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, replace
 from multiprocessing import connection as mp_connection
 from typing import Any
@@ -26,6 +24,7 @@ from motionid.core.blas_threads import limit_blas_threads
 from motionid.core.checkpoint import check_checkpoint_target
 from motionid.core.families import transcribe_any
 from motionid.core.heartbeat import Heartbeat
+from motionid.core.hints import hints_for
 from motionid.core.monitors import Monitors
 from motionid.core.solution import Solution
 from motionid.core.solver import SolverOptions, stall_scaling
@@ -332,7 +331,8 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
             progress(done, total, sol)
 
     timeout = timeout or hard_timeout(options.max_wall_time)
-    if (workers <= 1 or total <= 1) and not can_fork():
+    fork = can_fork() and own_process(problem, total, monitors)
+    if (workers <= 1 or total <= 1) and not fork:
         tp = (transcribed or transcribe_any(problem, options)).prepare(timeout, monitors)
         tp.monitored(monitors)
         for i, (seed, p0) in enumerate(guesses):
@@ -344,7 +344,7 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
             finish(i, sol)
         return results  # type: ignore[return-value]
 
-    if can_fork():
+    if fork:
         # fork: the children inherit the NLP built here (no import guard needed in the user's
         # script, no rebuild), and each start can be killed on its own. Also with one worker:
         # IPOPT checks its wall-time limit only between iterations, and a start stuck in one
@@ -354,6 +354,9 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
         _run_forked(tp.monitored(monitors), guesses, min(workers, total), timeout, finish,
                     monitors)
         return results  # type: ignore[return-value]
+
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
@@ -375,6 +378,17 @@ def run_starts(problem: Any, guesses: Iterable[tuple[int, np.ndarray]],
     return results  # type: ignore[return-value]
 
 
+def own_process(problem: Any, starts: int, monitors: Monitors) -> bool:
+    """Whether each of ``starts`` starts of ``problem`` is solved in a forked process of its
+    own (:attr:`Monitors.own_process`; by default with more than one start, and for one start
+    unless the law's hints keep it in this process and the problem has one episode: a PD start
+    with 4 episodes once sat 30 min in one factorization)."""
+    if monitors.own_process is not None:
+        return monitors.own_process
+    return (starts > 1 or getattr(problem, "episodes", 1) != 1
+            or not hints_for(problem.controller).single_start_in_process)
+
+
 def can_fork() -> bool:
     """True where this process may fork children (POSIX and not a daemonic worker)."""
     return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
@@ -385,9 +399,13 @@ def solve_start(tp: TranscribedNLP, p0: np.ndarray, seed: int, timeout: float,
                 ) -> Solution:
     """Solve one start of a built NLP; failure is returned as data.
 
-    Runs in a forked child killed after ``timeout`` [s] where this process may fork, else here,
-    watched by ``monitors`` (progress lines, checkpoint, stall watchdog); ``options`` are those
-    ``tp`` was built with (used where this process may not fork and a worker rebuilds it).
+    Runs in a forked child killed after ``timeout`` [s] where this process may fork (whatever
+    the law, unless ``monitors.own_process`` is False), else here, watched by ``monitors``
+    (progress lines, checkpoint, stall watchdog); ``options`` are those ``tp`` was built with
+    (used where this process may not fork and a worker rebuilds it).
     """
+    monitors = monitors or Monitors()
+    if monitors.own_process is None:
+        monitors = replace(monitors, own_process=True)
     return run_starts(tp.problem, [(seed, p0)], options, workers=1, transcribed=tp,
                       monitors=monitors, timeout=timeout)[0]

@@ -5,6 +5,8 @@ Layout: a header row with ``time`` [s], ``ankle_angle`` and ``hip_angle`` [rad],
 ``platform_velocity`` [m/s], ``ankle_rate`` and ``hip_rate`` [rad/s]. Lines starting with ``#``
 are comments. Columns named with a ``_deg`` suffix (``ankle_angle_deg``) are accepted and
 converted to radians.
+
+pandas (about half a second to import) is imported by the functions that read and write.
 """
 
 from __future__ import annotations
@@ -12,13 +14,16 @@ from __future__ import annotations
 import io
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from motionid.errors import MotionIdError
 from motionid.io.text_table import is_number
 from motionid.recording import Recording
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 REQUIRED = ("time", "ankle_angle", "hip_angle", "platform_acceleration")
 OPTIONAL = ("platform_velocity", "ankle_rate", "hip_rate")
@@ -26,6 +31,8 @@ OPTIONAL = ("platform_velocity", "ankle_rate", "hip_rate")
 
 def read_csv(path: str | Path) -> Recording:
     """Read a recording CSV (layout in the module docstring)."""
+    import pandas as pd
+
     from motionid.io.text_decode import read_text_file
 
     path = Path(path)
@@ -100,6 +107,8 @@ def _header(path: Path, text: str) -> list[str]:
 
 def _numeric(path: Path, df: pd.DataFrame, column: str) -> pd.Series:
     """Column as floats; the first non-numeric or missing cell is an error naming row and value."""
+    import pandas as pd
+
     raw = df[column]
     if raw.dtype == bool:
         raise MotionIdError(f"{path}, column {column!r}: holds true/false values, not numbers")
@@ -120,6 +129,8 @@ def _numeric(path: Path, df: pd.DataFrame, column: str) -> pd.Series:
 
 def write_csv(recording: Recording, path: str | Path, comment: str | None = None) -> Path:
     """Write a recording in the CSV layout that :func:`read_csv` reads."""
+    import pandas as pd
+
     path = Path(path)
     cols = {"time": recording.time}
     for j in ("ankle", "hip"):

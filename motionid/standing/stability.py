@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import expm
 
 from motionid.controllers.base import Controller
 from motionid.controllers.delay import DelayLine, lags_needed
@@ -104,6 +103,8 @@ def eigenvalues_at(plant: Plant, controller: Controller, parameters, states: np.
     aug = np.zeros((B, 2 * nx, 2 * nx))
     aug[:, :nx, :nx] = B0 * step
     aug[:, :nx, nx:] = np.eye(nx) * step
+    from scipy.linalg import expm  # only laws with delays need scipy.linalg (0.2-0.5 s to import)
+
     E = expm(aug)
     phi, gamma = E[:, :nx, :nx], E[:, :nx, nx:]
     n = nx * (L + 1)
