@@ -116,7 +116,7 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         Starts solved at a time (default: one per core), each in its own forked process
         where this process may fork (killed when it overruns the wall-time limit, see
         :func:`~motionid.core.multistart.hard_timeout`), else in this process. A run of one
-        PD or FPD start (one episode) solves it in this process unless the monitors'
+        PD start (one episode) solves it in this process unless the monitors'
         ``own_process`` is True (:class:`~motionid.core.monitors.Monitors`).
     bounds : dict, optional
         ``{parameter: (lower, upper)}`` overriding the law's default bounds (SI units).

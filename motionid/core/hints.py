@@ -69,14 +69,11 @@ _NETWORK = SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8,
                        random_starts_converge=False, pretrained_spread=1.0,
                        pretrained_band=5.0)
 
-#: PD and FPD: a start on 100 s takes seconds (FPD's slow random starts a minute or two) and
-#: none with one episode stalled in the measurements (BENCHMARKS.md, "MUMPS stalls",
-#: "Start-up and memory").
-_FAST = SolverHints(single_start_in_process=True)
-
 HINTS: dict[str, SolverHints] = {
-    "pd": _FAST,
-    "fpd": _FAST,
+    # a PD start with one episode on 100 s takes seconds and none stalled in the measurements
+    # (the demo's 20, BENCHMARKS.md "Start-up and memory"); FPD's random starts on 100 s do
+    # stall (3 of the demo's 10 sat minutes in one factorization)
+    "pd": SolverHints(single_start_in_process=True),
     "nn": _NETWORK,
     "nntd": _NETWORK,
     # delayed gains times delayed states are bilinear over four times and 34 parameters:

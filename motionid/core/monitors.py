@@ -53,7 +53,7 @@ class Monitors:
         when it overruns its wall-time limit, watched for stalls. ``None`` (default): so with
         more than one start, and for one start unless the law's solver hints say its single
         start runs in this process
-        (:attr:`~motionid.core.hints.SolverHints.single_start_in_process`: PD and FPD with one
+        (:attr:`~motionid.core.hints.SolverHints.single_start_in_process`: PD with one
         episode); ``False``: in this process whenever the starts run one at a time (no hard
         limit, no watchdog).
     """
