@@ -32,12 +32,13 @@ def test_mumps_is_unscaled_for_one_episode_and_scaled_with_small_pivots_for_seve
 
 
 def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypatch):
-    from motionid.controllers import LSCTD, PD
+    from motionid.controllers import FPD, LSCTD, PD
     from motionid.core.hints import hints_for
 
     assert hints_for(PD()).mumps_scaling == 0 and hints_for(PD()).random_start_mumps_scaling is None
     lsctd = hints_for(LSCTD())
     assert lsctd.mumps_scaling == 0 and lsctd.random_start_mumps_scaling == 8
+    assert hints_for(FPD()).random_start_mumps_scaling == 8 and hints_for(FPD()).mumps_scaling == 0
     assert SolverOptions().ipopt(1, 8)["mumps_scaling"] == 8
     assert SolverOptions().ipopt(3, 8)["mumps_scaling"] == MULTI_EPISODE["mumps_scaling"]
     assert SolverOptions(mumps_scaling=0).ipopt(1, 8)["mumps_scaling"] == 0

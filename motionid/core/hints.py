@@ -71,9 +71,13 @@ _NETWORK = SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8,
 
 HINTS: dict[str, SolverHints] = {
     # a PD start with one episode on 100 s takes seconds and none stalled in the measurements
-    # (the demo's 20, BENCHMARKS.md "Start-up and memory"); FPD's random starts on 100 s do
-    # stall (3 of the demo's 10 sat minutes in one factorization)
+    # (the demo's 20, BENCHMARKS.md "Start-up and memory")
     "pd": SolverHints(single_start_in_process=True),
+    # FPD's random starts on 100 s, unscaled: 2 of the demo's 10 sat minutes in one
+    # factorization at 0.9 GB each (delayed pivots); scaled (8), those 2 and the 3 next
+    # largest in memory converged (4 at the optimum, 1 at a local one) in at most 180 MB each
+    # (BENCHMARKS.md, "Start-up and memory"). The nested start (the PD optimum) stays unscaled.
+    "fpd": SolverHints(random_start_mumps_scaling=8),
     "nn": _NETWORK,
     "nntd": _NETWORK,
     # delayed gains times delayed states are bilinear over four times and 34 parameters:
