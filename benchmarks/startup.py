@@ -60,10 +60,12 @@ print(json.dumps({"import": t1 - t0, "build": sum(build), "solve": solve, "code"
 
 def _run(cmd: list[str], env: dict | None = None) -> tuple[float, int, str]:
     """Wall time [s], peak RSS [MB] (of the process or of any of its children) and stdout of
-    ``cmd``."""
+    ``cmd``, run in the folder ``env["PYTHONPATH"]`` (``python -m`` and ``-c`` put the working
+    folder first on the path)."""
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         t = time.perf_counter()
-        proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env)
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env,
+                                cwd=(env or {}).get("PYTHONPATH"))
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t
         proc.returncode = os.waitstatus_to_exitcode(status)
@@ -138,7 +140,8 @@ def demo_memory(root: Path) -> None:
         env = _env(root, Path(tmp) / "cache")
         t = time.perf_counter()
         proc = subprocess.Popen([sys.executable, "-m", "motionid", "demo", "--output", tmp],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                                cwd=root)
         parent = psutil.Process(proc.pid)
         one = tree = 0
         while proc.poll() is None:
@@ -150,7 +153,7 @@ def demo_memory(root: Path) -> None:
             one, tree = max(one, *rss), max(tree, sum(rss))
             time.sleep(0.2)
         wall = time.perf_counter() - t
-    print(f"\nmotionid demo (1 run): {wall:.0f} s, exit {proc.returncode}; peak RSS of one "
+    print(f"\nmotionid demo of {root} (1 run): {wall:.0f} s, exit {proc.returncode}; peak RSS of one "
           f"process {one >> 20} MB, of the parent and its workers together {tree >> 20} MB")
 
 
