@@ -136,12 +136,11 @@ def demo_memory(root: Path) -> None:
     """Run ``motionid demo`` of ``root`` once and print its wall time and peak memory."""
     import psutil
 
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, tempfile.TemporaryFile("w+") as table:
         env = _env(root, Path(tmp) / "cache")
         t = time.perf_counter()
         proc = subprocess.Popen([sys.executable, "-m", "motionid", "demo", "--output", tmp],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
-                                cwd=root)
+                                stdout=table, stderr=subprocess.DEVNULL, env=env, cwd=root)
         parent = psutil.Process(proc.pid)
         one = tree = 0
         while proc.poll() is None:
@@ -153,6 +152,8 @@ def demo_memory(root: Path) -> None:
             one, tree = max(one, *rss), max(tree, sum(rss))
             time.sleep(0.2)
         wall = time.perf_counter() - t
+        table.seek(0)
+        print(table.read().rstrip())  # the demo's summary: its results, to compare
     print(f"\nmotionid demo of {root} (1 run): {wall:.0f} s, exit {proc.returncode}; peak RSS of one "
           f"process {one >> 20} MB, of the parent and its workers together {tree >> 20} MB")
 
