@@ -3,8 +3,8 @@
 Deriving the standing plant's equations by Kane's method in sympy takes about a second and
 importing sympy another half; the result is a handful of CasADi functions that depend on
 nothing but the code. :func:`cached_functions` keeps them, serialized, in one file per set
-under :func:`cache_dir`, keyed by a hash of the source files that derive them and of the
-versions of motionid, CasADi and sympy; a new version of any of those reads as a miss.
+under :func:`cache_dir`, keyed by a hash of the source files that derive them and of CasADi's
+version (whose serialization the file holds); a change to either reads as a miss.
 
 A file is trusted only when its SHA-256 checksum matches (CasADi's deserializer may crash on a
 damaged string): a damaged or unreadable file is rebuilt and rewritten. Files are written to
@@ -21,7 +21,6 @@ import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable
-from importlib import metadata
 from pathlib import Path
 
 import casadi as ca
@@ -43,18 +42,9 @@ def cache_dir() -> Path | None:
     return Path(base) / "motionid"
 
 
-def _version(package: str) -> str:
-    try:
-        return metadata.version(package)
-    except metadata.PackageNotFoundError:
-        return "none"
-
-
 def cache_key(sources: Iterable[str | Path]) -> str:
-    """Hash of the source files' text and of the versions of motionid, CasADi and sympy."""
-    h = hashlib.sha256()
-    for package in ("motionid", "casadi", "sympy"):
-        h.update(f"{package}={_version(package)};".encode())
+    """Hash of the source files' text and of CasADi's version."""
+    h = hashlib.sha256(f"casadi={ca.__version__};".encode())
     for path in sources:
         h.update(Path(path).read_bytes())
     return h.hexdigest()[:20]
