@@ -6,8 +6,9 @@ Prints, as medians of ``--repeats`` runs, each in a fresh interpreter:
 * one PD start on the bundled recording, 160-260 s (``motionid identify ... --controller pd
   --starts 1 --workers 1``): the whole process's wall time and peak RSS, and the same command
   run by a driver that splits it into import (the modules the command needs), build (the
-  NLP's transcription), solve (IPOPT) and other (interpreter start-up, reading and filtering,
-  the stability check, writing the result); once with an empty cache of derived functions
+  NLP's transcription), solve (IPOPT), uncertainty (the parameters' standard errors, where
+  the checkout computes them) and other (interpreter start-up, reading and filtering, the
+  stability check, writing the result); once with an empty cache of derived functions
   (the equations of motion derived by sympy) and ``--repeats`` times with it warm;
 * with ``--demo``: ``motionid demo`` once, its wall time, the largest RSS of one of its
   processes and the largest sum over the parent and its workers (sampled every 0.2 s).
@@ -42,19 +43,24 @@ t0 = time.perf_counter()
 import motionid.cli, motionid.cli.lab_input, motionid.identify, motionid.standing.identify
 import motionid.standing.nlp, motionid.io.recording_file, motionid.standing.stability
 t1 = time.perf_counter()
-import motionid.core.multistart as ms
-build = []
-def timed(*a, _real=ms.transcribe_any, **k):
-    s = time.perf_counter()
-    out = _real(*a, **k)
-    build.append(time.perf_counter() - s)
-    return out
-ms.transcribe_any = timed
+import motionid.core.identification as ci
+import motionid.standing.nlp as nlp
+spent = {"build": 0.0, "uncertainty": 0.0}
+def timed(key, real):
+    def run(*a, **k):
+        s = time.perf_counter()
+        out = real(*a, **k)
+        spent[key] += time.perf_counter() - s
+        return out
+    return run
+nlp.transcribe = timed("build", nlp.transcribe)
+if hasattr(ci.Identification, "with_uncertainty"):  # the parameters' standard errors
+    ci.Identification.with_uncertainty = timed("uncertainty", ci.Identification.with_uncertainty)
 from motionid.cli import main
 code = main(sys.argv[1:])
 out = sys.argv[sys.argv.index("--output") + 1]
 solve = json.load(open(out))["starts"][0]["seconds"]
-print(json.dumps({"import": t1 - t0, "build": sum(build), "solve": solve, "code": code}))
+print(json.dumps({"import": t1 - t0, **spent, "solve": solve, "code": code}))
 """
 
 
@@ -80,7 +86,7 @@ def _identify_split(output: Path, env: dict) -> dict:
     wall, _, out = _run([sys.executable, "-c", DRIVER, *IDENTIFY, "--output", str(output)], env)
     d = json.loads(out.strip().splitlines()[-1])
     d["wall"] = wall
-    d["other"] = wall - d["import"] - d["build"] - d["solve"]
+    d["other"] = wall - d["import"] - d["build"] - d["solve"] - d["uncertainty"]
     return d
 
 
@@ -116,7 +122,7 @@ def measure(roots: list[Path], repeats: int) -> None:
                 row["whole"].append(_run([sys.executable, "-m", "motionid", *IDENTIFY,
                                           "--output", str(out)], env)[:2])
                 row["iterations"] = json.loads(out.read_text())["starts"][0]["iterations"]
-    keys = ("import", "build", "solve", "other", "wall")
+    keys = ("import", "build", "solve", "uncertainty", "other", "wall")
     for r in roots:
         row = rows[r]
         print(f"\n{r}: medians of {repeats}")
@@ -127,9 +133,9 @@ def measure(roots: list[Path], repeats: int) -> None:
         print(f"  one PD start ({row['iterations']} iterations), whole process: "
               f"{statistics.median(w for w, _ in whole):.2f} s, peak RSS "
               f"{max(m for _, m in whole)} MB")
-        print(f"  {'split [s]':<24}" + "".join(f"{k:>8}" for k in keys))
-        print(f"  {'empty cache (1 run)':<24}" + "".join(f"{row['first'][k]:>8.2f}" for k in keys))
-        print(f"  {'warm cache':<24}" + "".join(f"{_median(row['warm'], k):>8.2f}" for k in keys))
+        print(f"  {'split [s]':<24}" + "".join(f"{k:>12}" for k in keys))
+        print(f"  {'empty cache (1 run)':<24}" + "".join(f"{row['first'][k]:>12.2f}" for k in keys))
+        print(f"  {'warm cache':<24}" + "".join(f"{_median(row['warm'], k):>12.2f}" for k in keys))
 
 
 def demo_memory(root: Path) -> None:
