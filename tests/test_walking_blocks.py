@@ -96,3 +96,33 @@ def test_lagrangian_hessian_is_casadi_ad_and_matches_finite_differences(nlp):
         0.7 * fns["gradient"](zs) + ca.mtimes(fns["jacobian"](zs).T, ca.DM(lam))])
     fd = fd_columns(lagrangian_gradient, z, cols)
     np.testing.assert_allclose(hess[:, cols], fd, rtol=1e-4, atol=1e-5 * scale)
+
+
+def test_a_walking_result_has_standard_errors_and_names_the_weakly_determined_gains(nlp):
+    """The family's hook into the engine's Laplace approximation: every gain named, finite
+    and positive where the fit leaves residuals, and each gain whose standard error exceeds a
+    quarter of its value listed as weakly determined (issue 32)."""
+    from types import SimpleNamespace
+
+    from motionid.core.uncertainty import WEAK, format_uncertainty
+
+    tw = nlp[0]
+    pb = tw.problem
+    nodes = tw.data_nodes()
+    rng = np.random.default_rng(1)
+    states = nodes[:, :NX].copy()
+    states[:, 2:9] += 0.01 * rng.standard_normal((pb.n_nodes, 7))
+    p = 0.5 * (pb.lower + pb.upper)
+    sol = SimpleNamespace(states=states[None],
+                          extras={"open_loop_torques": nodes[:, NX:NX + 6],
+                                  "references": tw.tied_references(states)},
+                          parameters=dict(zip(pb.controller.parameter_names, p, strict=True)))
+    u = tw.uncertainty(sol)
+    rec = u.record()
+    assert list(rec["standard_errors"]) == list(pb.controller.parameter_names)
+    free = {n: v for n, v in rec["standard_errors"].items() if v is not None}
+    assert free and all(np.isfinite(v) and v > 0 for v in free.values())
+    weak = {n for n, v in free.items() if v > WEAK * abs(p[pb.controller.parameter_names.index(n)])}
+    assert set(rec["uncertainty"]["weakly_determined"]) == weak
+    if weak:
+        assert any(line.startswith("weakly determined") for line in format_uncertainty(rec))

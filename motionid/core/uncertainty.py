@@ -65,6 +65,8 @@ DOMINANT = 0.3
 SHOWN = 5
 #: Residuals whose lag-1 autocorrelation exceeds this are warned about in the summary.
 CORRELATED = 0.5
+#: A parameter whose standard error exceeds this fraction of its value is weakly determined.
+WEAK = 0.25
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,16 @@ class Uncertainty:
     residual_autocorrelation: float = float("nan")
     negative_curvature: int = 0
     seconds: float = 0.0
+    values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+    @property
+    def weakly_determined(self) -> list[str]:
+        """Parameters whose standard error exceeds :data:`WEAK` of their value (held ones
+        have none and are not listed)."""
+        if self.values.size != len(self.names):
+            return []
+        return [n for n, se, v in zip(self.names, self.standard_errors, self.values, strict=True)
+                if np.isfinite(se) and se > WEAK * abs(v)]
 
     def record(self) -> dict[str, Any]:
         """The result file's entries: ``standard_errors`` ``{name: value or None}``,
@@ -142,6 +154,7 @@ class Uncertainty:
                 "degrees_of_freedom": self.degrees_of_freedom,
                 "n_residuals": self.n_residuals, "fitted_unknowns": self.fitted,
                 "held_at_bounds": list(self.held), "flat_directions": self.flat_directions,
+                "weakly_determined": self.weakly_determined, "weak_threshold": WEAK,
                 "residual_autocorrelation": _num(self.residual_autocorrelation),
                 "negative_curvature": self.negative_curvature,
                 "stationarity": _num(self.stationarity), "seconds": round(self.seconds, 3),
@@ -369,9 +382,10 @@ def parameter_uncertainty(functions: dict[str, ca.Function], z: np.ndarray,
     np.fill_diagonal(corr, np.where(np.isfinite(se), 1.0, np.nan))
     held = tuple(names[i] for i in range(n) if not free[pidx[i]])
     flat = flat_directions(red, [names[i] for i in p_free])
+    values = np.asarray(z, dtype=float)[parameter_index] * np.asarray(parameter_scale, dtype=float)
     return Uncertainty(tuple(names), se, cov, corr, s2, dof, res.size, fitted, held, flat,
                        stationarity, lag_one_autocorrelation(res), negative,
-                       time.perf_counter() - t0)
+                       time.perf_counter() - t0, values)
 
 
 def format_uncertainty(record: dict[str, Any]) -> list[str]:
@@ -396,6 +410,11 @@ def format_uncertainty(record: dict[str, Any]) -> list[str]:
                      "of negative curvature: not a minimum in the parameters (or not converged)")
     if u.get("held_at_bounds"):
         lines.append("held at a bound (no standard error): " + ", ".join(u["held_at_bounds"]))
+    if u.get("weakly_determined"):
+        weak = u["weakly_determined"]
+        lines.append(f"weakly determined (standard error > {100 * u.get('weak_threshold', WEAK):.0f} "
+                     f"% of the value): " + ", ".join(weak[:3 * SHOWN])
+                     + (f" and {len(weak) - 3 * SHOWN} more" if len(weak) > 3 * SHOWN else ""))
     flat = u.get("flat_directions", [])
     for d in flat[:SHOWN]:
         combo = " ".join(f"{c:+.2f} {n}" for n, c in d["parameters"].items())

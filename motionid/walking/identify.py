@@ -133,7 +133,7 @@ def identify_walking(
                            transcribed=tw, monitors=watch)
     extras = {} if tw.open_loop is None else {"open_loop_initialization": tw.open_loop}
     return Identification.from_starts(pb, solutions, provenance=provenance(seed, solver, watch),
-                                      **extras)
+                                      **extras).with_uncertainty(tw)
 
 
 def _resumed(source: Any, problem: WalkingProblem, two_stage: bool | None

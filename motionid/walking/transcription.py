@@ -46,6 +46,8 @@ from motionid.core.multistart import solve_start
 from motionid.core.solution import Solution, rms_by_name
 from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import IpoptRun, TranscribedNLP, build_solvers
+from motionid.core.uncertainty import Uncertainty, parameter_uncertainty
+from motionid.errors import MotionIdError
 from motionid.plants.gait import NQ
 from motionid.walking.footplacement_blocks import (
     LEG_JOINTS,
@@ -240,7 +242,30 @@ class TranscribedWalking(TranscribedNLP):
             seconds=seconds, objective=run.objective if run.success else float("inf"),
             parameters=ctrl.as_dict(p), initial_parameters=ctrl.as_dict(p0),
             time=pb.time.copy(), states=states[None], state_names=pb.plant.state_names,
-            rms=rms, seed=int(seed), extras={"torques": tau, "references": refs})
+            rms=rms, seed=int(seed),
+            extras={"torques": tau, "references": refs, "open_loop_torques": self._open_loop(run.z)})
+
+    def _open_loop(self, z: np.ndarray) -> np.ndarray:
+        """The open-loop torque unknowns (N x 6) [N m] of ``z`` (the PD's joints' are held)."""
+        nodes, _ = self.layout.unpack(np.asarray(z, dtype=float).ravel()[: self.layout.size])
+        return nodes[0][:, NX:NX + NTAU]
+
+    def uncertainty(self, solution: Solution) -> Uncertainty:
+        """Standard errors, correlation and flat directions of ``solution``'s gains
+        (:func:`~motionid.core.uncertainty.parameter_uncertainty`): the residuals are the
+        tracking errors [rad] of the seven angles at every node; the objective's tracking term
+        is their summed squares over ``N``."""
+        pb, lay = self.problem, self.layout
+        names = pb.controller.parameter_names
+        if "open_loop_torques" not in solution.extras:
+            raise MotionIdError(f"{self.label}: the solution has no open-loop torques")
+        z = np.asarray(self.pack(solution.states[0], solution.extras["open_loop_torques"],
+                                 solution.extras["references"],
+                                 [solution.parameters[n] for n in names]))
+        return parameter_uncertainty(
+            self.functions, z, self.z_lower, self.z_upper,
+            lay.n_states_total + np.arange(lay.n_p), lay.parameter_scale, tuple(names),
+            residuals=pb.tracking_errors(solution.states), objective_weight=1.0 / pb.n_nodes)
 
 
 def _node_bounds(problem: WalkingProblem) -> tuple[np.ndarray, np.ndarray]:
