@@ -114,3 +114,18 @@ def test_bundled_synthetic_walking_gains_recovered():
     for k in ("p1_position", "p2_velocity"):
         assert res.best.parameters[k] == pytest.approx(true[k], rel=0.05)
     assert res.r2[0] >= 0.97
+
+
+def test_the_validation_summary_flags_weakly_determined_gains(capsys):
+    from motionid.cli.validate import print_truth_table
+
+    print_truth_table({"true": {"p1_position": 0.9, "kd_hip": 60.0, "kp_knee": 500.0},
+                       "identified": {"p1_position": 0.948, "kd_hip": 107.0, "kp_knee": 424.0},
+                       "errors_percent": {"p1_position": 5.33, "kd_hip": 78.3, "kp_knee": -15.2},
+                       "standard_errors": {"p1_position": 0.01, "kd_hip": 40.0, "kp_knee": None},
+                       "weakly_determined": ["kd_hip"], "r2": 0.999})
+    lines = capsys.readouterr().out.splitlines()
+    row = {line.split()[0]: line for line in lines[1:4]}
+    assert row["kd_hip"].endswith("weakly determined") and "78.30" in row["kd_hip"]
+    assert row["kp_knee"].endswith("held at a bound")
+    assert not row["p1_position"].endswith("determined") and "0.01" in row["p1_position"]

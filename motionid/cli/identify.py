@@ -142,7 +142,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
     """``motionid identify RECORDING --plant gait --controller foot-placement``: the starts run
     in ``--workers`` forked processes with the wall-time limit, stall watchdog and checkpoint
     of standing starts; ``--start-from`` takes a foot-placement result or checkpoint."""
-    from motionid.cli.impedance import check_gait_controller, cmd_identify_impedance
+    from motionid.cli.impedance import check_gait_controller, cmd_identify_impedance, print_gains
     from motionid.identify import identify
     from motionid.io.walking_csv import read_walking_csv
 
@@ -167,7 +167,7 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
                    solver_options=solver_options_from_args(args),
                    progress=None if args.quiet else walking_printer("foot-placement"))
     path = save_result(res, args)
-    _gait_summary(res.to_dict(trajectories=False))
+    print_gains(res.to_dict(trajectories=False))
     print(f"wrote {path}")
     if getattr(args, "plot", None) and _can_plot(res):
         from motionid.report.walking_figures import plot_angles
@@ -175,15 +175,6 @@ def cmd_identify_gait(args: argparse.Namespace) -> int:
         print(f"wrote {plot_angles(res.to_dict(), args.plot)}")
     _export(res, args)
     return 0 if res.best is not None else 1
-
-
-def _gait_summary(result: dict) -> None:
-    print(f"status {result['status']}; R^2 {result['r2']}; {result['agreeing_starts']}/"
-          f"{len(result['starts'])} starts within 5 % of the best")
-    print_trust(result)
-    for n, v in (result["parameters"] or {}).items():
-        sp = result["spread"].get(n, {}).get("percent", float("nan"))
-        print(f"  {n:<14}{v:>12.4f}  spread {sp:6.2f} %  {result['parameter_units'][n]}")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -70,7 +70,7 @@ def cmd_validate_walking(args: argparse.Namespace) -> int:
     from motionid.core.provenance import provenance
 
     out["provenance"] = provenance(args.seed, command=args.command_line)
-    print(f"true {out['true']}\nidentified {out['identified']}\nR^2 {out['r2']}")
+    print_truth_table(out)
     if args.result:  # the full result first: it is what an hour of solving made
         print(f"wrote {write_json_or_keep(full, args.result, 'identification result')}")
     print(f"wrote {write_json_or_keep(out, args.output, 'validation record')}")
@@ -101,6 +101,22 @@ def _register_standing(vsub: argparse._SubParsersAction) -> None:
     add_body_arguments(vs)
     add_verbosity(vs)
     vs.set_defaults(func=cmd_validate_standing)
+
+
+def print_truth_table(out: dict) -> None:
+    """Per parameter: true, identified, error [%], standard error and whether it is weakly
+    determined (standard error over 25 % of the value); then R^2."""
+    se = out.get("standard_errors") or {}
+    weak = set(out.get("weakly_determined") or [])
+    print(f"  {'parameter':<14}{'true':>10}{'identified':>12}{'error %':>9}{'std error':>11}")
+    for n, t in out["true"].items():
+        v = out["identified"].get(n, float("nan"))
+        e = se.get(n)
+        flag = "  weakly determined" if n in weak else ("  held at a bound" if n in se and e is None
+                                                         else "")
+        print(f"  {n:<14}{t:>10.4g}{v:>12.4g}{out['errors_percent'].get(n, float('nan')):>9.2f}"
+              f"{float('nan') if e is None else e:>11.3g}{flag}")
+    print(f"R^2 {out['r2']}")
 
 
 def _register_walking(vsub: argparse._SubParsersAction) -> None:
