@@ -50,6 +50,16 @@ def test_a_bad_law_setting_is_refused_by_name(kwargs, match):
         ImpedanceController(**kwargs)
 
 
+def test_a_node_a_rounding_error_before_an_event_is_in_the_phase_the_event_begins():
+    """Node times built as ``t0 + k h`` fall 1e-15 s short of events read from a file (12.22
+    against 12.219999999999999 in a 10 s generation): the phase must not depend on it, or the
+    generated walk and its identification place that node in different phases."""
+    hs, to = np.array([0.5, 1.5, 2.5]), np.array([0.2, 1.1, 2.1, 2.9])
+    exact = cycle_nodes(np.array([1.1, 2.1]), hs, to).phase4
+    short = cycle_nodes(np.array([1.1, 2.1]) - 1e-15, hs, to).phase4
+    assert list(exact) == list(short) == [2, 2]  # early swing from the toe off
+
+
 def test_nodes_are_placed_in_their_cycle_and_phase():
     t = np.arange(0.0, 3.0, 0.02)
     hs, to = np.array([0.5, 1.5, 2.5]), np.array([0.2, 1.1, 2.1, 2.9])

@@ -102,7 +102,10 @@ def cycle_nodes(time: np.ndarray, heel_strikes: np.ndarray, toe_offs: np.ndarray
         dur[sel] = period
         split1 = start + stance_split * (off - start) if c >= 0 else -np.inf
         split2 = off + swing_split * (end - off)
-        phase4[sel] = np.select([tc < split1, tc < off, tc < split2], [0, 1, 2], 3)
+        # an event 1e-9 s or less after a node is at it (as held_at takes the stance): node
+        # times built as t0 + k h miss the events by rounding
+        eps = 1e-9
+        phase4[sel] = np.select([tc < split1 - eps, tc < off - eps, tc < split2 - eps], [0, 1, 2], 3)
     return CycleNodes(frac, dur, phase4, hs)
 
 
