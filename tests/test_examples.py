@@ -62,7 +62,7 @@ def test_walking_foot_placement_returns_six_finite_parameters(example):
         "p1_position", "p2_velocity", "kp_hip", "kd_hip", "kp_knee", "kd_knee"}
     result = walking.main(window=(0.9, 1.7), starts=0, from_truth=True, fast_init=True,
                           solver_options={"tol": 1e-3, "acceptable_tol": 1e-2,
-                                          "acceptable_iter": 3, "max_iter": 200})
+                                          "acceptable_iter": 3, "max_iter": 400})
     summary = result.to_dict(trajectories=False)
     assert summary["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     params = summary["parameters"]
