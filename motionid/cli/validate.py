@@ -108,13 +108,14 @@ def print_truth_table(out: dict) -> None:
     determined (standard error over 25 % of the value); then R^2."""
     se = out.get("standard_errors") or {}
     weak = set(out.get("weakly_determined") or [])
+    errors = out.get("errors_percent") or {}
     print(f"  {'parameter':<14}{'true':>10}{'identified':>12}{'error %':>9}{'std error':>11}")
     for n, t in out["true"].items():
         v = out["identified"].get(n, float("nan"))
         e = se.get(n)
         flag = "  weakly determined" if n in weak else ("  held at a bound" if n in se and e is None
                                                          else "")
-        print(f"  {n:<14}{t:>10.4g}{v:>12.4g}{out['errors_percent'].get(n, float('nan')):>9.2f}"
+        print(f"  {n:<14}{t:>10.4g}{v:>12.4g}{errors.get(n, float('nan')):>9.2f}"
               f"{float('nan') if e is None else e:>11.3g}{flag}")
     print(f"R^2 {out['r2']}")
 
