@@ -115,6 +115,7 @@ def generate_impedance_walking(
     pb = replace(pb, pelvis_target=x0[:, 0:2], pelvis_weight=PELVIS_WEIGHT)
     result = identify_impedance(rec, ctrl, plant=plant, starts=starts, seed=seed,
                                 workers=workers, problem=pb, progress=progress,
+                                fitted_start=False,
                                 solver_options={**GENERATION_SOLVER, **(solver_options or {})})
     best = result.best
     if best is None:
