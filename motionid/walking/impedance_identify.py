@@ -76,9 +76,10 @@ def identify_impedance(
         A ready problem (the synthetic generator's, with its pelvis target); the recording's
         options are then not used.
     fitted_start : bool
-        Whether the first start is the law fitted to the initialization's torques (default);
-        the synthetic generation, whose "data" are a reference motion no law made, starts
-        from random gains only.
+        Whether the first start is the law fitted to the initialization's torques, after the
+        initialization's second, nearly unregularized solve (default); the synthetic
+        generation, whose "data" are a reference motion no law made, starts from random gains
+        after the first solve only.
     start_nodes : ndarray or Identification, optional
         States and open-loop torques (N x 24, [N m]) the starts begin from instead of a new
         open-loop initialization, or an identification of the same data and window whose
@@ -104,7 +105,8 @@ def identify_impedance(
         pb = replace(pb, start_nodes=_nodes_of(start_nodes, pb))
     count = start_count(starts, False)
     tasks = start_guesses(pb, list(initial or []), count, seed, watch.checkpoint)  # checks
-    tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch)
+    tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch,
+                                                  refine=fitted_start)
     if fitted_start and not initial and tw.law_start is not None and count > 0:
         tasks = start_guesses(pb, [tw.law_start], count - 1, seed, watch.checkpoint)
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,

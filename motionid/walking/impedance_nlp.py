@@ -108,13 +108,14 @@ class TranscribedImpedance(TranscribedNLP):
         nodes[:, [NX + r for r in _rows(pb)]] = 0.0
         return replace(self, start=nodes, baseline_start=baseline, law_start=law)
 
-    def prepare(self, timeout: float | None = None, monitors: Monitors | None = None
-                ) -> TranscribedImpedance:
+    def prepare(self, timeout: float | None = None, monitors: Monitors | None = None,
+                refine: bool = True) -> TranscribedImpedance:
         """The starts' trajectory: the problem's ``start_nodes``, else the open-loop
         initialization (:meth:`open_loop_nlp`) from the data's states, then again with
         :data:`REFINE_WEIGHTS` from its solution, each in a forked process killed after
         ``timeout`` [s] and watched by ``monitors`` (without their checkpoint); the last that
-        converged gives the nodes. Done once for all starts."""
+        converged gives the nodes (``refine=False``: the first solve only). Done once for all
+        starts."""
         pb = self.problem
         if self.start is not None:
             return self
@@ -123,7 +124,7 @@ class TranscribedImpedance(TranscribedNLP):
         watch = replace(monitors or Monitors(), checkpoint=None)
         nodes = self.data_nodes()
         first = None
-        for weights in (OPEN_LOOP_WEIGHTS, REFINE_WEIGHTS):
+        for weights in (OPEN_LOOP_WEIGHTS, REFINE_WEIGHTS)[:2 if refine else 1]:
             tw0 = self.open_loop_nlp(weights, nodes)
             sol = solve_start(tw0, np.zeros(pb.controller.n_p), 0, timeout or 1e9, watch,
                               tw0.options)
