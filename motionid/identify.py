@@ -161,6 +161,15 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         data or settings.
     """
     family = family_of(recording, controller, plant)
+    fn = _family_function(family, controller, options)
+    if controller is None:
+        controller = "pd" if family == "standing" else "foot-placement"
+    return fn(recording, controller, plant=plant, **options)
+
+
+def _family_function(family: str, controller: Any, options: dict[str, Any]):
+    """The identification function of ``family`` (a walking law's own where ``controller``
+    names one), after checking that it takes every option."""
     where = FAMILIES[family]
     for name, (cls, law_fn) in WALKING_LAWS.items():
         if controller == name or _is_a(controller, cls):
@@ -172,6 +181,4 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     if unknown:
         raise MotionIdError(f"identify ({family}): unknown option(s) "
                             f"{', '.join(map(repr, unknown))}; known: {', '.join(sorted(known))}")
-    if controller is None:
-        controller = "pd" if family == "standing" else "foot-placement"
-    return fn(recording, controller, plant=plant, **options)
+    return fn

@@ -21,7 +21,7 @@ for every ``s``, and ``(W1, b1, W2)`` at scale ``s`` is the same network as
 converts). It matters to IPOPT: the activation bends within ``|x| ~ sqrt(1e-4) = 0.01`` of zero,
 so with ``s = 1`` and weights of order one a hidden unit's curvature changes over weight steps
 of about 0.01; with ``s = 0.1`` over steps of about 0.1. Measured on the bundled recording from
-the FPD-nested start (BENCHMARKS.md, "The networks' hidden scale"): NNTD on 20 s took 146
+the FPD-nested start (docs/notes/benchmarks-chronicle.md, "The networks' hidden scale"): NNTD on 20 s took 146
 iterations (49.7 s) against 463 (431.5 s), fit 0.089 against 0.087 deg; NN on 100 s 144
 against 214. Results written before the hidden scale existed have ``s = 1``
 (:data:`LEGACY_HIDDEN_SCALE`).

@@ -81,15 +81,15 @@ HINTS: dict[str, SolverHints] = {
     "nn": _NETWORK,
     "nntd": _NETWORK,
     # delayed gains times delayed states are bilinear over four times and 34 parameters:
-    # skipping the unregularized factorization made a start on 100 s 3.7x faster (BENCHMARKS.md,
+    # skipping the unregularized factorization made a start on 100 s 3.7x faster (benchmarks chronicle,
     # "One factorization fewer per iteration"). From uniform random starts the dual
     # infeasibility reaches 1e10 within ten iterations and, unscaled, MUMPS delays so many
     # pivots that one factorization takes minutes; scaled (8), 10 random starts on 100 s
     # stalled none, against 2 of 8 unscaled. The start at the FPD optimum converges only
-    # unscaled (BENCHMARKS.md, "MUMPS stalls").
+    # unscaled (docs/notes/benchmarks-chronicle.md, "MUMPS stalls").
     "lsctd": SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8),
     # the gait NLP is regularized in most iterations too, but on the 10 s acceptance problem
-    # skipping saved 3 % of the time and ended 9 % higher (BENCHMARKS.md, "One factorization
+    # skipping saved 3 % of the time and ended 9 % higher (benchmarks chronicle, "One factorization
     # fewer per iteration"), so it is off. Unscaled, single iterations of the 10 s problem
     # took up to 145 s (delayed pivots); scaled (8), the identification start from the same
     # initialization took 0.58 s per iteration and found the same optimum (BENCHMARKS.md,

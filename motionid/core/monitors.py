@@ -40,7 +40,7 @@ class Monitors:
         iteration has lasted longer than ``stall_seconds`` and ``stall_factor`` times its
         mean iteration so far (after at least 3 iterations) is stopped and resumed from its
         last iterate with another MUMPS scaling (:func:`~motionid.core.solver.stall_scaling`),
-        up to ``stall_resumes`` times (BENCHMARKS.md, "MUMPS stalls"). Default 120.
+        up to ``stall_resumes`` times (docs/notes/benchmarks-chronicle.md, "MUMPS stalls"). Default 120.
     stall_factor : float
         See ``stall_seconds`` (default 20).
     stall_resumes : int

@@ -115,7 +115,7 @@ class SolverOptions:
         unregularized factorization is always thrown away; no IPOPT option skips it, so the
         NLP gets one unbounded unknown that enters nothing, which IPOPT takes for a
         structurally singular Hessian (:func:`motionid.core.transcribed.build_solvers`).
-        BENCHMARKS.md, "One factorization fewer per iteration".
+        docs/notes/benchmarks-chronicle.md, "One factorization fewer per iteration".
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """

@@ -34,7 +34,7 @@ NESTS_IN: dict[str, tuple[str, ...]] = {"fpd": ("pd",), "table": ("pd",), "fpdtd
 #: optimum's state trajectory (the others: the networks need the optimum's states to be
 #: feasible). LSCTD from the FPD optimum's embedded gains and the measured states converged
 #: on 100 s in 174 iterations; from the FPD optimum's states it did not in 1000, scaled or
-#: not (BENCHMARKS.md, "MUMPS stalls").
+#: not (docs/notes/benchmarks-chronicle.md, "MUMPS stalls").
 MEASURED_STATES = frozenset({"lsctd"})
 
 
