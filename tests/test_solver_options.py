@@ -226,7 +226,7 @@ def test_probe_follows_the_law_unless_set_and_never_with_lbfgs(skip, hessian, la
 
 
 def test_walking_law_gets_the_probe_only_when_asked():
-    """Measured on the gait NLP (docs/notes/benchmarks-chronicle.md, "One factorization fewer per iteration")."""
+    """Measured on the gait NLP (benchmarks chronicle, "One factorization fewer per iteration")."""
     from motionid.core.hints import HINTS
 
     law = HINTS["foot-placement"].indefinite_hessian
