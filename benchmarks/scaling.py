@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from motionid.bundled import bundled_recording  # noqa: E402
 from motionid.controllers import PD  # noqa: E402
-from motionid.core.solver import SolverOptions  # noqa: E402
+from motionid.core.solver import QAMD, SolverOptions  # noqa: E402
 from motionid.plants import SegmentParameters, StandingPlant  # noqa: E402
 from motionid.standing.nlp import transcribe  # noqa: E402
 from motionid.standing.problem import IdentificationProblem  # noqa: E402
@@ -46,7 +46,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--lengths", type=float, nargs="+", default=[10, 30, 100, 300])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--orders", type=int, nargs="+", default=[SolverOptions().mumps_pivot_order],
+    ap.add_argument("--orders", type=int, nargs="+", default=[QAMD],
                     help="MUMPS orderings (IPOPT's mumps_pivot_order) to compare")
     args = ap.parse_args()
     print(f"{'data [s]':>8} {'order':>5} {'nodes':>6} {'build [s]':>9} {'solve [s]':>9} "

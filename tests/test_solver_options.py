@@ -5,7 +5,7 @@ import pytest
 
 from motionid.bundled import bundled_recording
 from motionid.controllers import FPD, NN
-from motionid.core.solver import MULTI_EPISODE, WARM_START, SolverOptions
+from motionid.core.solver import MULTI_EPISODE, QAMD, WARM_START, SolverOptions
 from motionid.errors import MotionIdError
 from motionid.plants import SegmentParameters, StandingPlant
 from motionid.standing.nlp import transcribe
@@ -48,7 +48,7 @@ def test_mumps_scaling_of_one_episode_follows_the_law_unless_set(small, monkeypa
                         lambda self, *a: seen.append(a) or original(self, *a))
     pb, _ = small
     assert transcribe(pb).random_solver is None
-    assert seen == [(pb.episodes, 0, None)]
+    assert seen == [(pb.episodes, 0, None, QAMD)]
 
 
 def test_networks_with_several_episodes_take_their_own_mumps_scaling():
@@ -264,6 +264,12 @@ def test_an_option_ipopt_refuses_is_named_not_a_casadi_traceback(small, extra, m
         transcribe(pb, SolverOptions.from_mapping(extra))
 
 
-def test_mumps_ordering_defaults_to_qamd_and_can_be_chosen():
-    assert SolverOptions().ipopt()["mumps_pivot_order"] == 6
-    assert SolverOptions.from_mapping({"mumps_pivot_order": 7}).ipopt()["mumps_pivot_order"] == 7
+def test_mumps_ordering_is_the_familys_unless_chosen(small):
+    """QAMD (6) for standing, the automatic choice (7) for the gait families, unless set."""
+    pb, _ = small
+    assert SolverOptions().ipopt()["mumps_pivot_order"] == 7
+    assert SolverOptions().ipopt(pivot_order=6)["mumps_pivot_order"] == 6
+    assert transcribe(pb, SolverOptions()).ipopt_options["mumps_pivot_order"] == 6
+    chosen = SolverOptions.from_mapping({"mumps_pivot_order": 7})
+    assert chosen.ipopt(pivot_order=6)["mumps_pivot_order"] == 7
+    assert transcribe(pb, chosen).ipopt_options["mumps_pivot_order"] == 7

@@ -24,6 +24,9 @@ MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
 #: MUMPS's orderings: 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 automatic.
 MUMPS_PIVOT_ORDERS = frozenset({0, 2, 3, 4, 5, 6, 7})  # 1 would be an ordering given by us
+#: MUMPS's orderings by name: QAMD, the standing family's, and the automatic choice (METIS on
+#: these problems), the gait families' (BENCHMARKS.md, "Growth with data length").
+QAMD, AUTOMATIC_ORDER = 6, 7
 
 
 def stall_scaling(scaling: int) -> int:
@@ -119,11 +122,13 @@ class SolverOptions:
         NLP gets one unbounded unknown that enters nothing, which IPOPT takes for a
         structurally singular Hessian (:func:`motionid.core.transcribed.build_solvers`).
         docs/notes/benchmarks-chronicle.md, "One factorization fewer per iteration".
-    mumps_pivot_order : int
-        MUMPS's fill-reducing ordering of the KKT matrix (IPOPT's ``mumps_pivot_order``, 0-7):
-        default 6, QAMD, whose analysis of the banded KKT matrices here takes a tenth of the
-        automatic choice's (7) and whose standing solves are 25-30 % faster
-        (BENCHMARKS.md, "Growth with data length").
+    mumps_pivot_order : int, optional
+        MUMPS's fill-reducing ordering of the KKT matrix (IPOPT's ``mumps_pivot_order``, 0-7).
+        ``None`` (default) chooses by the family: 6, QAMD, for standing, whose analysis of the
+        banded KKT matrices takes a tenth of the automatic choice's and whose solves are
+        25-30 % faster; 7, the automatic choice, for the gait families, where QAMD stalled the
+        impedance generation in MUMPS (BENCHMARKS.md, "Growth with data length"). Set, it
+        applies to every solve.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -138,7 +143,7 @@ class SolverOptions:
     warm_start: bool = False
     mumps_scaling: int | None = None
     skip_unperturbed: bool | None = None
-    mumps_pivot_order: int = 6
+    mumps_pivot_order: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -159,15 +164,17 @@ class SolverOptions:
                 f"solver option mumps_scaling must be one of {sorted(MUMPS_SCALINGS)} or None, "
                 f"got {self.mumps_scaling!r}"
             )
-        if self.mumps_pivot_order not in MUMPS_PIVOT_ORDERS or isinstance(self.mumps_pivot_order,
-                                                                         bool):
+        if self.mumps_pivot_order is not None and (
+                self.mumps_pivot_order not in MUMPS_PIVOT_ORDERS
+                or isinstance(self.mumps_pivot_order, bool)):
             raise MotionIdError(f"solver option mumps_pivot_order must be one of "
                                 f"{sorted(MUMPS_PIVOT_ORDERS)}, got {self.mumps_pivot_order!r}")
         if not (is_positive_number(self.max_iter) and isinstance(self.max_iter, int)):
             raise MotionIdError(f"solver option max_iter must be a positive integer, got {self.max_iter!r}")
 
     def ipopt(self, episodes: int = 1, law_scaling: int = 0,
-              multi_episode_scaling: int | None = None) -> dict[str, Any]:
+              multi_episode_scaling: int | None = None,
+              pivot_order: int = AUTOMATIC_ORDER) -> dict[str, Any]:
         """The ``ipopt.*`` dictionary for ``casadi.nlpsol``.
 
         Parameters
@@ -181,6 +188,8 @@ class SolverOptions:
             MUMPS scaling of a problem with several episodes in place of ``MULTI_EPISODE``'s,
             unless ``mumps_scaling`` is set: the law's
             (:attr:`~motionid.core.hints.SolverHints.multi_episode_mumps_scaling`).
+        pivot_order : int
+            MUMPS ordering unless ``mumps_pivot_order`` is set: the family's.
         """
         opts = {
             "tol": self.tol,
@@ -192,7 +201,8 @@ class SolverOptions:
             "print_level": self.print_level,
             "sb": "yes",
             "mumps_scaling": law_scaling,
-            "mumps_pivot_order": self.mumps_pivot_order,
+            "mumps_pivot_order": (pivot_order if self.mumps_pivot_order is None
+                                  else self.mumps_pivot_order),
         }
         if episodes > 1:
             opts.update(MULTI_EPISODE)

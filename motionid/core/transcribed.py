@@ -22,7 +22,7 @@ from motionid.core.checkpoint import Checkpoint
 from motionid.core.iteration_report import IterationReporter, casadi_name
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
-from motionid.core.solver import SolverOptions, ipopt_nlpsol, with_probe
+from motionid.core.solver import AUTOMATIC_ORDER, SolverOptions, ipopt_nlpsol, with_probe
 from motionid.core.status import Status
 from motionid.errors import MotionIdError
 
@@ -231,7 +231,7 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
                   options: SolverOptions, *, indefinite_hessian: bool = False,
                   episodes: int = 1, law_scaling: int = 0,
                   random_scaling: int | None = None, multi_episode_scaling: int | None = None,
-                  objective_unit: str = "") -> dict[str, Any]:
+                  pivot_order: int = AUTOMATIC_ORDER, objective_unit: str = "") -> dict[str, Any]:
     """The solver fields of a :class:`TranscribedNLP` (``solver``, ``reporter``, ``n_probe``,
     ``random_solver``, ``nlp``, ``nlpsol_options``, ``ipopt_options``,
     ``random_ipopt_options``) for the NLP given by ``functions``.
@@ -254,6 +254,8 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
         Episodes of the problem and the law's MUMPS scalings of its starts, of its random
         starts (``None``: the same) and of every start with several episodes (``None``:
         ``MULTI_EPISODE``'s), see :meth:`SolverOptions.ipopt`.
+    pivot_order : int
+        The family's MUMPS ordering (``SolverOptions.mumps_pivot_order`` overrides it).
     objective_unit : str
         Unit of the objective in the progress lines.
     """
@@ -267,12 +269,13 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
     reporter = IterationReporter(label, x.numel(), n_constraints, None,
                                  objective_unit=objective_unit)
     solver_opts["iteration_callback"] = reporter
-    ipopt = options.ipopt(episodes, law_scaling, multi_episode_scaling)
+    ipopt = options.ipopt(episodes, law_scaling, multi_episode_scaling, pivot_order)
     name = casadi_name(label)
     solver = ipopt_nlpsol(name, nlp, {**solver_opts, "ipopt": ipopt})
     random_solver, ipopt_random = None, None
     if random_scaling is not None:
-        ipopt_random = options.ipopt(episodes, random_scaling, multi_episode_scaling)
+        ipopt_random = options.ipopt(episodes, random_scaling, multi_episode_scaling,
+                                     pivot_order)
         if ipopt_random != ipopt:
             random_solver = ipopt_nlpsol(f"{name}_random", nlp,
                                          {**solver_opts, "ipopt": ipopt_random})
