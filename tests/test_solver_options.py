@@ -264,11 +264,15 @@ def test_an_option_ipopt_refuses_is_named_not_a_casadi_traceback(small, extra, m
         transcribe(pb, SolverOptions.from_mapping(extra))
 
 
-def test_mumps_ordering_is_the_familys_unless_chosen(small):
-    """QAMD (6) for standing, the automatic choice (7) for the gait families, unless set."""
+def test_mumps_ordering_is_the_laws_unless_chosen(small):
+    """QAMD (6) by default, the automatic choice (7) for the impedance law, unless set."""
+    from motionid.controllers.impedance import ImpedanceController
+    from motionid.core.hints import hints_for
+
     pb, _ = small
-    assert SolverOptions().ipopt()["mumps_pivot_order"] == 7
-    assert SolverOptions().ipopt(pivot_order=6)["mumps_pivot_order"] == 6
+    assert SolverOptions().ipopt()["mumps_pivot_order"] == 6
+    assert SolverOptions().ipopt(pivot_order=7)["mumps_pivot_order"] == 7
+    assert hints_for(ImpedanceController()).mumps_pivot_order == 7
     assert transcribe(pb, SolverOptions()).ipopt_options["mumps_pivot_order"] == 6
     chosen = SolverOptions.from_mapping({"mumps_pivot_order": 7})
     assert chosen.ipopt(pivot_order=6)["mumps_pivot_order"] == 7

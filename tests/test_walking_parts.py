@@ -229,5 +229,4 @@ def test_identification_starts_are_mumps_scaled_and_the_solves_with_gains_held_a
     assert transcribe_walking(held.problem).ipopt_options["mumps_scaling"] == 8
     unscaled = transcribe_walking(held.problem, SolverOptions(mumps_scaling=0))
     assert unscaled.ipopt_options["mumps_scaling"] == 0
-    # the gait families keep MUMPS's automatic ordering: QAMD stalled the impedance generation
-    assert held.ipopt_options["mumps_pivot_order"] == 7
+    assert held.ipopt_options["mumps_pivot_order"] == 6  # QAMD; the impedance law's is 7

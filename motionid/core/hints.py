@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from motionid.core.solver import AUTOMATIC_ORDER, QAMD
+
 
 @dataclass(frozen=True)
 class SolverHints:
@@ -44,6 +46,9 @@ class SolverHints:
     pretrained_band : float or None
         With pre-trained starts, the bounds become ``+-pretrained_band`` times the parameter
         scale around the pre-trained parameters (None: the law's bounds).
+    mumps_pivot_order : int
+        MUMPS's ordering (IPOPT's ``mumps_pivot_order``) unless
+        ``SolverOptions.mumps_pivot_order`` is set: 6, QAMD, unless measured worse.
     single_start_in_process : bool
         A run of one start of a one-episode problem solves it in the calling process, not in
         a forked one (:attr:`~motionid.core.monitors.Monitors.own_process`): for laws whose
@@ -59,6 +64,7 @@ class SolverHints:
     pretrained_spread: float | None = None
     pretrained_band: float | None = None
     single_start_in_process: bool = False
+    mumps_pivot_order: int = QAMD
 
 
 DEFAULT = SolverHints()
@@ -105,6 +111,10 @@ HINTS: dict[str, SolverHints] = {
     # initialization, synthetic generation) stay unscaled: scaled, the initialization ended
     # elsewhere and the start from it found a 37 % higher objective.
     "foot-placement": SolverHints(indefinite_hessian=False, mumps_scaling=8),
+    # with QAMD the 10 s generation's solve took 50-95 s per iteration in MUMPS (22 iterations
+    # in 355 s, stopped); with the automatic ordering 254 iterations in 155 s (BENCHMARKS.md,
+    # "Growth with data length")
+    "impedance": SolverHints(mumps_pivot_order=AUTOMATIC_ORDER),
 }
 
 

@@ -24,8 +24,8 @@ MULTI_EPISODE = {"mumps_scaling": 77, "mumps_pivtol": 1e-10}
 MUMPS_SCALINGS = frozenset({-2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 77})
 #: MUMPS's orderings: 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 automatic.
 MUMPS_PIVOT_ORDERS = frozenset({0, 2, 3, 4, 5, 6, 7})  # 1 would be an ordering given by us
-#: MUMPS's orderings by name: QAMD, the standing family's, and the automatic choice (METIS on
-#: these problems), the gait families' (BENCHMARKS.md, "Growth with data length").
+#: MUMPS's orderings by name: QAMD, the default, and the automatic choice (METIS on these
+#: problems), the impedance law's (BENCHMARKS.md, "Growth with data length").
 QAMD, AUTOMATIC_ORDER = 6, 7
 
 
@@ -124,11 +124,12 @@ class SolverOptions:
         docs/notes/benchmarks-chronicle.md, "One factorization fewer per iteration".
     mumps_pivot_order : int, optional
         MUMPS's fill-reducing ordering of the KKT matrix (IPOPT's ``mumps_pivot_order``, 0-7).
-        ``None`` (default) chooses by the family: 6, QAMD, for standing, whose analysis of the
-        banded KKT matrices takes a tenth of the automatic choice's and whose solves are
-        25-30 % faster; 7, the automatic choice, for the gait families, where QAMD stalled the
-        impedance generation in MUMPS (BENCHMARKS.md, "Growth with data length"). Set, it
-        applies to every solve.
+        ``None`` (default) takes the law's
+        (:attr:`~motionid.core.hints.SolverHints.mumps_pivot_order`): 6, QAMD, whose analysis
+        of the banded KKT matrices takes a tenth of the automatic choice's and whose standing
+        and walking solves are faster; 7, the automatic choice, for the impedance law, where
+        QAMD stalled the generation in MUMPS (BENCHMARKS.md, "Growth with data length"). Set,
+        it applies to every solve.
     extra : dict
         Any other IPOPT option by its IPOPT name (applied last, so it overrides the above).
     """
@@ -174,7 +175,7 @@ class SolverOptions:
 
     def ipopt(self, episodes: int = 1, law_scaling: int = 0,
               multi_episode_scaling: int | None = None,
-              pivot_order: int = AUTOMATIC_ORDER) -> dict[str, Any]:
+              pivot_order: int = QAMD) -> dict[str, Any]:
         """The ``ipopt.*`` dictionary for ``casadi.nlpsol``.
 
         Parameters
@@ -189,7 +190,7 @@ class SolverOptions:
             unless ``mumps_scaling`` is set: the law's
             (:attr:`~motionid.core.hints.SolverHints.multi_episode_mumps_scaling`).
         pivot_order : int
-            MUMPS ordering unless ``mumps_pivot_order`` is set: the family's.
+            MUMPS ordering unless ``mumps_pivot_order`` is set: the law's.
         """
         opts = {
             "tol": self.tol,

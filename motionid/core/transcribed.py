@@ -22,7 +22,7 @@ from motionid.core.checkpoint import Checkpoint
 from motionid.core.iteration_report import IterationReporter, casadi_name
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
-from motionid.core.solver import AUTOMATIC_ORDER, SolverOptions, ipopt_nlpsol, with_probe
+from motionid.core.solver import QAMD, SolverOptions, ipopt_nlpsol, with_probe
 from motionid.core.status import Status
 from motionid.errors import MotionIdError
 
@@ -231,7 +231,7 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
                   options: SolverOptions, *, indefinite_hessian: bool = False,
                   episodes: int = 1, law_scaling: int = 0,
                   random_scaling: int | None = None, multi_episode_scaling: int | None = None,
-                  pivot_order: int = AUTOMATIC_ORDER, objective_unit: str = "") -> dict[str, Any]:
+                  pivot_order: int = QAMD, objective_unit: str = "") -> dict[str, Any]:
     """The solver fields of a :class:`TranscribedNLP` (``solver``, ``reporter``, ``n_probe``,
     ``random_solver``, ``nlp``, ``nlpsol_options``, ``ipopt_options``,
     ``random_ipopt_options``) for the NLP given by ``functions``.
@@ -255,7 +255,7 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
         starts (``None``: the same) and of every start with several episodes (``None``:
         ``MULTI_EPISODE``'s), see :meth:`SolverOptions.ipopt`.
     pivot_order : int
-        The family's MUMPS ordering (``SolverOptions.mumps_pivot_order`` overrides it).
+        The law's MUMPS ordering (``SolverOptions.mumps_pivot_order`` overrides it).
     objective_unit : str
         Unit of the objective in the progress lines.
     """

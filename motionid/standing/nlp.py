@@ -27,7 +27,7 @@ from motionid.core.assembly import Scatter, SharedNodeSum
 from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.solution import Solution, rms_by_name
-from motionid.core.solver import QAMD, SolverOptions
+from motionid.core.solver import SolverOptions
 from motionid.core.transcribed import TranscribedNLP, build_solvers
 from motionid.core.uncertainty import Uncertainty
 from motionid.errors import MotionIdError
@@ -300,7 +300,7 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
                             law_scaling=hints.mumps_scaling,
                             random_scaling=hints.random_start_mumps_scaling,
                             multi_episode_scaling=hints.multi_episode_mumps_scaling,
-                            pivot_order=QAMD, objective_unit="deg²")
+                            pivot_order=hints.mumps_pivot_order, objective_unit="deg²")
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, z_lower=z_lo, z_upper=z_hi, n_constraints=m,

@@ -62,7 +62,7 @@ def methods_table(plan: dict[str, Any]) -> pd.DataFrame:
                    else f"IPOPT through CasADi, {s.get('hessian')} Hessian" for s in solver])
     add("Linear solver", [s.get("linear_solver") for s in solver])
     add("MUMPS ordering (mumps_pivot_order; 6: QAMD)",
-        [s.get("mumps_pivot_order") or "the family's (standing 6, gait 7)" for s in solver])
+        [s.get("mumps_pivot_order") or "the law's (6; impedance 7)" for s in solver])
     add("Convergence tolerance (acceptable)",
         [f"{s['tol']:g} ({s.get('acceptable_tol', float('nan')):g})" for s in solver if "tol" in s])
     add("Iteration limit per start", [s.get("max_iter") for s in solver])

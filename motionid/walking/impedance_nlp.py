@@ -29,6 +29,7 @@ import casadi as ca
 import numpy as np
 
 from motionid.core.assembly import assemble_blocks
+from motionid.core.hints import hints_for
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
 from motionid.core.multistart import solve_start
@@ -270,7 +271,8 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
                  "tracking": ca.Function("tracking", [z], [terms["tracking"]]),
                  "torques": ca.Function("torques", [z], [blk.applied.map(n)(V0, ca.DM(data0))]),
                  **{f"term_{k}": ca.Function(f"term_{k}", [z], [v]) for k, v in terms.items()}}
-    solvers = build_solvers(label or ctrl.name, functions, m, options)
+    solvers = build_solvers(label or ctrl.name, functions, m, options,
+                            pivot_order=hints_for(ctrl).mumps_pivot_order)
     lw, uw = _node_bounds(pb)
     z_lo, z_hi = layout.bounds(lw, uw, pb.lower, pb.upper)
     return TranscribedImpedance(

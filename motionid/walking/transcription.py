@@ -341,7 +341,8 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
     hints = hints_for(ctrl)
     solvers = build_solvers(label or ctrl.name, functions, m, options,
                             indefinite_hessian=hints.indefinite_hessian,
-                            law_scaling=0 if fixed_parameters else hints.mumps_scaling)
+                            law_scaling=0 if fixed_parameters else hints.mumps_scaling,
+                            pivot_order=hints.mumps_pivot_order)
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
     return TranscribedWalking(
