@@ -39,14 +39,18 @@ def generated(duration: float, seed: int, cache: str | None) -> tuple:
     return rec, info
 
 
-def report(label: str, sol, true: dict, truth_states: np.ndarray) -> None:
+def report(label: str, sol, true: dict, truth_states: np.ndarray, problem) -> None:
     p = sol.parameters
+    miss = np.degrees(np.linalg.norm(sol.states[0][:, 2:NQ] - problem.measured, axis=1))
+    k = int(np.argmax(miss))
     tb = np.array([true[n] for n in LAW.baseline_names])
     base = np.array([p[n] for n in LAW.baseline_names])
     err = np.degrees(np.sqrt(np.mean((sol.states[0][:, 2:NQ] - truth_states[:, 2:NQ]) ** 2)))
     print(f"{label}: {sol.status}, {sol.iterations} iterations, {sol.seconds:.0f} s, objective "
           f"{sol.objective:.4e}; angles {err:.4f} deg RMS from the truth's; baseline "
-          f"{100 * np.sqrt(np.mean((base - tb) ** 2)) / np.sqrt(np.mean(tb ** 2)):.2f} % RMS")
+          f"{100 * np.sqrt(np.mean((base - tb) ** 2)) / np.sqrt(np.mean(tb ** 2)):.2f} % RMS; "
+          f"largest misfit {miss[k]:.3f} deg at {problem.time[k]:.2f} s (phase "
+          f"{problem.cycles.phase(LAW.phases)[k] + 1}), median {np.median(miss):.4f} deg")
     print("    Kp (true): " + ", ".join(f"{n} {p[n]:.2f} ({true[n]:.2f})"
                                         for n in LAW.gain_names if n.startswith("kp")), flush=True)
 
@@ -59,6 +63,9 @@ def main() -> None:
     ap.add_argument("--cache", default=None, help="pickle of the generated walk (reused)")
     args = ap.parse_args()
     rec, info = generated(args.duration, args.seed, args.cache)
+    for leg in ("right", "left"):
+        on = np.flatnonzero(np.diff(rec.stance[leg]) == 1) + 1
+        print(f"{leg} heel strikes [s]: " + " ".join(f"{t:.2f}" for t in rec.time[on]))
     true = info["true"]
     p_true = np.array([true[n] for n in LAW.parameter_names])
     pb = impedance_problem(rec, GaitPlant(), LAW,
@@ -78,11 +85,11 @@ def main() -> None:
                   f"constraint violation {g:.1e}")
         tw = replace(tw, baseline_start=p_true[LAW.n_gains:])
         report(f"from the truth, tol {tol:g}", tw.solve(p_true, 0, states=truth), true,
-               truth[:, :NX])
+               truth[:, :NX], pb)
     tw = tw.prepare()
     for label, p0 in (("true gains", p_true), ("fitted gains", tw.law_start)):
         report(f"from the initialization's states, {label}, tol 1e-10", tw.solve(p0, 0), true,
-               truth[:, :NX])
+               truth[:, :NX], pb)
 
 
 if __name__ == "__main__":
