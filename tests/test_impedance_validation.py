@@ -138,3 +138,24 @@ def test_validate_impedance_writes_the_record_its_tables_and_figure_and_resumes(
     assert (tmp_path / "V.png").stat().st_size > 10_000
     assert len(list((tmp_path / "V.parts").glob("c3_i*.json"))) == 2
     assert main(args) == 0 and len(calls["identification"]) == 3  # all reused
+
+
+def test_validate_impedance_takes_solver_options_for_generation_and_identifications(
+        fake_runs, tmp_path, monkeypatch, capsys):
+    """``--solver-option tol=1e-10`` (an exact-data check needs it) reaches the generation and
+    every identification; a setting with its own flag is refused by name."""
+    from motionid.cli import main
+
+    seen = []
+    generate, identify = iv.generate_impedance_walking, iv.identify_instance
+    monkeypatch.setattr(iv, "generate_impedance_walking",
+                        lambda *a, **kw: seen.append(kw["solver_options"]) or generate(*a, **kw))
+    monkeypatch.setattr(iv, "identify_instance",
+                        lambda *a: seen.append(a[5]["solver_options"]) or identify(*a))
+    args = ["validate", "impedance", "--duration", "3", "--starts", "1", "--generation-starts",
+            "1", "--output", str(tmp_path / "V.json"), "-q"]
+    assert main([*args, "--solver-option", "tol=1e-10"]) == 0
+    assert len(seen) == 2 and all(s["tol"] == 1e-10 for s in seen)
+    capsys.readouterr()
+    assert main([*args, "--solver-option", "max_iter=5"]) != 0
+    assert "--solver-option max_iter: use --max-iter" in capsys.readouterr().err

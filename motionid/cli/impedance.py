@@ -9,6 +9,7 @@ from motionid.cli.options import (
     add_verbosity,
     assignments,
     gait_plant_from_args,
+    given_solver_options,
     print_trust,
     solver_options_from_args,
     verbose_solver,
@@ -130,7 +131,8 @@ def cmd_validate_impedance(args: argparse.Namespace) -> int:
         instances=args.instances, workers=args.workers, noise_deg=args.noise_deg,
         progress=None if args.quiet else walking_printer("impedance"),
         solver_options=verbose_solver(args, {"max_iter": args.max_iter,
-                                             "progress_every": args.progress_every}),
+                                             "progress_every": args.progress_every,
+                                             **given_solver_options(args)}),
         identify_weights=weights_from_args(args), store=store,
         log=(lambda _line: None) if args.quiet else print)
     out["provenance"] = provenance(args.seed, command=getattr(args, "command_line", None))
@@ -178,6 +180,10 @@ def register_validate(sub: argparse._SubParsersAction) -> None:
     v.add_argument("--max-iter", type=int, default=1500, help="IPOPT iteration limit [1500]")
     v.add_argument("--progress-every", type=float, default=30.0,
                    help="a progress line at most every this many seconds [30]")
+    v.add_argument("--solver-option", action="append", metavar="NAME=VALUE",
+                   help="a SolverOptions field or an IPOPT option for the generation and the "
+                        "identifications, e.g. tol=1e-10, which an exact-data check needs "
+                        "(BENCHMARKS.md, 'Condition 1') (repeatable)")
     add_weight_arguments(v)
     v.add_argument("--output", required=True, help="V.json")
     v.add_argument("--plot", default=None,

@@ -90,11 +90,17 @@ def solver_options_from_args(args) -> dict:
     if getattr(args, "checkpoint", None):
         out["checkpoint"] = args.checkpoint
         out["checkpoint_every"] = args.checkpoint_every
+    return verbose_solver(args, {**out, **given_solver_options(args)})
+
+
+def given_solver_options(args) -> dict:
+    """The ``--solver-option NAME=VALUE`` settings, refusing those that have a flag of their
+    own (:data:`SOLVER_FLAGS`)."""
     given = assignments(getattr(args, "solver_option", None), "--solver-option", strings=True)
     for k in given:
         if k in SOLVER_FLAGS:
             raise MotionIdError(f"--solver-option {k}: use {SOLVER_FLAGS[k]} for this setting")
-    return verbose_solver(args, {**out, **given})
+    return given
 
 
 def walking_printer(label: str):
