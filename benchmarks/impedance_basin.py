@@ -1,6 +1,8 @@
 """Where condition 1's gain errors come from: the identification's objective at the generation's
 truth, the optimum reached from the truth's states and gains at two IPOPT tolerances, and the
-optimum reached from the open-loop initialization's states at the true and at the fitted gains.
+optimum reached from the open-loop initialization's states, and from the validation's starts
+for exact angles ("the starts' states": the data's angles, the initialization's pelvis and
+torques, ``identify_impedance(data_angles=True)``), at the true and at the fitted gains.
 
     python benchmarks/impedance_basin.py --duration 10 --seed 0 --torque 1e-13 --cache gen.pkl
 """
@@ -86,10 +88,12 @@ def main() -> None:
         tw = replace(tw, baseline_start=p_true[LAW.n_gains:])
         report(f"from the truth, tol {tol:g}", tw.solve(p_true, 0, states=truth), true,
                truth[:, :NX], pb)
-    tw = tw.prepare()
-    for label, p0 in (("true gains", p_true), ("fitted gains", tw.law_start)):
-        report(f"from the initialization's states, {label}, tol 1e-10", tw.solve(p0, 0), true,
-               truth[:, :NX], pb)
+    ready = tw.prepare(data_angles=True)  # the data's angles, the initialization's rest
+    own = ready.with_start(np.column_stack([ready.open_loop.states[0],
+                                            ready.open_loop.extras["torques"]]))
+    for where, t in (("the initialization's states", own), ("the starts' states", ready)):
+        for label, p0 in (("true gains", p_true), ("fitted gains", ready.law_start)):
+            report(f"from {where}, {label}, tol 1e-10", t.solve(p0, 0), true, truth[:, :NX], pb)
 
 
 if __name__ == "__main__":

@@ -260,3 +260,26 @@ def test_a_failed_impedance_initialization_stage_is_said(walk):
                       r"\(4 iterations.*the data's states"):
         ready = tw.prepare()
     assert not ready.open_loop.success
+
+
+def test_the_starts_begin_at_the_datas_angles_with_the_initializations_pelvis_and_torques(walk):
+    """After the initialization the starts' tracked angles are the data's and their rates the
+    backward differences the collocation imposes; the pelvis, the torques and node 0's rates
+    stay the initialization's."""
+    from motionid.plants.gait import NQ
+    from motionid.walking.problem import NX
+
+    pb = impedance_problem(walk, controller=ImpedanceController(phases=1, knots=10),
+                           window=(0.6, 2.4))
+    tw = transcribe_impedance(pb)
+    init = tw.data_nodes()
+    init[:, 2:NQ] += 0.01
+    init[:, NX:] = 3.0
+    ready = tw.with_start(init)
+    out = ready.with_data_angles().start
+    np.testing.assert_array_equal(out[:, 2:NQ], pb.measured)
+    np.testing.assert_allclose(out[1:, NQ + 2:NX], np.diff(pb.measured, axis=0) / pb.h)
+    np.testing.assert_array_equal(out[:, :2], ready.start[:, :2])
+    np.testing.assert_array_equal(out[:, NQ:NQ + 2], ready.start[:, NQ:NQ + 2])
+    np.testing.assert_array_equal(out[:, NX:], ready.start[:, NX:])
+    np.testing.assert_array_equal(out[0, NQ:NX], ready.start[0, NQ:NX])

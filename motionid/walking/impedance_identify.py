@@ -52,6 +52,7 @@ def identify_impedance(
     problem: ImpedanceProblem | None = None,
     start_nodes: np.ndarray | Identification | None = None,
     fitted_start: bool = True,
+    data_angles: bool = False,
 ) -> Identification:
     """Identify a joint-impedance law by multi-start direct collocation.
 
@@ -80,6 +81,11 @@ def identify_impedance(
         initialization's second, nearly unregularized solve (default); the synthetic
         generation, whose "data" are a reference motion no law made, starts from random gains
         after the first solve only.
+    data_angles : bool
+        The starts begin at the data's angles (and their rates), the initialization's pelvis
+        and torques kept
+        (:meth:`~motionid.walking.impedance_nlp.TranscribedImpedance.with_data_angles`): for
+        exact data (the synthetic checks), not noisy ones. Default False.
     start_nodes : ndarray or Identification, optional
         States and open-loop torques (N x 24, [N m]) the starts begin from instead of a new
         open-loop initialization, or an identification of the same data and window whose
@@ -106,7 +112,7 @@ def identify_impedance(
     count = start_count(starts, False)
     tasks = start_guesses(pb, list(initial or []), count, seed, watch.checkpoint)  # checks
     tw = transcribe_impedance(pb, solver).prepare(hard_timeout(solver.max_wall_time), watch,
-                                                  refine=fitted_start)
+                                                  refine=fitted_start, data_angles=data_angles)
     if fitted_start and not initial and tw.law_start is not None and count > 0:
         tasks = start_guesses(pb, [tw.law_start], count - 1, seed, watch.checkpoint)
     solutions = run_starts(pb, tasks, solver, workers=workers, progress=progress,

@@ -106,14 +106,28 @@ class TranscribedImpedance(TranscribedNLP):
         nodes[:, [NX + r for r in _rows(pb)]] = 0.0
         return replace(self, start=nodes, baseline_start=baseline, law_start=law)
 
+    def with_data_angles(self) -> TranscribedImpedance:
+        """A copy whose start has the tracked angles of the data and their backward-difference
+        rates (the collocation's), the pelvis and torques of :attr:`start` kept. From the
+        initialization's own angles (0.05 deg RMS off exact generated data, 2.6 deg at one
+        impact) every start ended in another optimum; from these, in the truth's. For exact
+        angles only: from angles with 0.5 deg noise the first iterations had constraint
+        violations of 30 and took minutes each (BENCHMARKS.md, "Condition 1")."""
+        pb = self.problem
+        nodes = np.array(self.start, dtype=float)
+        nodes[:, 2:NQ] = pb.measured
+        nodes[1:, NQ + 2:NX] = np.diff(pb.measured, axis=0) / pb.h
+        return replace(self, start=nodes)
+
     def prepare(self, timeout: float | None = None, monitors: Monitors | None = None,
-                refine: bool = True) -> TranscribedImpedance:
+                refine: bool = True, data_angles: bool = False) -> TranscribedImpedance:
         """The starts' trajectory: the problem's ``start_nodes``, else the open-loop
         initialization (:meth:`open_loop_nlp`) from the data's states, then again with
         :data:`REFINE_WEIGHTS` from its solution, each in a forked process killed after
         ``timeout`` [s] and watched by ``monitors`` (without their checkpoint); the last that
-        converged gives the nodes (``refine=False``: the first solve only). Done once for all
-        starts."""
+        converged gives the nodes (``refine=False``: the first solve only) and the law's fitted
+        start its torques; with ``data_angles`` the data give the angles
+        (:meth:`with_data_angles`). Done once for all starts."""
         pb = self.problem
         if self.start is not None:
             return self
@@ -132,7 +146,8 @@ class TranscribedImpedance(TranscribedNLP):
                 break
             nodes = np.column_stack([sol.states[0], sol.extras["torques"]])
             first = first or sol
-        return replace(self.with_start(nodes), open_loop=sol if sol.success else first or sol)
+        out = replace(self.with_start(nodes), open_loop=sol if sol.success else first or sol)
+        return out.with_data_angles() if data_angles and first is not None else out
 
     def open_loop_nlp(self, weights: dict[str, float] | None = None,
                       start: np.ndarray | None = None) -> TranscribedImpedance:
