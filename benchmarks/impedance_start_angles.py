@@ -1,6 +1,6 @@
-"""The impedance validation's conditions with the starts at the data's angles (its default for
-the exact-angle conditions 1, 3, 4) or at the open-loop initialization's own (``--own-angles``),
-on one generated walk (cached as in
+"""The impedance validation's conditions with the starts at the data's angles
+(``identify_impedance(data_angles=True)``) or at the open-loop initialization's own
+(``--own-angles``), on one generated walk (cached as in
 ``benchmarks/impedance_basin.py``): gains against the truth, baseline error, iterations and
 seconds per start.
 
@@ -15,7 +15,7 @@ import time
 
 from impedance_basin import generated
 
-from motionid.walking import impedance_nlp
+from motionid.walking import impedance_validation
 from motionid.walking.impedance_validation import run_impedance_validation
 
 
@@ -30,8 +30,10 @@ def main() -> None:
                     help="start at the initialization's angles (before the change)")
     ap.add_argument("--output", default="impedance_start_angles")
     args = ap.parse_args()
-    if args.own_angles:
-        impedance_nlp.TranscribedImpedance.with_data_angles = lambda self: self
+    if not args.own_angles:
+        identify = impedance_validation.identify_impedance
+        impedance_validation.identify_impedance = (
+            lambda *a, **kw: identify(*a, **kw, data_angles=True))
     rec, info = generated(args.duration, args.seed, args.cache)
     t0 = time.perf_counter()
     res = run_impedance_validation(starts=1, conditions=tuple(args.conditions),

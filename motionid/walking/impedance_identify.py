@@ -85,7 +85,8 @@ def identify_impedance(
         The starts begin at the data's angles (and their rates), the initialization's pelvis
         and torques kept
         (:meth:`~motionid.walking.impedance_nlp.TranscribedImpedance.with_data_angles`): for
-        exact data (the synthetic checks), not noisy ones. Default False.
+        exact data only, and measured on one generated walk only (BENCHMARKS.md,
+        "Condition 1"). Default False.
     start_nodes : ndarray or Identification, optional
         States and open-loop torques (N x 24, [N m]) the starts begin from instead of a new
         open-loop initialization, or an identification of the same data and window whose

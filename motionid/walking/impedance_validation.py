@@ -186,9 +186,8 @@ def identify_instance(rec: WalkingRecording, plant: GaitPlant, condition: int, i
                       true: dict[str, float], settings: dict[str, Any],
                       workers: int | None, progress: ProgressCallback | None) -> dict[str, Any]:
     """One identification of a condition's instance: its data or model changed as the condition
-    says, ``settings["starts"]`` starts, which begin at the data's angles where they are exact
-    (conditions 1, 3, 4: ``identify_impedance(data_angles=True)``); the record of
-    :func:`run_impedance_validation`'s ``per_instance``."""
+    says, ``settings["starts"]`` starts; the record of :func:`run_impedance_validation`'s
+    ``per_instance``."""
     law = ImpedanceController()
     rng = np.random.default_rng([settings["seed"], condition, instance])
     data, model, factors = rec, plant, {}
@@ -204,7 +203,7 @@ def identify_instance(rec: WalkingRecording, plant: GaitPlant, condition: int, i
                              progress=progress,
                              solver_options={**settings.get("monitors", {}),
                                              **settings["solver_options"]},
-                             weights=settings["weights"], data_angles=condition != 2)
+                             weights=settings["weights"])
     if res.best is None:
         return {"instance": instance, "status": "AllStartsFailed", "factors": factors,
                 "start_status": [st.status for st in res.starts]}
@@ -294,7 +293,6 @@ def run_impedance_validation(speed: float = 1.2, duration: float = 10.0, seed: i
     ident = {"generation": settings_key(gen_settings if generated is None else
                                         {"true": summary["true"]}), "starts": starts, "seed": seed,
              "noise_deg": noise_deg, "weights": check_weights(identify_weights, DEFAULT_WEIGHTS),
-             "start_angles": "the data's, except condition 2's",
              "solver_options": _numeric_options(solver_options)}
     out: dict[str, Any] = {"true": {g: true[g] for g in law.gain_names},
                            "true_baseline": {n: true[n] for n in law.baseline_names},
