@@ -85,9 +85,8 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     (:func:`~motionid.standing.identify.identify_standing`), a
     :class:`~motionid.walking_recording.WalkingRecording` the foot-placement law
     (:func:`~motionid.walking.identify.identify_walking`). Every start runs on the engine's
-    multistart runner (:func:`~motionid.core.multistart.run_starts`): in forked worker
-    processes, each killed when it overruns its wall-time limit, stalled starts resumed, failed
-    starts kept as data.
+    multistart runner (:func:`~motionid.core.multistart.run_starts`): overrunning starts
+    killed, stalled ones resumed, failed ones kept as data.
 
     Parameters
     ----------
@@ -114,10 +113,8 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
         Seed of the starts (default 0); start ``i`` uses ``numpy.random.default_rng([seed, i])``.
     workers : int, optional
         Starts solved at a time (default: one per core), each in its own forked process
-        where this process may fork (killed when it overruns the wall-time limit, see
-        :func:`~motionid.core.multistart.hard_timeout`), else in this process. A run of one
-        PD start (one episode) solves it in this process unless the monitors'
-        ``own_process`` is True (:class:`~motionid.core.monitors.Monitors`).
+        (:func:`~motionid.core.multistart.run_starts`; one PD start of one episode runs in
+        this process unless ``Monitors.own_process``).
     bounds : dict, optional
         ``{parameter: (lower, upper)}`` overriding the law's default bounds (SI units).
     solver_options : SolverOptions or dict, optional
@@ -131,12 +128,10 @@ def identify(recording: Any, controller: Any = None, *, plant: Any = None,
     progress : callable, optional
         ``progress(done, total, solution)`` after each start.
     start_from : path, dict or Identification, optional
-        Standing: the identified optimum of a simpler law this one contains
-        (:mod:`motionid.standing.nesting`), or this law's own result or checkpoint; its
-        parameters are the first guess and its state trajectory the states every start begins
-        from (rule 14 of :mod:`motionid.controllers.base`). Walking: a foot-placement result or
-        checkpoint; its parameters are the first guess and its trajectory the start of every
-        solve. See BENCHMARKS.md, "Every standing controller on the bundled recording".
+        A result or checkpoint (standing: also of a simpler law this one contains,
+        :mod:`motionid.standing.nesting`): its parameters are the first guess and its
+        trajectory the states every start begins from. BENCHMARKS.md, "Every standing
+        controller on the bundled recording".
     pretrain : bool, optional
         Standing: draw the random starts around the law fitted to the torques the recording
         implies (:func:`motionid.standing.pretrain.around_pretrained`), uniform +-1 per weight
