@@ -19,10 +19,12 @@ import casadi as ca
 import numpy as np
 
 from motionid.core.checkpoint import Checkpoint
+from motionid.core.hints import DEFAULT as DEFAULT_HINTS
+from motionid.core.hints import SolverHints
 from motionid.core.iteration_report import IterationReporter, casadi_name
 from motionid.core.layout import Layout
 from motionid.core.monitors import Monitors
-from motionid.core.solver import QAMD, SolverOptions, ipopt_nlpsol, with_probe
+from motionid.core.solver import SolverOptions, ipopt_nlpsol, with_probe
 from motionid.core.status import Status
 from motionid.errors import MotionIdError
 
@@ -228,10 +230,8 @@ def _with_probe(functions: dict[str, ca.Function], n_probe: int, m: int):
 
 
 def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: int,
-                  options: SolverOptions, *, indefinite_hessian: bool = False,
-                  episodes: int = 1, law_scaling: int = 0,
-                  random_scaling: int | None = None, multi_episode_scaling: int | None = None,
-                  pivot_order: int = QAMD, objective_unit: str = "") -> dict[str, Any]:
+                  options: SolverOptions, hints: SolverHints = DEFAULT_HINTS, *,
+                  episodes: int = 1, objective_unit: str = "") -> dict[str, Any]:
     """The solver fields of a :class:`TranscribedNLP` (``solver``, ``reporter``, ``n_probe``,
     ``random_solver``, ``nlp``, ``nlpsol_options``, ``ipopt_options``,
     ``random_ipopt_options``) for the NLP given by ``functions``.
@@ -248,18 +248,18 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
     options : SolverOptions
         IPOPT settings. The solvers get one iteration callback, silent until a run sets its
         monitors (:meth:`TranscribedNLP.monitored`).
-    indefinite_hessian : bool
-        The law's Hessian needs regularizing in most iterations (``SolverOptions.probe``).
-    episodes, law_scaling, random_scaling, multi_episode_scaling
-        Episodes of the problem and the law's MUMPS scalings of its starts, of its random
-        starts (``None``: the same) and of every start with several episodes (``None``:
-        ``MULTI_EPISODE``'s), see :meth:`SolverOptions.ipopt`.
-    pivot_order : int
-        The law's MUMPS ordering (``SolverOptions.mumps_pivot_order`` overrides it).
+    hints : SolverHints
+        The law's solver settings (:func:`~motionid.core.hints.hints_for`): whether its
+        Hessian needs regularizing in most iterations (``SolverOptions.probe``), its MUMPS
+        scalings of its starts, of its random starts and of starts with several episodes,
+        and its MUMPS ordering, each overridden by the ``options`` that set them
+        (:meth:`SolverOptions.ipopt`).
+    episodes : int
+        Episodes of the problem.
     objective_unit : str
         Unit of the objective in the progress lines.
     """
-    n_probe = int(options.probe(indefinite_hessian))
+    n_probe = int(options.probe(hints.indefinite_hessian))
     x, nlp, derivatives = _with_probe(functions, n_probe, n_constraints)
     solver_opts: dict[str, Any] = {"print_time": False, "error_on_fail": False,
                                    "jac_g": derivatives["jac_g"]}
@@ -269,13 +269,13 @@ def build_solvers(label: str, functions: dict[str, ca.Function], n_constraints: 
     reporter = IterationReporter(label, x.numel(), n_constraints, None,
                                  objective_unit=objective_unit)
     solver_opts["iteration_callback"] = reporter
-    ipopt = options.ipopt(episodes, law_scaling, multi_episode_scaling, pivot_order)
+    multi, order = hints.multi_episode_mumps_scaling, hints.mumps_pivot_order
+    ipopt = options.ipopt(episodes, hints.mumps_scaling, multi, order)
     name = casadi_name(label)
     solver = ipopt_nlpsol(name, nlp, {**solver_opts, "ipopt": ipopt})
     random_solver, ipopt_random = None, None
-    if random_scaling is not None:
-        ipopt_random = options.ipopt(episodes, random_scaling, multi_episode_scaling,
-                                     pivot_order)
+    if hints.random_start_mumps_scaling is not None:
+        ipopt_random = options.ipopt(episodes, hints.random_start_mumps_scaling, multi, order)
         if ipopt_random != ipopt:
             random_solver = ipopt_nlpsol(f"{name}_random", nlp,
                                          {**solver_opts, "ipopt": ipopt_random})

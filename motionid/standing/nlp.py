@@ -294,13 +294,8 @@ def transcribe(problem: IdentificationProblem, options: SolverOptions | None = N
         "jacobian": ca.Function("jac_g", [z], [J]),
         "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [H]),
     }
-    hints = hints_for(ctrl)
-    solvers = build_solvers(ctrl.name, functions, m, options,
-                            indefinite_hessian=hints.indefinite_hessian, episodes=M,
-                            law_scaling=hints.mumps_scaling,
-                            random_scaling=hints.random_start_mumps_scaling,
-                            multi_episode_scaling=hints.multi_episode_mumps_scaling,
-                            pivot_order=hints.mumps_pivot_order, objective_unit="deg²")
+    solvers = build_solvers(ctrl.name, functions, m, options, hints_for(ctrl), episodes=M,
+                            objective_unit="deg²")
     z_lo, z_hi = layout.bounds(pb.state_lower, pb.state_upper, pb.lower, pb.upper)
     return TranscribedProblem(
         problem=pb, layout=layout, z_lower=z_lo, z_upper=z_hi, n_constraints=m,

@@ -286,8 +286,7 @@ def transcribe_impedance(problem: ImpedanceProblem, options: SolverOptions | Non
                  "tracking": ca.Function("tracking", [z], [terms["tracking"]]),
                  "torques": ca.Function("torques", [z], [blk.applied.map(n)(V0, ca.DM(data0))]),
                  **{f"term_{k}": ca.Function(f"term_{k}", [z], [v]) for k, v in terms.items()}}
-    solvers = build_solvers(label or ctrl.name, functions, m, options,
-                            pivot_order=hints_for(ctrl).mumps_pivot_order)
+    solvers = build_solvers(label or ctrl.name, functions, m, options, hints_for(ctrl))
     lw, uw = _node_bounds(pb)
     z_lo, z_hi = layout.bounds(lw, uw, pb.lower, pb.upper)
     return TranscribedImpedance(

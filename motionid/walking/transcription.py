@@ -339,10 +339,9 @@ def transcribe_walking(problem: WalkingProblem, options: SolverOptions | None = 
                  "hessian": ca.Function("hess_l", [z, lam_f, lam_g], [nlp.hessian]),
                  "tracking": ca.Function("tracking", [z], [tracking])}
     hints = hints_for(ctrl)
-    solvers = build_solvers(label or ctrl.name, functions, m, options,
-                            indefinite_hessian=hints.indefinite_hessian,
-                            law_scaling=0 if fixed_parameters else hints.mumps_scaling,
-                            pivot_order=hints.mumps_pivot_order)
+    if fixed_parameters:  # the solves with the gains held stay unscaled (the hint's comment)
+        hints = replace(hints, mumps_scaling=0)
+    solvers = build_solvers(label or ctrl.name, functions, m, options, hints)
     lw, uw = _node_bounds(problem)
     z_lo, z_hi = layout.bounds(lw, uw, problem.lower, problem.upper)
     return TranscribedWalking(
