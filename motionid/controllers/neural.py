@@ -97,8 +97,8 @@ class NeuralNetwork(Controller):
         printed, see the module docstring).
     activation : {"sqrt", "softplus"}
         The bend of the smooth leaky ReLU (:func:`activation`): ``"sqrt"`` (default) or the
-        source's code's ``"softplus"``, with which its published NN optimum is reproduced
-        (BENCHMARKS.md, "Source-compatible formulation").
+        source's code's ``"softplus"``, the bend of its published networks (BENCHMARKS.md,
+        "The source's published networks in motionid").
     weight_bound : float
         Bound on the magnitude of every weight and bias (default 10, dimensionless).
     weight_decay : float
