@@ -123,3 +123,43 @@ def test_diagnose_reads_only_the_laws_own_bounds_and_reports_a_failed_run():
     failed = diagnose(SimpleNamespace(**{**vars(ident), "best": None, "agreeing_starts": 0,
                                          "spread": {}}))
     assert failed["warnings"] == ["every start failed: there is no result"]
+
+
+def test_modes_faster_than_the_collocation_resolves_are_reported_and_warned_about():
+    """The source's deterministic NN fits 0.38 deg through modes up to +101 /s at 50 nodes/s
+    (BENCHMARKS, "The source's published networks in motionid") and falls 1.3 s into a forward
+    simulation: a fit through modes beyond 1/h must not read like a good one."""
+    from motionid.controllers import make_controller
+    from motionid.core.diagnostics import diagnose
+    from motionid.standing.identify import standing_plant
+    from motionid.standing.stability import fitted_modes
+
+    rec = bundled_recording().window(160, 170)
+    plant = standing_plant(rec, None)
+    t = rec.node_times(50.0)
+    x = np.column_stack([rec.angles_at(t, plant.coordinate_names),
+                         rec.rates_at(t, plant.coordinate_names)])
+    pd = make_controller("pd")
+    good = {"kp_ankle": 884.2, "kd_ankle": 18.7, "kp_hip": 222.2, "kd_hip": 9.06,
+            "ref_ankle": 0.0014, "ref_hip": -0.0005}
+    m = fitted_modes(plant, pd, good, x, 0.02)
+    assert m["resolved_rate"] == 50.0 and m["beyond_resolution_fraction"] == 0.0
+    assert 0.5 < m["max_real"] < 1.0  # the PD optimum's slow fall (+0.71 /s at upright)
+    fast = fitted_modes(plant, pd, {**good, "kd_ankle": -3000.0}, x, 0.02)
+    assert fast["beyond_resolution_fraction"] == 1.0 and fast["max_real"] > 100.0
+
+    measured = x[:, :2]
+    problem = SimpleNamespace(controller=pd, lower=np.full(6, -1e4), upper=np.full(6, 1e4),
+                              tracked=("ankle", "hip"), measured=measured,
+                              tracking_errors=lambda states: states[..., :2] - measured[None])
+    best = SimpleNamespace(parameters=good, states=x[None], success=True)
+    ident = SimpleNamespace(problem=problem, starts=[best], best=best, agreeing_starts=1,
+                            spread={}, family_fields={"fitted_modes": fast})
+    d = diagnose(ident)
+    assert d["fitted_modes"] == fast
+    assert any("faster than the collocation resolves" in w for w in d["warnings"])
+    lines = format_diagnostics(d)
+    assert any(line.startswith("closed loop along the fitted states: unstable at 100 %")
+               for line in lines)
+    calm = diagnose(SimpleNamespace(**{**vars(ident), "family_fields": {"fitted_modes": m}}))
+    assert not any("collocation resolves" in w for w in calm["warnings"])

@@ -10,10 +10,13 @@ Identification`:
 * how the agreeing starts spread: how many of the successful starts agree and the parameter
   that varies most among them;
 * the family's verdict on the closed loop (standing: ``"stable"`` or ``"unstable"`` from the
-  upright eigenvalues, :func:`eigenvalue_verdict`), read from the problem's ``result_fields``;
+  upright eigenvalues, :func:`eigenvalue_verdict`), read from the problem's ``result_fields``,
+  and where the family gives it (standing) the closed loop along the fitted states
+  (``fitted_modes``, :func:`motionid.standing.stability.fitted_modes`);
 * ``warnings``: one sentence each for what should stop a reader from taking the numbers as they
   are (a joint explained below :data:`EXPLAINED_WARNING`, a parameter at a bound, agreeing
-  starts spread beyond :data:`SPREAD_WARNING`, an unstable closed loop).
+  starts spread beyond :data:`SPREAD_WARNING`, an unstable closed loop, modes along the fitted
+  states faster than the collocation resolves).
 
 A fit with the platform acceleration's sign flipped, for example, drives the body the wrong way:
 the optimizer follows the data with the references and lets the hip be, so the hip's explained
@@ -114,7 +117,8 @@ def diagnose(identification: Any) -> dict[str, Any]:
     -------
     dict
         ``variance_explained``, ``at_bounds``, ``starts`` (:func:`start_spread`),
-        ``closed_loop`` (the family's verdict or None) and ``warnings`` (list of str);
+        ``closed_loop`` (the family's verdict or None), ``fitted_modes`` (the family's, or
+        None) and ``warnings`` (list of str);
         ``{"warnings": ["every start failed"], ...}`` without a successful start.
     """
     ident = identification
@@ -143,8 +147,16 @@ def diagnose(identification: Any) -> dict[str, Any]:
                         "the best objective: it may not be the global optimum")
     if verdict == "unstable":
         warnings.append("the identified closed loop is unstable at upright")
+    modes = ident.family_fields.get("fitted_modes")
+    if modes and modes["beyond_resolution_fraction"] > 0:
+        warnings.append(
+            f"along the fitted states the closed loop has modes up to {modes['max_real']:+.0f} /s "
+            f"(beyond 1/h = {modes['resolved_rate']:.0f} /s at "
+            f"{100 * modes['beyond_resolution_fraction']:.1f} % of the intervals), faster than "
+            "the collocation resolves: the fit may rest on the discretization; simulate the "
+            "law forward or use more nodes per second")
     return {"variance_explained": explained, "at_bounds": at, "starts": spread,
-            "closed_loop": verdict, "warnings": warnings}
+            "closed_loop": verdict, "fitted_modes": modes, "warnings": warnings}
 
 
 def format_diagnostics(d: dict[str, Any]) -> list[str]:
@@ -156,5 +168,10 @@ def format_diagnostics(d: dict[str, Any]) -> list[str]:
             for k, v in d["variance_explained"].items()))
     if d.get("closed_loop"):
         lines.append(f"closed loop at upright: {d['closed_loop']}")
+    if d.get("fitted_modes"):
+        m = d["fitted_modes"]
+        lines.append(f"closed loop along the fitted states: unstable at "
+                     f"{100 * m['unstable_fraction']:.0f} % of the intervals, largest real part "
+                     f"{m['max_real']:+.2f} /s")
     lines += [f"warning: {w}" for w in d.get("warnings", [])]
     return lines

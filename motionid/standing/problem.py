@@ -17,7 +17,7 @@ from motionid.errors import MotionIdError
 from motionid.plants.base import Plant
 from motionid.recording import Recording
 from motionid.standing.law_torques import law_torques
-from motionid.standing.stability import upright_eigenvalues
+from motionid.standing.stability import fitted_modes, upright_eigenvalues
 
 #: Default state bounds: angles within +-1 rad, rates within +-5 rad/s.
 ANGLE_BOUND = 1.0
@@ -152,15 +152,19 @@ class IdentificationProblem:
         """``upright_eigenvalues``: [[real, imag], ...] [1/s] of the best start's closed loop
         at its equilibrium near upright, and ``upright_verdict`` (``"stable"`` or
         ``"unstable"``, :func:`~motionid.core.diagnostics.eigenvalue_verdict`); None where they
-        cannot be computed, nothing without a best start."""
+        cannot be computed; ``fitted_modes``, the closed loop along the fitted states
+        (:func:`~motionid.standing.stability.fitted_modes`); nothing without a best start."""
         if best is None:
             return {}
+        modes = fitted_modes(self.plant, self.controller, best.parameters, best.states[0],
+                             float(np.mean(np.diff(self.time))))
         try:
             ev = upright_eigenvalues(self.plant, self.controller, best.parameters)
         except (MotionIdError, np.linalg.LinAlgError):
-            return {"upright_eigenvalues": None, "upright_verdict": None}
+            return {"upright_eigenvalues": None, "upright_verdict": None, "fitted_modes": modes}
         listed = [[float(z.real), float(z.imag)] for z in ev]
-        return {"upright_eigenvalues": listed, "upright_verdict": eigenvalue_verdict(listed)}
+        return {"upright_eigenvalues": listed, "upright_verdict": eigenvalue_verdict(listed),
+                "fitted_modes": modes}
 
     @classmethod
     def from_recording(

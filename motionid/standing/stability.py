@@ -117,6 +117,59 @@ def eigenvalues_at(plant: Plant, controller: Controller, parameters, states: np.
         return (np.log(np.abs(mu)) + 1j * np.angle(mu)) / step
 
 
+#: At most this many fitted states (evenly spaced) are linearized by :func:`fitted_modes`:
+#: a law without delays (0.05 s for 5000 NN states), and one with delays (whose discretized
+#: spectra cost about 0.7 ms a state for FPDTD).
+FITTED_MODE_POINTS = 5000
+FITTED_MODE_POINTS_DELAYED = 500
+
+
+def fitted_modes(plant: Plant, controller: Controller, parameters, states: np.ndarray,
+                 step: float) -> dict[str, float] | None:
+    """The closed loop linearized along a fitted trajectory, against what the collocation
+    resolves.
+
+    A mode with real part beyond ``1 / step`` is one the collocation cannot follow: the
+    midpoint rule's step ``(1 + h lambda / 2) / (1 - h lambda / 2)`` is 10 % off ``exp(h
+    lambda)`` at ``h lambda = 1`` and unbounded at 2, so a fit through such modes rests on the
+    discretization, not on the law's continuous dynamics (BENCHMARKS.md, "The source's
+    published networks in motionid": the deterministic networks reach +66 and +101 /s at 50
+    nodes/s and fall within 2 s when simulated).
+
+    Parameters
+    ----------
+    states : ndarray, shape (N, n_x)
+        The fitted states at the nodes [rad, rad/s]; linearized at the interval midpoints
+        (at most :data:`FITTED_MODE_POINTS`, or :data:`FITTED_MODE_POINTS_DELAYED` for a law
+        with delays, evenly spaced).
+    step : float
+        Node spacing ``h`` [s].
+
+    Returns
+    -------
+    dict or None
+        ``unstable_fraction`` (intervals with an eigenvalue in the right half plane),
+        ``max_real`` [1/s], ``resolved_rate`` (``1 / step``) [1/s] and
+        ``beyond_resolution_fraction`` (intervals with a real part above it); None where the
+        linearization fails.
+    """
+    x = np.asarray(states, float)
+    mid = (x[1:] + x[:-1]) / 2
+    try:
+        delayed = controller.max_delay(controller.check_parameters(parameters)) > 0
+        most = FITTED_MODE_POINTS_DELAYED if delayed else FITTED_MODE_POINTS
+        if mid.shape[0] > most:
+            mid = mid[np.linspace(0, mid.shape[0] - 1, most).round().astype(int)]
+        right = eigenvalues_at(plant, controller, parameters, mid).real.max(axis=1)
+    except (MotionIdError, np.linalg.LinAlgError):
+        return None
+    if not np.all(np.isfinite(right)):
+        return None
+    rate = 1.0 / step
+    return {"unstable_fraction": float(np.mean(right > 0)), "max_real": float(right.max()),
+            "resolved_rate": rate, "beyond_resolution_fraction": float(np.mean(right > rate))}
+
+
 def upright_eigenvalues(plant: Plant, controller: Controller, parameters,
                         step: float | None = None, keep: int = 8) -> np.ndarray:
     """Eigenvalues [1/s] of the closed loop linearized at its equilibrium near upright,
