@@ -19,6 +19,7 @@ code: unfiltered 50 Hz angles, node-mean platform acceleration) on windows of ``
     python benchmarks/source_nn_weights.py --starts-at 160 190 220 250 --length 10
     python benchmarks/source_nn_weights.py --only --starts-at 160 190 220 250 --results NN.json
     python benchmarks/source_nn_weights.py --only --starts-at --recipe-seeds 0 1
+    python benchmarks/source_nn_weights.py --only --starts-at --results NN.json --each-start
 """
 
 from __future__ import annotations
@@ -175,6 +176,8 @@ def main() -> None:
                     help="also identify from the source's own starts (seeds) on 160-260 s")
     ap.add_argument("--results", nargs="*", default=[],
                     help="motionid result JSON files of NN identifications to set beside them")
+    ap.add_argument("--each-start", action="store_true",
+                    help="with --results: every successful start, not only the best")
     ap.add_argument("--output", default=None)
     args = ap.parse_args()
     rec = bundled_recording()
@@ -187,8 +190,17 @@ def main() -> None:
         res, _ = read_result(Path(path))
         cutoff = ((res.get("recording") or {}).get("filter") or {}).get("cutoff_hz")
         compatible = (res.get("problem") or {}).get("platform_input") == "nodes"
-        nets.append((Path(path).name, controller_from_dict(res["controller_config"]),
-                     res["parameters"], res.get("rms_total_deg"), cutoff, compatible))
+        ctrl = controller_from_dict(res["controller_config"])
+        if not args.each_start:
+            nets.append((Path(path).name, ctrl, res["parameters"], res.get("rms_total_deg"),
+                         cutoff, compatible))
+            continue
+        for st in res.get("starts", []):
+            if st.get("success"):
+                per_joint = np.asarray(list((st.get("rms") or {}).values()), float)  # [rad]
+                total = float(np.degrees(np.sqrt(np.mean(per_joint ** 2))))
+                nets.append((f"{Path(path).name} seed {st['seed']}", ctrl, st["parameters"],
+                             total, cutoff, compatible))
     for name, ctrl, params, rms, cutoff, compatible in nets:
         frac, right = stable_fraction(plant, ctrl, params, rec)
         data = along_data(plant, ctrl, params, rec)
