@@ -43,7 +43,7 @@ from motionid.core.result_file import read_result  # noqa: E402
 from motionid.identify import identify  # noqa: E402
 from motionid.standing.identify import standing_plant  # noqa: E402
 from motionid.standing.practical_stability import data_ranges  # noqa: E402
-from motionid.standing.stability import eigenvalues_at, operating_grid  # noqa: E402
+from motionid.standing.stability import eigenvalues_at, fitted_modes, operating_grid  # noqa: E402
 
 #: The source's weights in its own order and sign: 4 hidden rows of (ankle, hip, ankle rate,
 #: hip rate, 1), then 2 output rows of (4 hidden, 1); output in 100 N m. Best_Con.txt of Eps0
@@ -106,20 +106,14 @@ def stable_fraction(plant, ctrl, params: dict[str, float], rec) -> tuple[float, 
     return float(np.mean(right < 0)), float(right.max())
 
 
-def along_data(plant, ctrl, params: dict[str, float], rec, nodes_per_second: float = 50.0
-               ) -> dict[str, float]:
-    """The closed loop linearized at the measured states of 160-260 s (interval midpoints):
-    fraction of intervals with an eigenvalue in the right half plane, the median, 95th
-    percentile and largest real part [1/s], and the fraction beyond half the midpoint rule's
-    singular rate ``2 / h`` (100 /s at 50 nodes/s)."""
+def along_data(plant, ctrl, params: dict[str, float], rec) -> dict[str, float] | None:
+    """:func:`~motionid.standing.stability.fitted_modes` at the measured states of 160-260 s
+    at 50 nodes/s (1/h = 50 /s, half the midpoint rule's singular rate)."""
     w = rec.window(160.0, 260.0)
-    t = w.node_times(nodes_per_second)
+    t = w.node_times(50.0)
     x = np.column_stack([w.angles_at(t, plant.coordinate_names),
                          w.rates_at(t, plant.coordinate_names)])
-    right = eigenvalues_at(plant, ctrl, params, (x[1:] + x[:-1]) / 2).real.max(axis=1)
-    return {"unstable_fraction": float(np.mean(right > 0)), "median": float(np.median(right)),
-            "p95": float(np.quantile(right, 0.95)), "max": float(right.max()),
-            "beyond_half_singular": float(np.mean(right > nodes_per_second))}
+    return fitted_modes(plant, ctrl, params, x, 1.0 / 50.0)
 
 
 def held_collocation(rec, ctrl, params: dict[str, float], start: float, length: float,
@@ -217,8 +211,8 @@ def main() -> None:
                          for w in windows)
         print(f"{name}: fit {rms}; stable at {frac:.1%} of the grid (largest real part "
               f"{right:+.2f} /s); along the data unstable at {data['unstable_fraction']:.0%} of "
-              f"the intervals, real part median {data['median']:+.1f}, 95 % {data['p95']:+.1f}, "
-              f"max {data['max']:+.1f} /s, beyond 50 /s at {data['beyond_half_singular']:.1%}; "
+              f"the intervals, largest real part {data['max_real']:+.1f} /s, beyond 1/h = 50 /s "
+              f"at {data['beyond_resolution_fraction']:.1%}; "
               f"forward 160-260 s {fw}; 260-300 s {hw}"
               f"; held, {args.length:g} s windows: {cols}", flush=True)
     out["source_recipe"] = []
