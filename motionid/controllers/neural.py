@@ -12,7 +12,8 @@ scripts) used ``f(a) = a + (0.7/50) ln(1 + exp(-50 a))``: slope 1 above zero and
 below, a conventional leaky ReLU (:data:`CODE_NEGATIVE_SLOPE`; ``negative_slope=0.3``, whose
 bend is ``sqrt(1e-4) = 0.01`` wide here against ``1/50`` there). The default is 0.3: from
 starts around the pre-trained NN on 20 s of the bundled recording its best fit was 0.486 deg
-against 0.533 with 1.7 (BENCHMARKS.md, "NN from starts around the pre-trained network").
+against 0.533 with 1.7 (docs/notes/benchmarks-chronicle.md,
+"NN formulation and episodes, 2026-12-22").
 Results written before 2026-12-22 name their slope (1.7 then).
 
 The hidden scale changes the parameterization, not the law: the activation is the printed one
@@ -197,8 +198,8 @@ class NeuralNetwork(Controller):
         ``input_scale / s`` of a first-layer weight, ``1 / s`` of a hidden bias, ``s`` of an
         output weight and 1 of an output bias (``s`` the hidden scale): the source's weights
         times these are this network's. Its random starts were +-1 of these around its
-        pre-trained network; motionid's are +-1 of its own (BENCHMARKS.md, "NN from starts
-        around the pre-trained network", compares the two)."""
+        pre-trained network; motionid's are +-1 of its own (docs/notes/benchmarks-chronicle.md,
+        "NN formulation and episodes, 2026-12-22", compares the two)."""
         s = self.hidden_scale
         w1 = np.tile(np.asarray(self.input_scale) / s, len(self.delays) * self.hidden)
         return np.concatenate([w1, np.full(self.hidden, 1.0 / s), np.full(2 * self.hidden, s),

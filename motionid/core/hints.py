@@ -74,10 +74,10 @@ DEFAULT = SolverHints()
 #: uniform and 0 of 3 small-weight random NN starts converged on 30 s. Around the network
 #: pre-trained on the implied torques (+-1 per weight, bounds +-5 around it, as the source)
 #: 2 of 4 converged on 20 s unscaled, the other two stalling MUMPS; scaled (8), 4 of 4
-#: (BENCHMARKS.md, "NN from starts around the pre-trained network"). With 10 episodes on 100 s,
+#: (docs/notes/benchmarks-chronicle.md, "NN formulation and episodes, 2026-12-22"). With 10
+#: episodes on 100 s,
 #: MULTI_EPISODE's scaling 77 took 25-250 s per iteration at a constraint violation of 17;
-#: scaling 8 brought it to 0.05 in 6 iterations (BENCHMARKS.md, "Deterministic and stochastic
-#: NN on 100 s").
+#: scaling 8 brought it to 0.05 in 6 iterations (the same chronicle section).
 _NETWORK = SolverHints(indefinite_hessian=True, random_start_mumps_scaling=8,
                        multi_episode_mumps_scaling=8,
                        random_starts_converge=False, pretrained_spread=1.0,
@@ -90,7 +90,8 @@ HINTS: dict[str, SolverHints] = {
     # FPD's random starts on 100 s, unscaled: 2 of the demo's 10 sat minutes in one
     # factorization at 0.9 GB each (delayed pivots); scaled (8), those 2 and the 3 next
     # largest in memory converged (4 at the optimum, 1 at a local one) in at most 180 MB each
-    # (BENCHMARKS.md, "Start-up and memory"). The nested start (the PD optimum) stays unscaled.
+    # (docs/notes/benchmarks-chronicle.md, "Demo memory, 2026-12-22"). The nested start (the PD
+    # optimum) stays unscaled.
     "fpd": SolverHints(random_start_mumps_scaling=8),
     "nn": _NETWORK,
     "nntd": _NETWORK,
