@@ -37,7 +37,7 @@ def moore_recording():
 def moore_config() -> ExoConfig:
     b = moore_body()
     return personalise(moore_recording(), b["lb"], b["lc"], b.leg_length,
-                       markers=read_extra_columns(MOORE, MARKER_COLUMNS))
+                       markers=read_extra_columns(MOORE, MARKER_COLUMNS), body=b)
 
 
 @lru_cache(maxsize=1)

@@ -16,8 +16,10 @@ from motionid.exo import layout as L
 from motionid.exo import safety as S
 from motionid.exo.config import ExoConfig, load_config, save_config
 from motionid.exo.controller import ExoController
+from motionid.exo.feedforward import swing_leg_torques
 from motionid.exo.ik import newton_ik
 from motionid.exo.kinematics import ankle_from_hip, pelvis_state
+from motionid.exo.lift_path import fit_lift_path, lift
 from motionid.exo.replay import run_controller
 from motionid.exo.state_machine import HEEL_STRIKE, NO_EVENT, STANCE, SWING, TOE_OFF, PhaseDetector
 
@@ -108,6 +110,17 @@ def test_config_json_round_trip_and_bad_settings(tmp_path):
         ExoConfig(path_x=(0.5, 0.2))
     with pytest.raises(MotionIdError, match="reach_soft_fraction = 0.999 must be below reach_fraction"):
         ExoConfig(reach_soft_fraction=0.999)
+    with pytest.raises(MotionIdError, match="vertical_path must be 'span' or 'lift', got 'up'"):
+        ExoConfig(vertical_path="up")
+    with pytest.raises(MotionIdError, match="vertical_path = 'lift' needs lift_right and lift_left"):
+        ExoConfig(vertical_path="lift", lift_right=(0.1,))
+    with pytest.raises(MotionIdError, match=r"lift_left must be a list .* got \[0.1, nan\]"):
+        ExoConfig(lift_left=[0.1, math.nan])
+    with pytest.raises(MotionIdError, match=r"landing_height must be a finite number or \[right, left\]"):
+        ExoConfig(landing_height=(0.1, 0.2, 0.3))
+    with pytest.raises(MotionIdError, match="swing_leg_model must be empty or 8 non-negative"):
+        ExoConfig(swing_leg_model=(10.0, 0.2, 0.1, -5.0, 0.2, 0.1, 0.0, 0.0))
+    assert ExoConfig(landing_height=0.05).landing_height == (0.05, 0.05)  # older files: one value
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"p1": 1.0, "gain": 2}))
     with pytest.raises(MotionIdError, match=r"bad.json: unknown setting\(s\) \['gain'\]"):
@@ -157,7 +170,8 @@ def test_torque_limits_hold_and_are_reached(base):
 def test_angle_rate_and_step_limits_hold(base):
     cfg, sens, _ = base
     c2 = cfg.replace(hip_ref_range=(0.0, 0.3), knee_ref_range=(0.2, 0.9), ref_rate_max=0.5,
-                     step_range=(0.1, 0.35), kp_hip=0.0, kp_knee=0.0, hip_torque_max=1e4)
+                     step_range=(0.1, 0.35), kp_hip=0.0, kp_knee=0.0, hip_torque_max=1e4,
+                     swing_leg_model=[])
     cmd, _ = _run(c2, sens)
     for leg in (R, LEFT):
         a = cmd[:, _col(leg, "active")] == 1
@@ -169,6 +183,106 @@ def test_angle_rate_and_step_limits_hold(base):
         # with Kp = 0 the torque is Kd (rate_ref - rate): the commanded rate is within +-0.5
         rate_ref = cmd[a, _col(leg, "hip_torque")] / c2.kd_hip + sens[a, _sens(leg, "hip_rate")]
         assert np.abs(rate_ref).max() <= 0.5 + 1e-9
+
+
+def test_feedforward_is_the_legs_inverse_dynamics_along_the_references(base):
+    """The step's torque is the PD plus swing_leg_torques at the commanded angles, the
+    reference rates and the clamped backward difference of those rates."""
+    cfg, sens, cmd = base
+    pd_only, _ = _run(cfg.replace(swing_leg_model=[]), sens)
+    assert np.array_equal(cmd[:, _col(R, "hip_ref")], pd_only[:, _col(R, "hip_ref")],
+                          equal_nan=True)  # the feedforward changes torques, not references
+    a, b = _driven_swing(cmd, R)
+    t = sens[:, 0]
+    h, k = cmd[a:b + 1, _col(R, "hip_ref")], cmd[a:b + 1, _col(R, "knee_ref")]
+    hd, kd = np.diff(h) / np.diff(t[a:b + 1]), np.diff(k) / np.diff(t[a:b + 1])
+    assert np.abs(hd).max() < cfg.ref_rate_max  # no rate clamp in this swing: plain differences
+    for j in range(3, b - a):
+        tk = a + j
+        hdd = (hd[j - 1] - hd[j - 2]) / (t[tk] - t[tk - 1])
+        kdd = (kd[j - 1] - kd[j - 2]) / (t[tk] - t[tk - 1])
+        w1 = sens[tk, L.S_TRUNK_RATE] + hd[j - 1]
+        trunk = sens[tk, L.S_TRUNK]
+        fh, fk = swing_leg_torques(cfg.swing_leg_model, cfg.thigh, cfg.gravity, trunk + h[j],
+                                   trunk + h[j] - k[j], w1, w1 - kd[j - 1], hdd, hdd - kdd)
+        for col, ff, lim in (("hip_torque", fh, cfg.hip_torque_max),
+                             ("knee_torque", fk, cfg.knee_torque_max)):
+            want = np.clip(pd_only_unclamped(cfg, sens, tk, R, col, h[j], k[j], hd[j - 1],
+                                             kd[j - 1]) + ff, -lim, lim)
+            assert cmd[tk, _col(R, col)] == pytest.approx(want, rel=1e-9, abs=1e-9)
+    # the reference accelerations are clamped: a tiny clamp leaves gravity and velocity terms
+    small, _ = _run(cfg.replace(ref_accel_max=1e-6, hip_torque_max=1e4, knee_torque_max=1e4), sens)
+    big, _ = _run(cfg.replace(hip_torque_max=1e4, knee_torque_max=1e4), sens)
+    assert not np.allclose(small[a:b, _col(R, "hip_torque")], big[a:b, _col(R, "hip_torque")])
+
+
+def pd_only_unclamped(cfg, sens, tk, leg, col, h, k, hd, kd):
+    """The PD part of a command [N m] (no clamp)."""
+    if col == "hip_torque":
+        return cfg.kp_hip * (h - sens[tk, _sens(leg, "hip")]) + cfg.kd_hip * (
+            hd - sens[tk, _sens(leg, "hip_rate")])
+    return cfg.kp_knee * (k - sens[tk, _sens(leg, "knee")]) + cfg.kd_knee * (
+        kd - sens[tk, _sens(leg, "knee_rate")])
+
+
+def test_feedforward_inverts_the_swing_leg_simulations_dynamics():
+    """Independent check of the inverse dynamics: the simulator's forward dynamics (its own
+    mass matrix, solved by Cramer's rule) under the feedforward torques give back the asked
+    accelerations, in random states of a hip held fixed."""
+    from motionid.exo.leg_inertia import LegInertia
+    from motionid.exo.swing_sim import _rhs
+    from motionid.plants.gait_parameters import GaitParameters
+
+    gp = GaitParameters.from_winter(79.4, 1.832)
+    leg = LegInertia.from_parameters(gp, gp["lb"], gp["lc"])
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        p1, w1, w2, a1, a2 = rng.uniform(-1, 1, 5) * (1.0, 5.0, 5.0, 50.0, 50.0)
+        p2 = p1 - rng.uniform(0.05, 1.5)  # knee flexed, off the simulator's extension stop
+        th, tk = swing_leg_torques(leg.model(), leg.l1, gp["g"], p1, p2, w1, w2, a1, a2)
+        d = _rhs(np.array([p1, p2, w1, w2]), th, tk, 0.0, 0.0, gp["g"], leg)
+        assert d[2:] == pytest.approx([a1, a2], rel=1e-10, abs=1e-9)
+
+
+def test_lift_path_recovers_its_coefficients_and_keeps_both_ends():
+    rng = np.random.default_rng(1)
+    true = (0.4, -0.9, 0.5)
+    paths = []
+    for _ in range(8):
+        t = np.linspace(0.0, rng.uniform(0.4, 0.5), 40)
+        s = t / t[-1]
+        y0, y1 = rng.uniform(0.0, 0.1, 2)
+        paths.append((t, y0 + (y1 - y0) * s + np.array([lift(true, v) for v in s])))
+    coef, rms = fit_lift_path(paths, order=4)
+    assert coef == pytest.approx(true, abs=1e-12) and rms < 1e-12
+    assert lift(coef, 0.0) == 0.0 and lift(coef, 1.0) == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(MotionIdError, match="order must be an integer from 2 to 10"):
+        fit_lift_path(paths, order=1)
+    with pytest.raises(MotionIdError, match="lift path 0"):
+        fit_lift_path([(np.zeros(5), np.zeros(5))])
+
+
+def test_vertical_lift_path_follows_the_recording_closer_than_the_span_path(base):
+    """Replayed on the bundled walk, the per-leg lift path puts the references nearer the
+    wearer's own swing than the source's span-scaled path with one landing height: the right
+    leg's span path lifted the foot late (its start is below the shared landing height)."""
+    from exo_fixtures import MOORE, moore_body, moore_recording
+
+    from motionid.exo.personalise import MARKER_COLUMNS, personalise
+    from motionid.io.walking_csv import read_extra_columns
+
+    cfg, sens, cmd = base
+    b = moore_body()
+    source = personalise(moore_recording(), b["lb"], b["lc"], b.leg_length, body=b,
+                         markers=read_extra_columns(MOORE, MARKER_COLUMNS), lift_order=None)
+    assert source.vertical_path == "span" and source.landing_height[0] == source.landing_height[1]
+    span, _ = _run(source, sens)
+
+    def rms(c, leg):
+        a = c[:, _col(leg, "active")] == 1
+        return float(np.sqrt(np.mean((c[a, _col(leg, "knee_ref")] - sens[a, _sens(leg, "knee")]) ** 2)))
+    assert rms(cmd, R) < 0.6 * rms(span, R)
+    assert rms(cmd, LEFT) < rms(span, LEFT)
 
 
 # ---- safety cases: each one drives the controller into it -----------------------------------

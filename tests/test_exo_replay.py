@@ -80,6 +80,19 @@ def test_python_step_is_well_inside_the_200_hz_budget(rep):
     assert rep.summary()["step_seconds_python"] <= 0.5e-3
 
 
+def test_feedforward_and_per_leg_lift_land_more_strides_than_the_sources_pd_and_span_path():
+    b = moore_body()
+    cfg = moore_config()
+    assert cfg.vertical_path == "lift" and len(cfg.swing_leg_model) == 8
+    assert cfg.landing_height[1] - cfg.landing_height[0] > 0.03  # the legs' frames differ
+    source = cfg.replace(vertical_path="span", swing_leg_model=[],
+                         landing_height=float(np.median(cfg.landing_height)))
+    within = {}
+    for name, c in (("source", source), ("motionid", cfg)):
+        within[name] = int((simulate_swings(moore_sensors(), c, b).landing_error <= 0.02).sum())
+    assert within["motionid"] >= within["source"] + 2
+
+
 def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
     cfg = moore_config()
     sim = simulate_swings(moore_sensors(), cfg, moore_body())
@@ -89,10 +102,10 @@ def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
     # yet) are passive and reported, not counted; every other swing is driven throughout
     assert np.round(sim.passive_landings, 2).tolist() == [8.95, 9.62, 12.87, 13.55]
     assert e.size == 25 and np.all(sim.driven_fraction == 1.0)
-    # the landing figure on the bundled walk (BENCHMARKS.md): 21 of 25 within 2 cm, the misses
-    # within 3.6 cm; the landing target still moves at 1-3 m/s when they land
-    assert np.median(e) <= 0.0075
-    assert (e <= 0.02).sum() >= 21 and e.max() <= 0.036
+    # the landing figure on the bundled walk (BENCHMARKS.md): 23 of 25 within 2 cm, the misses
+    # within 3.3 cm; the landing target still moves at 1-3 m/s when they land
+    assert np.median(e) <= 0.009
+    assert (e <= 0.02).sum() >= 23 and e.max() <= 0.033
     rows = [r for r in stride_report(sim, cfg) if not r["passive"]]
     assert len(rows) == 25 and all(r["swing_s"] > cfg.swing_duration for r in rows)
     assert [r["landing_error_m"] for r in rows] == pytest.approx(e.tolist())

@@ -68,7 +68,9 @@ def cmd_personalise(args: argparse.Namespace) -> int:
     rec, markers, _ = _read_walk(args.walk, args.mass)
     gp, body = _body(args)
     cfg = personalise(rec, gp["lb"], gp["lc"], gp.leg_length, orders=tuple(args.orders),
-                      markers=markers, window=args.window, tied=args.tied)
+                      markers=markers, window=args.window, tied=args.tied,
+                      lift_order=None if args.vertical_path == "span" else args.lift_order,
+                      body=None if args.no_feedforward else gp)
     meta = dict(cfg.meta)
     meta["personalisation"] = dict(meta["personalisation"])
     if body is not None:
@@ -77,7 +79,10 @@ def cmd_personalise(args: argparse.Namespace) -> int:
     path = save_config(cfg, args.output)
     m = cfg.meta["personalisation"]
     print(f"P1 {cfg.p1:.3f}  P2 {cfg.p2:.3f}  swing {cfg.swing_duration:.3f} s  "
-          f"landing height {cfg.landing_height:+.3f} m  ({m['swings']} swings)")
+          f"landing height right {cfg.landing_height[0]:+.3f} m, left {cfg.landing_height[1]:+.3f} m"
+          f"  ({m['swings']} swings)")
+    print(f"vertical path: {cfg.vertical_path}; feedforward: "
+          f"{'swing-leg inverse dynamics' if cfg.swing_leg_model else 'none (PD alone)'}")
     print(f"heel-strike placement R^2 {m['placement_r2_heel_strike']:.3f}; peer regression on the "
           f"{m['peer_regression']['state']} R^2 {m['peer_regression']['r2']:.3f}")
     print(f"wrote {path}")
@@ -149,6 +154,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="fraction of each swing before heel strike in the gain fit [0]")
     p.add_argument("--tied", action="store_true",
                    help="one gain P1 = P2, as the source set its wearers' gains")
+    p.add_argument("--vertical-path", choices=("lift", "span"), default="lift",
+                   help="'lift': per leg, a line to the leg's landing height plus a lift in metres; "
+                   "'span': the source's eq. 7.2 with the Y order [lift]")
+    p.add_argument("--lift-order", type=int, default=4, help="order of the lift polynomial [4]")
+    p.add_argument("--no-feedforward", action="store_true",
+                   help="PD alone, without the swing leg's inverse dynamics")
     p.set_defaults(func=cmd_personalise)
     r = es.add_parser("replay", help="run a walking recording through the controller",
                       description="Sensors from the data at the control rate: stance/swing timing "

@@ -40,11 +40,21 @@ def config_source(config: ExoConfig) -> str:
     def arr(a: tuple[float, ...]) -> str:
         return "{" + ", ".join(_g(v) for v in a) + "}"
 
+    lifts = ((0.0, *c.lift_right), (0.0, *c.lift_left))
+    model = c.swing_leg_model or (0.0,) * 8
+
     fields = [
         ("p1", _g(c.p1)), ("p2", _g(c.p2)), ("nx", str(len(c.path_x))), ("ny", str(len(c.path_y))),
         ("path_x", arr(c.path_x)), ("path_y", arr(c.path_y)), ("thigh", _g(c.thigh)),
         ("shank", _g(c.shank)), ("omega0", _g(c.omega0)), ("swing_duration", _g(c.swing_duration)),
-        ("landing_height", _g(c.landing_height)), ("kp_hip", _g(c.kp_hip)),
+        ("landing_height", arr(c.landing_height)),
+        ("lift_mode", "1" if c.vertical_path == "lift" else "0"),
+        ("nl", "{" + ", ".join(str(len(v)) for v in lifts) + "}"),
+        ("lift", "{" + ", ".join(arr(v) for v in lifts) + "}"),
+        ("lift_sum", arr((sum(c.lift_right), sum(c.lift_left)))),
+        ("ff", "1" if c.swing_leg_model else "0"), ("model", arr(model)),
+        ("gravity", _g(c.gravity)), ("ref_accel_max", _g(c.ref_accel_max)),
+        ("kp_hip", _g(c.kp_hip)),
         ("kd_hip", _g(c.kd_hip)), ("kp_knee", _g(c.kp_knee)), ("kd_knee", _g(c.kd_knee)),
         ("grf_threshold", _g(c.grf_threshold)),
         ("grf_on_level", _g(c.grf_threshold + c.grf_hysteresis)),

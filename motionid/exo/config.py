@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from motionid.errors import MotionIdError
+from motionid.exo.feedforward import MODEL_FIELDS
 from motionid.swing_path import SwingPath
 
 #: Ranges (low, high) among the settings; each must hold low < high.
@@ -32,7 +33,15 @@ class ExoConfig:
     path_x, path_y : tuple of float
         Swing-path coefficients ``A_1..A_N`` (sum 1, SPEC §9) of the horizontal and vertical
         swing-ankle motion relative to the stance ankle. Defaults: the source's participant two
-        (appendix E.3, eqs. 9-10) with the last coefficient set so the sum is 1.
+        (appendix E.3, eqs. 9-10) with the last coefficient set so the sum is 1. ``path_y`` is
+        used only with ``vertical_path="span"``.
+    vertical_path : {"span", "lift"}
+        ``"span"``: the source's eq. 7.2, the vertical path scaled by landing height minus the
+        height at toe off (default); ``"lift"``: a straight line between them plus a lift in
+        metres, ``lift_right`` / ``lift_left`` (:mod:`motionid.exo.lift_path`), what
+        ``motionid exo personalise`` writes.
+    lift_right, lift_left : tuple of float
+        Lift coefficients ``B_2..B_N`` [m] of each leg's swing (``vertical_path="lift"``).
     thigh, shank : float
         Segment lengths [m] (default Winter's proportions of a 1.8 m person).
     leg_length : float
@@ -41,8 +50,9 @@ class ExoConfig:
         [m/s^2] (9.81).
     swing_duration : float
         Planned swing duration ``T`` of the path [s] (0.6 s in the source).
-    landing_height : float
-        Swing-ankle height at landing relative to the stance ankle [m] (0).
+    landing_height : float or (float, float)
+        Swing-ankle height at landing relative to the stance ankle [m], one value or (right,
+        left) (0); stored as the pair.
     kp_hip, kd_hip, kp_knee, kd_knee : float
         PD tracking gains in swing [N m/rad, N m s/rad] (source: 1600, 120, 1200, 80); zero in
         stance.
@@ -70,6 +80,14 @@ class ExoConfig:
         Commanded joint rates are clamped to +- this [rad/s] (12).
     hip_torque_max, knee_torque_max : float
         Commanded torques are clamped to +- these [N m] (100, 100).
+    swing_leg_model : tuple of float
+        Empty (default: PD alone) or the swing leg's masses, centres of mass and inertias in
+        :data:`motionid.exo.feedforward.MODEL_FIELDS` order [kg, m, kg m^2]: the PD is then
+        complemented by the leg's inverse dynamics along the references
+        (:mod:`motionid.exo.feedforward`). ``motionid exo personalise`` sets it from the body
+        model and the device's parts.
+    ref_accel_max : float
+        The reference accelerations of the feedforward are clamped to +- this [rad/s^2] (1000).
     step_range : (float, float)
         The landing target is clamped to this range of x relative to the stance ankle [m].
     target_rate_max : float
@@ -94,12 +112,15 @@ class ExoConfig:
     path_x: tuple[float, ...] = (0.3836, 1.6011, 1.0 - 0.3836 - 1.6011)
     path_y: tuple[float, ...] = (-4.8123, -19.2268, 107.6261, -138.1750,
                                  1.0 + 4.8123 + 19.2268 - 107.6261 + 138.1750)
+    vertical_path: str = "span"
+    lift_right: tuple[float, ...] = ()
+    lift_left: tuple[float, ...] = ()
     thigh: float = 0.441
     shank: float = 0.4428
     leg_length: float = 0.9538
     gravity: float = 9.81
     swing_duration: float = 0.6
-    landing_height: float = 0.0
+    landing_height: tuple[float, float] = (0.0, 0.0)
     kp_hip: float = 1600.0
     kd_hip: float = 120.0
     kp_knee: float = 1200.0
@@ -122,6 +143,8 @@ class ExoConfig:
     ref_rate_max: float = 12.0
     hip_torque_max: float = 100.0
     knee_torque_max: float = 100.0
+    swing_leg_model: tuple[float, ...] = ()
+    ref_accel_max: float = 1000.0
     step_range: tuple[float, float] = (-0.3, 0.9)
     reach_fraction: float = 0.999
     reach_soft_fraction: float = 0.98
@@ -138,6 +161,30 @@ class ExoConfig:
                     raise MotionIdError(f"exo setting meta must be a mapping, got {v!r}")
             elif f.name in ("path_x", "path_y"):
                 object.__setattr__(self, f.name, SwingPath(tuple(v)).coefficients)
+            elif f.name == "vertical_path":
+                if v not in ("span", "lift"):
+                    raise MotionIdError(f"exo setting vertical_path must be 'span' or 'lift', got {v!r}")
+            elif f.name in ("lift_right", "lift_left"):
+                if (not isinstance(v, list | tuple) or len(v) > 9
+                        or not all(_finite(x) for x in v)):
+                    raise MotionIdError(f"exo setting {f.name} must be a list of at most 9 finite "
+                                        f"numbers (B_2..B_N, m), got {v!r}")
+                object.__setattr__(self, f.name, tuple(float(x) for x in v))
+            elif f.name == "landing_height":
+                pair = (v, v) if _finite(v) else v
+                if (not isinstance(pair, list | tuple) or len(pair) != 2
+                        or not all(_finite(x) for x in pair)):
+                    raise MotionIdError(f"exo setting landing_height must be a finite number or "
+                                        f"[right, left], got {v!r}")
+                object.__setattr__(self, f.name, (float(pair[0]), float(pair[1])))
+            elif f.name == "swing_leg_model":
+                if (not isinstance(v, list | tuple) or len(v) not in (0, len(MODEL_FIELDS))
+                        or not all(_finite(x) and x >= 0 for x in v)
+                        or (len(v) and not (v[0] > 0 and v[3] > 0))):
+                    raise MotionIdError(f"exo setting swing_leg_model must be empty or "
+                                        f"{len(MODEL_FIELDS)} non-negative numbers "
+                                        f"{list(MODEL_FIELDS)} with positive masses, got {v!r}")
+                object.__setattr__(self, f.name, tuple(float(x) for x in v))
             elif f.name in RANGE_FIELDS:
                 if (not isinstance(v, list | tuple) or len(v) != 2
                         or not all(_finite(x) for x in v) or not v[0] < v[1]):
@@ -148,7 +195,7 @@ class ExoConfig:
                 if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 50:
                     raise MotionIdError(f"exo setting ik_max_iter must be an integer from 1 to 50, "
                                         f"got {v!r}")
-            elif f.name in ("p1", "p2", "landing_height"):
+            elif f.name in ("p1", "p2"):
                 if not _finite(v):
                     raise MotionIdError(f"exo setting {f.name} must be a finite number, got {v!r}")
                 object.__setattr__(self, f.name, float(v))
@@ -165,6 +212,9 @@ class ExoConfig:
         if self.reach_soft_fraction >= self.reach_fraction:
             raise MotionIdError(f"exo setting reach_soft_fraction = {self.reach_soft_fraction} must be "
                                 f"below reach_fraction = {self.reach_fraction}")
+        if self.vertical_path == "lift" and not (self.lift_right and self.lift_left):
+            raise MotionIdError("exo setting vertical_path = 'lift' needs lift_right and lift_left "
+                                "(B_2..B_N, m) for both legs")
         if self.stale_after < 1.0 / self.rate_hz:
             raise MotionIdError(f"exo setting stale_after = {self.stale_after} s is shorter than one "
                                 f"tick (1/rate_hz = {1.0 / self.rate_hz:g} s)")

@@ -14,7 +14,9 @@ Per tick (:meth:`ExoController.step`):
    ``step_range`` and moving at most ``target_rate_max`` (one bad sample of the stance leg
    cannot throw the swing).
 4. **Path** (eq. 7.2): per axis ``P_sta + (P_des - P_sta) sum_n A_n (t/T)^n`` relative to the
-   stance ankle, ``P_sta`` the swing ankle at toe off, ``P_des = (x_fp, landing_height)``.
+   stance ankle, ``P_sta`` the swing ankle at toe off, ``P_des = (x_fp, landing_height)`` (the
+   leg's own landing height); with ``vertical_path="lift"`` the vertical axis is instead the
+   line from ``P_sta`` to ``P_des`` plus the leg's lift in metres (:mod:`motionid.exo.lift_path`).
 5. **IK** (eq. 7.3), the target first pulled inside ``reach_fraction`` of the leg's reach
    (smoothly from ``reach_soft_fraction`` on, so the knee does not arrive at its limit at speed), by
    Newton's method from the last reference (:mod:`motionid.exo.ik`); the reference rates are
@@ -22,8 +24,11 @@ Per tick (:meth:`ExoController.step`):
    identification (the measured rates on the first tick of a swing). Differencing the
    reference follows the motion of the landing target too, which the path's own velocity
    leaves out (in the swing-leg simulation that omission left the foot 8 cm behind).
-6. **PD** at hip and knee of the swing leg, angles, rates and torques clamped; zero torque in
-   stance, in double support and in every faulted leg.
+6. **PD** at hip and knee of the swing leg, angles, rates and torques clamped; with a
+   ``swing_leg_model``, plus the leg's inverse dynamics along the references
+   (:mod:`motionid.exo.feedforward`; reference accelerations from the backward difference of
+   the reference rates, zero on a swing's first two ticks); zero torque in stance, in double
+   support and in every faulted leg.
 
 A leg is driven only in a swing that began (toe off seen) while the other leg stood, with no
 fault on it. Faults recover after one full stance with valid sensors. The step creates no array
@@ -41,6 +46,7 @@ import numpy as np
 from motionid.exo import layout as L
 from motionid.exo import safety as S
 from motionid.exo.config import ExoConfig
+from motionid.exo.feedforward import swing_leg_torques
 from motionid.exo.ik import newton_ik
 from motionid.exo.kinematics import ankle_from_hip, ankle_velocity
 from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, PhaseDetector
@@ -48,7 +54,8 @@ from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, Phas
 
 class _Leg:
     __slots__ = ("detector", "fault", "clean_stance", "swing_ok", "swing_start", "sta_x", "sta_y",
-                 "hip_ref", "knee_ref", "ref_time", "target", "bits", "event", "fresh")
+                 "hip_ref", "knee_ref", "ref_time", "target", "bits", "event", "fresh",
+                 "hip_rate_ref", "knee_rate_ref", "rates")
 
     def __init__(self, cfg: ExoConfig) -> None:
         self.detector = PhaseDetector(cfg.grf_threshold, cfg.grf_hysteresis, cfg.min_stance,
@@ -66,6 +73,9 @@ class _Leg:
         self.bits = 0
         self.event = 0
         self.fresh = False
+        self.hip_rate_ref = 0.0
+        self.knee_rate_ref = 0.0
+        self.rates = 0
 
 
 def _shape(coef: tuple[float, ...], s: float) -> float:
@@ -99,8 +109,12 @@ class ExoController:
         self._px, self._py = c.path_x, c.path_y
         self._reach = c.reach_fraction * (c.thigh + c.shank)
         self._soft = c.reach_soft_fraction * (c.thigh + c.shank)
+        self._lift = c.vertical_path == "lift"
+        self._lifts = ((0.0, *c.lift_right), (0.0, *c.lift_left))
+        self._lift_sums = (sum(c.lift_right), sum(c.lift_left))
+        self._model = c.swing_leg_model
         self.reset()
-        self._c = (c.thigh, c.shank, c.p1, c.p2, c.swing_duration, c.landing_height)
+        self._c = (c.thigh, c.shank, c.p1, c.p2, c.swing_duration)
 
     def reset(self) -> None:
         """Back to the state before the first tick (no phase known, no fault)."""
@@ -179,7 +193,8 @@ class ExoController:
         c = self.config
         leg = self.legs[i]
         out, o = self.out, L.C_LEG[i]
-        thigh, shank, p1, p2, big_t, land_y = self._c
+        thigh, shank, p1, p2, big_t = self._c
+        land_y = c.landing_height[i]
         so, wo = L.S_LEG[1 - i], L.S_LEG[i]
         trunk, trunk_rate = s[L.S_TRUNK], s[L.S_TRUNK_RATE]
         ax, ay = ankle_from_hip(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], thigh, shank)
@@ -192,6 +207,7 @@ class ExoController:
             sx, sy = ankle_from_hip(trunk, hip, knee, thigh, shank)
             leg.sta_x, leg.sta_y = sx - ax, sy - ay
             leg.hip_ref, leg.knee_ref = hip, knee
+            leg.rates = 0
         tau = t - leg.swing_start
         rem = big_t - tau
         if rem < 0.0:
@@ -207,7 +223,10 @@ class ExoController:
             sn = 1.0
         dx, dy = x_fp - leg.sta_x, land_y - leg.sta_y
         tx = leg.sta_x + dx * _shape(self._px, sn) + ax
-        ty = leg.sta_y + dy * _shape(self._py, sn) + ay
+        if self._lift:
+            ty = leg.sta_y + dy * sn + (_shape(self._lifts[i], sn) - sn * self._lift_sums[i]) + ay
+        else:
+            ty = leg.sta_y + dy * _shape(self._py, sn) + ay
         dist = math.sqrt(tx * tx + ty * ty)
         if dist > self._soft:  # smooth pull inside the reach (tanh < 1)
             span = self._reach - self._soft
@@ -227,15 +246,28 @@ class ExoController:
             dt = t - leg.ref_time
             hd_ref = S.clamp((h - leg.hip_ref) / dt, -rm, rm)
             kd_ref = S.clamp((k - leg.knee_ref) / dt, -rm, rm)
-        leg.hip_ref, leg.knee_ref, leg.ref_time = h, k, t
         h_cmd = S.clamp(h, *c.hip_ref_range)
         k_cmd = S.clamp(k, *c.knee_ref_range)
-        out[o + L.C_HIP_TORQUE] = S.clamp(c.kp_hip * (h_cmd - hip) + c.kd_hip
-                                          * (hd_ref - s[wo + L.S_HIP_RATE]),
-                                          -c.hip_torque_max, c.hip_torque_max)
-        out[o + L.C_KNEE_TORQUE] = S.clamp(c.kp_knee * (k_cmd - knee) + c.kd_knee
-                                           * (kd_ref - s[wo + L.S_KNEE_RATE]),
-                                           -c.knee_torque_max, c.knee_torque_max)
+        tau_h = c.kp_hip * (h_cmd - hip) + c.kd_hip * (hd_ref - s[wo + L.S_HIP_RATE])
+        tau_k = c.kp_knee * (k_cmd - knee) + c.kd_knee * (kd_ref - s[wo + L.S_KNEE_RATE])
+        if self._model:
+            hdd = kdd = 0.0
+            if leg.rates >= 1:  # backward difference of the reference rates
+                am = c.ref_accel_max
+                dt = t - leg.ref_time
+                hdd = S.clamp((hd_ref - leg.hip_rate_ref) / dt, -am, am)
+                kdd = S.clamp((kd_ref - leg.knee_rate_ref) / dt, -am, am)
+            w1 = trunk_rate + hd_ref
+            ff_h, ff_k = swing_leg_torques(self._model, thigh, c.gravity, trunk + h_cmd,
+                                           trunk + h_cmd - k_cmd, w1, w1 - kd_ref, hdd, hdd - kdd)
+            tau_h += ff_h
+            tau_k += ff_k
+        if not fresh:
+            leg.rates += 1
+        leg.hip_rate_ref, leg.knee_rate_ref = hd_ref, kd_ref
+        leg.hip_ref, leg.knee_ref, leg.ref_time = h, k, t
+        out[o + L.C_HIP_TORQUE] = S.clamp(tau_h, -c.hip_torque_max, c.hip_torque_max)
+        out[o + L.C_KNEE_TORQUE] = S.clamp(tau_k, -c.knee_torque_max, c.knee_torque_max)
         out[o + L.C_HIP_REF] = h_cmd
         out[o + L.C_KNEE_REF] = k_cmd
         out[o + L.C_TARGET_X] = x_fp

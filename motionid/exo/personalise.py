@@ -8,6 +8,13 @@ From the recorded stance/swing timing (the file's gait events) and the hip and k
   eqs. 7-10, or chosen by cross-validation).
 - **Steady swings only** (:func:`regular_swings`): steps while the belt starts or stops, or
   around a missed event, would dominate the least squares below.
+- **Vertical path** (with ``lift_order``, the default): per leg, the lift in metres over the line
+  from toe off to the landing height (:mod:`motionid.exo.lift_path`) and the leg's own median
+  landing height; the recording's two legs differ by centimetres in the kinematic frame (the
+  pelvis taken upright), which the source's span-scaled vertical path turns into a lift of the
+  wrong sign.
+- **Feedforward** (with ``body``): the swing leg's masses and inertias, the wearer's from the
+  body model plus the device's parts (:class:`motionid.exo.leg_inertia.DeviceInertia`).
 - **Swing duration** ``T``: the shortest steady swing, so that the planned path has ended
   (the foot is at its target) before the heel strikes in every stride (with the median, half
   the strides land before the path ends, short of the target); **landing height**: the median height
@@ -38,8 +45,11 @@ import numpy as np
 
 from motionid.errors import MotionIdError
 from motionid.exo.config import ExoConfig
+from motionid.exo.leg_inertia import DeviceInertia, LegInertia
+from motionid.exo.lift_path import fit_lift_path
 from motionid.exo.sensors import sensor_matrix
 from motionid.exo.strides import SwingSegment, ankles, swing_segments
+from motionid.plants.gait_parameters import GaitParameters
 from motionid.swing_path import fit_swing_path
 from motionid.walking_recording import LEGS, WalkingRecording
 
@@ -183,8 +193,10 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
                 base: ExoConfig | None = None, orders: tuple[int | None, int | None] = (3, 5),
                 markers: dict[str, np.ndarray] | None = None,
                 lowpass_hz: float | None = 10.0, window: float = 0.0,
-                tied: bool = False) -> ExoConfig:
-    """Fit P1, P2, the swing paths, the swing duration and the landing height to a walk.
+                tied: bool = False, lift_order: int | None = 4,
+                body: GaitParameters | None = None,
+                device: DeviceInertia | None = None) -> ExoConfig:
+    """Fit P1, P2, the swing paths, the swing duration and the landing heights to a walk.
 
     Parameters
     ----------
@@ -196,7 +208,18 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         Gains and limits kept from here (default :class:`ExoConfig` defaults).
     orders : (int or None, int or None)
         Polynomial orders of the x and y paths (default 3 and 5, the source's); None picks the
-        order by cross-validation.
+        order by cross-validation. The y order is the span-scaled path's, kept in ``path_y``
+        and used when ``lift_order`` is None.
+    lift_order : int or None
+        Order of each leg's vertical lift (default 4, BENCHMARKS.md "Exoskeleton foot-placement
+        controller on real walking"); None: the source's span-scaled vertical path and one
+        landing height.
+    body : GaitParameters, optional
+        The wearer's segment masses and inertias: the controller then adds the swing leg's
+        inverse dynamics to its PD (``swing_leg_model``).
+    device : DeviceInertia, optional
+        The exoskeleton's swing-leg parts and motors added to ``body`` (default
+        :class:`~motionid.exo.leg_inertia.DeviceInertia`).
     markers : dict, optional
         ``com_x``, ``right_foot_x``, ``left_foot_x`` [m] per sample for the peer regression.
     lowpass_hz : float or None
@@ -228,6 +251,19 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         paths = [(s.tau, getattr(s, axis)) for s in swings]
         fits.append(fit_swing_path(paths, order=order) if order is not None
                     else fit_swing_path(paths, folds=min(5, len(paths))))
+    legs = [[s for s in swings if s.segment.leg == leg] for leg in (0, 1)]
+    vertical: dict[str, Any] = {}
+    if lift_order is not None:
+        if any(len(g) < 2 for g in legs):
+            raise MotionIdError(f"{recording.label()}: per-leg vertical paths need at least 2 "
+                                f"steady swings of each leg, got {[len(g) for g in legs]}")
+        lifts = [fit_lift_path([(s.tau, s.y) for s in g], lift_order) for g in legs]
+        vertical = {"vertical_path": "lift", "lift_right": list(lifts[0][0]),
+                    "lift_left": list(lifts[1][0]),
+                    "landing_height": [float(np.median([s.y[-1] for s in g])) for g in legs]}
+    if body is not None:
+        vertical["swing_leg_model"] = list(LegInertia.from_parameters(body, thigh, shank,
+                                                                      device).model())
     p1, p2, rms_fit = fit_gains(swings, w0, duration, window, tied)
     pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0)
                      * np.exp(w0 * max(duration - s.tau[-1], 0.0)) for s in swings])
@@ -242,7 +278,9 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         "gain_fit_rms_m": rms_fit, "gain_window": window, "gains_tied": tied,
         "placement_r2_heel_strike": r2_hs, "path_orders": [fits[0].order, fits[1].order],
         "path_rms_m": [fits[0].rms[fits[0].order], fits[1].rms[fits[1].order]],
+        "lift_order": lift_order,
+        "lift_rms_m": [lifts[0][1], lifts[1][1]] if lift_order is not None else None,
         "swing_durations_s": [float(s.tau[-1]) for s in swings], "peer_regression": peer}}
     return cfg.replace(p1=p1, p2=p2, path_x=list(fits[0].path.coefficients),
                        path_y=list(fits[1].path.coefficients), swing_duration=duration,
-                       landing_height=land_y, meta=meta)
+                       **{"landing_height": land_y, "meta": meta, **vertical})

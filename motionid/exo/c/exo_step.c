@@ -40,6 +40,22 @@ static double shape(const double *a, int n, double s) {
     return out;
 }
 
+/* motionid.exo.feedforward.swing_leg_torques */
+static void leg_torques(const double *m, double l1, double g, double p1, double p2, double w1,
+                        double w2, double a1, double a2, double *th, double *tk) {
+    double m1 = m[0], c1 = m[1], i1 = m[2], m2 = m[3], c2 = m[4], i2 = m[5], jh = m[6],
+           jk = m[7];
+    double d = p1 - p2;
+    double m12 = m2 * l1 * c2 * cos(d) - jk;
+    double m11 = i1 + m1 * c1 * c1 + m2 * l1 * l1 + jh + jk;
+    double m22 = i2 + m2 * c2 * c2 + jk;
+    double h = m2 * l1 * c2 * sin(d);
+    double q1 = m11 * a1 + m12 * a2 + h * w2 * w2 + (m1 * c1 + m2 * l1) * g * sin(p1);
+    double q2 = m12 * a1 + m22 * a2 - h * w1 * w1 + m2 * c2 * g * sin(p2);
+    *th = q1 + q2;
+    *tk = -q2;
+}
+
 static void ankle_from_hip(double trunk, double hip, double knee, double lt, double ls,
                            double *x, double *y) {
     double phi = trunk + hip, a = phi - knee;
@@ -189,6 +205,7 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
         ankle_from_hip(trunk, hip, knee, lt, ls, &sx, &sy);
         L->sta_x = sx - ax; L->sta_y = sy - ay;
         L->hip_ref = hip; L->knee_ref = knee;
+        L->rates = 0;
     }
     double tau = t - L->swing_start;
     double rem = big_t - tau;
@@ -202,9 +219,14 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
     L->target = x_fp;
     double sn = tau / big_t;
     if (sn > 1.0) sn = 1.0;
-    double dx = x_fp - L->sta_x, dy = c->landing_height - L->sta_y;
+    double land_y = c->landing_height[i];
+    double dx = x_fp - L->sta_x, dy = land_y - L->sta_y;
     double tx = L->sta_x + dx * shape(c->path_x, c->nx, sn) + ax;
-    double ty = L->sta_y + dy * shape(c->path_y, c->ny, sn) + ay;
+    double ty;
+    if (c->lift_mode)
+        ty = L->sta_y + dy * sn + (shape(c->lift[i], c->nl[i], sn) - sn * c->lift_sum[i]) + ay;
+    else
+        ty = L->sta_y + dy * shape(c->path_y, c->ny, sn) + ay;
     double dist = sqrt(tx * tx + ty * ty);
     if (dist > c->reach_soft) { /* smooth pull inside the reach (tanh < 1) */
         double span = c->reach - c->reach_soft;
@@ -227,19 +249,32 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
         hd_ref = clamp((h - L->hip_ref) / dt, -rm, rm);
         kd_ref = clamp((k - L->knee_ref) / dt, -rm, rm);
     }
-    L->hip_ref = h; L->knee_ref = k; L->ref_time = t;
     double h_cmd = clamp(h, c->hip_ref_lo, c->hip_ref_hi);
     double k_cmd = clamp(k, c->knee_ref_lo, c->knee_ref_hi);
-    out[o + C_HIP_TORQUE] = clamp(c->kp_hip * (h_cmd - hip) + c->kd_hip
-                                  * (hd_ref - s[wo + S_HIP_RATE]),
-                                  -c->hip_torque_max, c->hip_torque_max);
-    out[o + C_KNEE_TORQUE] = clamp(c->kp_knee * (k_cmd - knee) + c->kd_knee
-                                   * (kd_ref - s[wo + S_KNEE_RATE]),
-                                   -c->knee_torque_max, c->knee_torque_max);
+    double tau_h = c->kp_hip * (h_cmd - hip) + c->kd_hip * (hd_ref - s[wo + S_HIP_RATE]);
+    double tau_k = c->kp_knee * (k_cmd - knee) + c->kd_knee * (kd_ref - s[wo + S_KNEE_RATE]);
+    if (c->ff) {
+        double hdd = 0.0, kdd = 0.0, ff_h, ff_k;
+        if (L->rates >= 1) { /* backward difference of the reference rates */
+            double am = c->ref_accel_max, dt = t - L->ref_time;
+            hdd = clamp((hd_ref - L->hip_rate_ref) / dt, -am, am);
+            kdd = clamp((kd_ref - L->knee_rate_ref) / dt, -am, am);
+        }
+        double w1 = trunk_rate + hd_ref;
+        leg_torques(c->model, lt, c->gravity, trunk + h_cmd, trunk + h_cmd - k_cmd, w1,
+                    w1 - kd_ref, hdd, hdd - kdd, &ff_h, &ff_k);
+        tau_h += ff_h;
+        tau_k += ff_k;
+    }
+    if (!fresh) L->rates += 1;
+    L->hip_rate_ref = hd_ref; L->knee_rate_ref = kd_ref;
+    L->hip_ref = h; L->knee_ref = k; L->ref_time = t;
+    out[o + C_HIP_TORQUE] = clamp(tau_h, -c->hip_torque_max, c->hip_torque_max);
+    out[o + C_KNEE_TORQUE] = clamp(tau_k, -c->knee_torque_max, c->knee_torque_max);
     out[o + C_HIP_REF] = h_cmd;
     out[o + C_KNEE_REF] = k_cmd;
     out[o + C_TARGET_X] = x_fp;
-    out[o + C_TARGET_Y] = c->landing_height;
+    out[o + C_TARGET_Y] = land_y;
     out[o + C_IK_ITER] = iters;
     return 1;
 }

@@ -16,7 +16,13 @@ typedef struct {
     double p1, p2;
     int nx, ny;
     double path_x[EXO_MAX_ORDER], path_y[EXO_MAX_ORDER];
-    double thigh, shank, omega0, swing_duration, landing_height;
+    double thigh, shank, omega0, swing_duration, landing_height[2];
+    int lift_mode, nl[2];           /* vertical path: 0 span (eq. 7.2), 1 line plus lift */
+    double lift[2][EXO_MAX_ORDER];  /* per leg (0, B_2, ..., B_N) [m] */
+    double lift_sum[2];             /* per leg B_2 + ... + B_N [m] */
+    int ff;                         /* 1: swing-leg inverse dynamics added to the PD */
+    double model[8];                /* motionid.exo.feedforward.MODEL_FIELDS */
+    double gravity, ref_accel_max;
     double kp_hip, kd_hip, kp_knee, kd_knee;
     double grf_threshold, grf_on_level, min_stance, min_swing, max_stance, max_swing;
     double stale_after;
@@ -33,6 +39,8 @@ typedef struct {
     double since;
     int fault, clean_stance, swing_ok, fresh, bits, event;
     double swing_start, sta_x, sta_y, hip_ref, knee_ref, ref_time, target;
+    double hip_rate_ref, knee_rate_ref;
+    int rates;
 } exo_leg;
 
 typedef struct {
