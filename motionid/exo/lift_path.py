@@ -5,8 +5,9 @@ off, :math:`y = P_{sta} + (P_{des} - P_{sta}) \sum A_n s^n`. That difference is 
 centimetres and its sign differs between legs and steps (on the bundled walk, with one landing
 height for both legs, the right ankle ends 2.1 cm above where it left the ground and the left
 1.1 cm below), so the same coefficients lift one foot and push the other into the ground, and
-the right leg's reference lifted the foot 0.15 s after the foot did. Here the path goes straight
-from the start to the landing height and adds a lift that vanishes at both ends,
+the right leg's reference lifted the foot about 0.2 s after the foot itself lifted. Here the
+path goes straight from the start to the landing height and adds a lift that vanishes at both
+ends,
 
 .. math:: y(s) = P_{sta} + (P_{des} - P_{sta})\, s + \sum_{n=2}^{N} B_n (s^n - s),
 
