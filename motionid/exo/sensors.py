@@ -5,10 +5,13 @@ positive) become the exoskeleton's sensors (flexion positive): hip flexion = hip
 = -knee, trunk as recorded (0 when the data have no trunk sensor). Motion-capture time stamps
 step irregularly (D-Flow: 8-12 ms, and a lost frame leaves a 40 ms hole followed by samples
 0.5 ms apart), so the angles are first interpolated in time onto a uniform grid at the
-recording's median rate; the (optional) low-pass and the central-difference rates are taken
-there, and all signals are then interpolated linearly to the control ticks. (Filtering the
-samples as if they were uniform turns such a hole into a step and its rate into a spike: 78
-rad/s at the knee and 9.5 rad/s at the stance hip of the bundled walk.)
+recording's median rate and the (optional) low-pass is taken there; a cubic spline through the
+filtered angles gives the angles and their rates at the control ticks, the forces are
+interpolated linearly. (Filtering the samples as if they were uniform turns such a hole into a
+step and its rate into a spike: 78 rad/s at the knee and 9.5 rad/s at the stance hip of the
+bundled walk. Linear interpolation of 100 Hz angles and rates to 200 Hz ticks puts a kink in
+every other tick, which the controller's differenced references turned into a command that
+flipped sign at 78 % of the ticks, 21 % with the spline.)
 
 A device would get no sensor packet while the recording has no sample: with ``max_gap``, every
 tick inside a hole between recorded samples longer than ``max_gap`` carries NaN in all sensors
@@ -55,6 +58,8 @@ def sensor_matrix(recording: WalkingRecording, rate_hz: float = 200.0,
     ndarray, shape (ticks, 13)
         Columns in :data:`motionid.exo.layout.SENSOR_NAMES` order.
     """
+    from scipy.interpolate import CubicSpline
+
     if recording.grf is None:
         raise MotionIdError(f"{recording.label()}: no vertical ground reaction force columns "
                             f"(right_grf_y, left_grf_y); the controller's phases come from them")
@@ -72,15 +77,17 @@ def sensor_matrix(recording: WalkingRecording, rate_hz: float = 200.0,
         a = np.interp(grid, t, signs[name.split("_")[-1]] * recording.angles[name])
         if lowpass_hz is not None:
             a = lowpass(a, rate, lowpass_hz)
-        cols[name] = a
-        cols[f"{name}_rate"] = np.gradient(a, grid)
+        spline = CubicSpline(grid, a)
+        at = np.clip(ticks, grid[0], grid[-1])
+        cols[name] = spline(at)
+        cols[f"{name}_rate"] = spline(at, 1)
     out = np.empty((ticks.size, L.N_SENSORS))
     out[:, 0] = ticks
     for j, name in enumerate(L.SENSOR_NAMES[1:], start=1):
         if name.endswith("_grf"):
             out[:, j] = np.interp(ticks, t, recording.grf[name[:-4]])
         else:
-            out[:, j] = np.interp(ticks, grid, cols[name])
+            out[:, j] = cols[name]
     if max_gap is not None:
         out[gap_ticks(t, ticks, max_gap), 1:] = np.nan
     return out
