@@ -10,10 +10,10 @@ the placement against the actuators' torque limit and the landing target's rate 
 landing with the recording's motion-capture holes interpolated instead of lost; the controller
 as the source built it (span-scaled vertical path, one landing height, PD alone) against
 motionid's (per-leg lift path and landing height, swing-leg feedforward, the feedforward's model
-off by -20 % and +25 %) on the bundled excerpt and on the whole Pre (60 s) and Post (66 s)
-walks of the same subject (benchmarks/data/moore2013_subject15), with the torques they command
-without a limit against the recorded swing's own inverse dynamics; the landing target's error
-against the landing through the swing.
+off by -20 % and +25 %, the pelvis velocity low-passed) on the bundled excerpt and on the whole
+Pre (60 s) and Post (66 s) walks of the same subject (benchmarks/data/moore2013_subject15),
+with the torques they command without a limit against the recorded swing's own inverse
+dynamics; the landing target's error against the landing through the swing.
 
     python benchmarks/exo_step.py --repeats 5 --output benchmarks/exo_step.json
 """
@@ -34,7 +34,13 @@ from motionid.exo.codegen import CStep, compile_shared, find_compiler, write_c
 from motionid.exo.controller import ExoController
 from motionid.exo.feedforward import swing_leg_torques
 from motionid.exo.landing_report import stride_report
-from motionid.exo.personalise import MARKER_COLUMNS, personalise, regular_swings, swing_data
+from motionid.exo.personalise import (
+    MARKER_COLUMNS,
+    filtered_velocity,
+    personalise,
+    regular_swings,
+    swing_data,
+)
 from motionid.exo.replay import replay, run_controller
 from motionid.exo.sensors import sensor_matrix
 from motionid.exo.swing_sim import simulate_swings
@@ -110,6 +116,12 @@ def _target_rate(rec, sens, cfg, gp, rate: float) -> dict:
     return row
 
 
+SOURCE = "source (span path, one landing height, PD, raw velocity)"
+DEFAULT = "lift path + feedforward + velocity filter 0.1 s (default)"
+#: Time constants of the pelvis velocity's low-pass compared [s].
+VELOCITY_FILTERS = (0.0, 0.03, 0.05, 0.1, 0.2, 0.3)
+
+
 def _scaled_model(model: tuple[float, ...], f: float) -> list[float]:
     """The feedforward's model with every mass and inertia times ``f`` (lengths kept)."""
     return [v * f if j not in (1, 4) else v for j, v in enumerate(model)]
@@ -118,11 +130,12 @@ def _scaled_model(model: tuple[float, ...], f: float) -> list[float]:
 def _variants(rec, gp, markers) -> dict:
     """The controller as the source built it and motionid's, all personalised on ``rec``."""
     args = (rec, gp["lb"], gp["lc"], gp.leg_length)
+    raw = {"markers": markers, "velocity_filter": 0.0}
     full = personalise(*args, markers=markers, body=gp)
-    return {"source (span path, one landing height, PD)": personalise(*args, markers=markers,
-                                                                      lift_order=None),
-            "per-leg lift path, PD": personalise(*args, markers=markers),
-            "per-leg lift path + feedforward (default)": full,
+    return {SOURCE: personalise(*args, lift_order=None, **raw),
+            "per-leg lift path, PD": personalise(*args, **raw),
+            "per-leg lift path + feedforward": personalise(*args, body=gp, **raw),
+            DEFAULT: full,
             "the same, feedforward model -20 %": full.replace(
                 swing_leg_model=_scaled_model(full.swing_leg_model, 0.8)),
             "the same, feedforward model +25 %": full.replace(
@@ -172,8 +185,8 @@ def _recorded_demand(sens, cfg, model) -> dict:
 
 
 def _estimator_bias(rec, cfg, fractions=(0.2, 0.4, 0.6, 0.8, 0.9, 1.0)) -> list[dict]:
-    """The law's projected landing target minus the recorded landing, at fractions of each steady
-    swing: mean and spread over the swings."""
+    """The law's projected landing target (its gains, its velocity filter) minus the recorded
+    landing, at fractions of each steady swing: mean and spread over the swings."""
     _, found = swing_data(rec, cfg.thigh, cfg.shank)
     sw = regular_swings(found)
     w0, big_t = cfg.omega0, cfg.swing_duration
@@ -182,7 +195,8 @@ def _estimator_bias(rec, cfg, fractions=(0.2, 0.4, 0.6, 0.8, 0.9, 1.0)) -> list[
         err = []
         for s in sw:
             k = int(np.argmin(np.abs(s.tau / s.tau[-1] - f)))
-            xi = cfg.p1 * s.x_p[k] + cfg.p2 * s.xd_p[k] / w0
+            v = filtered_velocity(s.tau, s.xd_p, cfg.velocity_filter)
+            xi = cfg.p1 * s.x_p[k] + cfg.p2 * v[k] / w0
             err.append(xi * np.exp(w0 * max(big_t - s.tau[k], 0.0)) - s.x[-1])
         rows.append({"fraction": f, "mean_m": float(np.mean(err)), "sd_m": float(np.std(err)),
                      "swings": len(sw)})
@@ -200,7 +214,7 @@ def _held_out(rec, gp, markers) -> dict:
             walks.append((f"{path.name} ({w.time[-1] - w.time[0]:.0f} s)", w, ev))
     variants = _variants(rec, gp, markers)
     out = {"walks": [w[0] for w in walks], "rows": [], "demand": [], "estimator_bias": {}}
-    full = variants["per-leg lift path + feedforward (default)"]
+    full = variants[DEFAULT]
     for vname, cfg in variants.items():
         for wname, w, ev in walks:
             rep = replay(w, cfg, ev)
@@ -211,16 +225,31 @@ def _held_out(rec, gp, markers) -> dict:
                    "max_m": float(e.max()), "placement_r2": rep.placement["r2"],
                    "placement_bias_m": rep.placement["bias_m"]}
             out["rows"].append(row)
-            print(f"{vname:45s} {wname:28s} landing median {row['median_m'] * 100:.2f} cm, max "
+            print(f"{vname:58s} {wname:28s} landing median {row['median_m'] * 100:.2f} cm, max "
                   f"{row['max_m'] * 100:.2f} cm, {row['within_2cm']}/{row['strides']} within 2 cm; "
                   f"placement R^2 {row['placement_r2']:.2f}, bias {row['placement_bias_m'] * 100:+.1f} cm",
                   flush=True)
+    args = (rec, gp["lb"], gp["lc"], gp.leg_length)
+    for tc in VELOCITY_FILTERS:
+        cfg = personalise(*args, markers=markers, body=gp, velocity_filter=tc)
+        row = {"velocity_filter_s": tc, "p1": cfg.p1, "p2": cfg.p2, "walks": []}
+        for wname, w, ev in walks:
+            rep = replay(w, cfg, ev)
+            e = simulate_swings(rep.sensors, cfg, gp).landing_error
+            row["walks"].append({"walk": wname, "within_2cm": int((e <= 0.02).sum()),
+                                 "strides": int(e.size), "max_m": float(e.max()),
+                                 "placement_r2": rep.placement["r2"],
+                                 "placement_bias_m": rep.placement["bias_m"]})
+        out.setdefault("velocity_filter_sweep", []).append(row)
+        print(f"velocity filter {tc:g} s (P1 {cfg.p1:.3f}, P2 {cfg.p2:.3f}): " + "; ".join(
+            f"{r['walk']}: {r['within_2cm']}/{r['strides']} within 2 cm, max {r['max_m'] * 100:.1f} cm,"
+            f" R^2 {r['placement_r2']:.2f}, bias {r['placement_bias_m'] * 100:+.1f} cm"
+            for r in row["walks"]), flush=True)
     for wname, w, ev in walks:
         rep = replay(w, full, ev)
         nat = _recorded_demand(rep.sensors, full, full.swing_leg_model)
         cmd = {}
-        for vname in ("source (span path, one landing height, PD)",
-                      "per-leg lift path + feedforward (default)"):
+        for vname in (SOURCE, DEFAULT):
             c = variants[vname].replace(hip_torque_max=1e4, knee_torque_max=1e4)
             cmd[vname] = _demand(simulate_swings(rep.sensors, c, gp), c)
         out["demand"].append({"walk": wname, "recorded_swing": nat, "commanded_unlimited": cmd})
@@ -230,10 +259,13 @@ def _held_out(rec, gp, markers) -> dict:
                   f"{k}: hip p50 {v['hip']['p50']:.0f}, p95 {v['hip']['p95']:.0f} N m, knee p50 "
                   f"{v['knee']['p50']:.0f}, p95 {v['knee']['p95']:.0f} N m, tick-to-tick changes "
                   f"flipping sign {v['hip']['flip_fraction']:.0%} (hip)" for k, v in cmd.items()))
-        out["estimator_bias"][wname] = _estimator_bias(w, full)
-        print(f"{wname}: landing target minus landing through the swing: " + ", ".join(
-            f"{r['fraction']:.1f} T: {r['mean_m'] * 100:+.1f} +- {r['sd_m'] * 100:.1f} cm"
-            for r in out["estimator_bias"][wname]))
+        out["estimator_bias"][wname] = {}
+        for vname in (SOURCE, DEFAULT):
+            rows = _estimator_bias(w, variants[vname])
+            out["estimator_bias"][wname][vname] = rows
+            print(f"{wname}, {vname}: landing target minus landing through the swing: " + ", ".join(
+                f"{r['fraction']:.1f} T: {r['mean_m'] * 100:+.1f} +- {r['sd_m'] * 100:.1f} cm"
+                for r in rows))
     return out
 
 

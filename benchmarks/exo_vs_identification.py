@@ -35,8 +35,9 @@ MASS, HEIGHT = 79.4, 1.832
 def personalised(rec, markers: dict, gp: GaitParameters, window: tuple[float, float]) -> dict:
     """P1, P2 of the exoskeleton's personalisation and of the peer regression on ``window``."""
     keep = (rec.time >= window[0]) & (rec.time <= window[1])
+    # the raw pelvis velocity, as the walking identification's law sees the pelvis state
     cfg = personalise(rec.window(*window), gp["lb"], gp["lc"], gp.leg_length,
-                      markers={k: v[keep] for k, v in markers.items()})
+                      markers={k: v[keep] for k, v in markers.items()}, velocity_filter=0.0)
     m = cfg.meta["personalisation"]
     peer = m["peer_regression"]
     return {"personalisation": {"p1": cfg.p1, "p2": cfg.p2, "swings": m["swings"],

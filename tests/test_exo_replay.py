@@ -7,14 +7,14 @@ import json
 
 import numpy as np
 import pytest
-from exo_fixtures import DATA, moore_body, moore_config, moore_events, moore_recording, moore_sensors
+from exo_fixtures import DATA, MOORE, moore_body, moore_config, moore_events, moore_recording, moore_sensors
 
 from motionid.exo import layout as L
 from motionid.exo import safety as S
 from motionid.exo.codegen import CStep, compile_shared, find_compiler, write_c
 from motionid.exo.controller import ExoController
 from motionid.exo.landing_report import stride_report
-from motionid.exo.personalise import personalise, swing_data
+from motionid.exo.personalise import filtered_velocity, personalise, swing_data
 from motionid.exo.replay import replay, run_controller
 from motionid.exo.strides import ankles
 from motionid.exo.swing_sim import simulate_swings
@@ -80,17 +80,29 @@ def test_python_step_is_well_inside_the_200_hz_budget(rep):
     assert rep.summary()["step_seconds_python"] <= 0.5e-3
 
 
-def test_feedforward_and_per_leg_lift_land_more_strides_than_the_sources_pd_and_span_path():
+def test_motionids_controller_lands_more_strides_than_the_source_built():
+    """The source's form (span-scaled vertical path, one landing height, PD alone, the raw
+    pelvis velocity) against motionid's (per-leg lift path, feedforward, filtered velocity with
+    gains fitted to it), both personalised on the bundled walk."""
+    from motionid.exo.personalise import MARKER_COLUMNS, personalise
+    from motionid.io.walking_csv import read_extra_columns
+
     b = moore_body()
     cfg = moore_config()
     assert cfg.vertical_path == "lift" and len(cfg.swing_leg_model) == 8
+    assert cfg.velocity_filter == 0.1
     assert cfg.landing_height[1] - cfg.landing_height[0] > 0.03  # the legs' frames differ
-    source = cfg.replace(vertical_path="span", swing_leg_model=[],
-                         landing_height=float(np.median(cfg.landing_height)))
-    within = {}
+    source = personalise(moore_recording(), b["lb"], b["lc"], b.leg_length, lift_order=None,
+                         velocity_filter=0.0, markers=read_extra_columns(MOORE, MARKER_COLUMNS))
+    assert source.vertical_path == "span" and not source.swing_leg_model
+    within, travel = {}, {}
     for name, c in (("source", source), ("motionid", cfg)):
-        within[name] = int((simulate_swings(moore_sensors(), c, b).landing_error <= 0.02).sum())
-    assert within["motionid"] >= within["source"] + 2
+        sim = simulate_swings(moore_sensors(), c, b)
+        within[name] = int((sim.landing_error <= 0.02).sum())
+        travel[name] = np.median([r["target_travel_m"] for r in stride_report(sim, c)
+                                  if not r["passive"]])
+    assert within == {"source": 21, "motionid": 25}
+    assert travel["source"] > 0.15 and travel["motionid"] < 0.08
 
 
 def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
@@ -102,15 +114,17 @@ def test_swing_leg_simulation_lands_the_foot_where_it_was_sent():
     # yet) are passive and reported, not counted; every other swing is driven throughout
     assert np.round(sim.passive_landings, 2).tolist() == [8.95, 9.62, 12.87, 13.55]
     assert e.size == 25 and np.all(sim.driven_fraction == 1.0)
-    # the landing figure on the bundled walk (BENCHMARKS.md): 23 of 25 within 2 cm, the misses
-    # within 3.3 cm; the landing target still moves at 1-3 m/s when they land
-    assert np.median(e) <= 0.009
-    assert (e <= 0.02).sum() >= 23 and e.max() <= 0.033
+    # the landing figure on the bundled walk (BENCHMARKS.md): every driven stride within 2 cm
+    # (the issue's requirement), the worst 1.0 cm
+    assert np.median(e) <= 0.006
+    assert (e <= 0.02).all() and e.max() <= 0.012
     rows = [r for r in stride_report(sim, cfg) if not r["passive"]]
     assert len(rows) == 25 and all(r["swing_s"] > cfg.swing_duration for r in rows)
     assert [r["landing_error_m"] for r in rows] == pytest.approx(e.tolist())
-    assert np.median([r["target_speed_m_s"] for r in rows]) > 1.5
-    assert all(r["target_travel_m"] > 0.1 for r in rows)  # the target runs ahead late in swing
+    assert np.median([r["target_speed_m_s"] for r in rows]) > 1.0  # a moving target is met
+    # with the pelvis velocity filtered the target travels a few cm in the second half of the
+    # swing (13-32 cm unfiltered, test below)
+    assert np.median([r["target_travel_m"] for r in rows]) < 0.08
     # the smooth reach limit keeps every knee off its extension stop (a hard clip of the target
     # at the reach sent 9 of the 13 long left steps onto it)
     assert all(r["knee_min_late_rad"] > 0.0 for r in rows)
@@ -130,22 +144,28 @@ def test_personalised_gains_paths_and_the_peer_regression():
     assert m["placement_r2_heel_strike"] >= 0.7
     assert m["peer_regression"]["r2"] < m["placement_r2_heel_strike"]
     assert 0.8 < cfg.p1 < 2.0 and 0.8 < cfg.p2 < 2.0  # the source's two wearers: 1.4 and 1.2
-    # the gains are the least-squares optimum: moving either one worsens the heel-strike fit
+    # the gains are the least-squares optimum on the velocity filtered as the controller filters
+    # it (from each toe off): moving either one worsens the heel-strike fit
     b = moore_body()
     _, swings = swing_data(moore_recording(), b["lb"], b["lc"])
     assert len(swings) == m["swings"]
+    tc = cfg.velocity_filter
 
     def rms(p1, p2):
         w0 = cfg.omega0
-        e = [(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0) * np.exp(w0 * max(cfg.swing_duration
-                                                                      - s.tau[-1], 0)) - s.x[-1]
-             for s in swings]
+        e = [(p1 * s.x_p[-1] + p2 * filtered_velocity(s.tau, s.xd_p, tc)[-1] / w0)
+             * np.exp(w0 * max(cfg.swing_duration - s.tau[-1], 0)) - s.x[-1] for s in swings]
         return float(np.sqrt(np.mean(np.square(e))))
 
     best = rms(cfg.p1, cfg.p2)
     assert best == pytest.approx(m["gain_fit_rms_m"], rel=1e-9)
     assert all(rms(cfg.p1 + d1, cfg.p2 + d2) > best for d1, d2 in
                ((0.05, 0), (-0.05, 0), (0, 0.05), (0, -0.05)))
+    # the filter: exact for a held input, and the identity at time constant 0
+    tau = np.linspace(0.0, 0.4, 81)
+    step = np.r_[0.0, np.ones(80)]
+    assert filtered_velocity(tau, step, 0.1)[-1] == pytest.approx(1 - np.exp(-4.0), rel=1e-12)
+    assert np.array_equal(filtered_velocity(tau, step, 0.0), step)
 
 
 def test_personalise_on_the_synthetic_walk_runs_and_reports_the_comparison():
@@ -208,6 +228,7 @@ def test_steady_swing_filter_and_the_tied_gain():
     kept = regular_swings(bad)
     assert len(kept) == len(swings) - 2 and bad[5] not in kept and short not in kept
     cfg = moore_config()
+    swings = [replace(s, xd_p=filtered_velocity(s.tau, s.xd_p, cfg.velocity_filter)) for s in swings]
     p1, p2, rms_free = fit_gains(swings, cfg.omega0, cfg.swing_duration)
     g1, g2, rms_tied = fit_gains(swings, cfg.omega0, cfg.swing_duration, tied=True)
     assert (p1, p2) == pytest.approx((cfg.p1, cfg.p2))

@@ -70,6 +70,7 @@ def cmd_personalise(args: argparse.Namespace) -> int:
     cfg = personalise(rec, gp["lb"], gp["lc"], gp.leg_length, orders=tuple(args.orders),
                       markers=markers, window=args.window, tied=args.tied,
                       lift_order=None if args.vertical_path == "span" else args.lift_order,
+                      velocity_filter=args.velocity_filter,
                       body=None if args.no_feedforward else gp)
     meta = dict(cfg.meta)
     meta["personalisation"] = dict(meta["personalisation"])
@@ -82,7 +83,8 @@ def cmd_personalise(args: argparse.Namespace) -> int:
           f"landing height right {cfg.landing_height[0]:+.3f} m, left {cfg.landing_height[1]:+.3f} m"
           f"  ({m['swings']} swings)")
     print(f"vertical path: {cfg.vertical_path}; feedforward: "
-          f"{'swing-leg inverse dynamics' if cfg.swing_leg_model else 'none (PD alone)'}")
+          f"{'swing-leg inverse dynamics' if cfg.swing_leg_model else 'none (PD alone)'}; "
+          f"pelvis velocity filter {cfg.velocity_filter:g} s")
     print(f"heel-strike placement R^2 {m['placement_r2_heel_strike']:.3f}; peer regression on the "
           f"{m['peer_regression']['state']} R^2 {m['peer_regression']['r2']:.3f}")
     print(f"wrote {path}")
@@ -160,6 +162,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--lift-order", type=int, default=4, help="order of the lift polynomial [4]")
     p.add_argument("--no-feedforward", action="store_true",
                    help="PD alone, without the swing leg's inverse dynamics")
+    p.add_argument("--velocity-filter", type=float, default=0.1, metavar="S",
+                   help="time constant of the pelvis velocity's low-pass, the gains fitted to "
+                   "the filtered velocity [0.1 s; 0: none]. The source's controller: "
+                   "--vertical-path span --no-feedforward --velocity-filter 0")
     p.set_defaults(func=cmd_personalise)
     r = es.add_parser("replay", help="run a walking recording through the controller",
                       description="Sensors from the data at the control rate: stance/swing timing "

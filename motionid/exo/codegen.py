@@ -54,6 +54,7 @@ def config_source(config: ExoConfig) -> str:
         ("lift_sum", arr((sum(c.lift_right), sum(c.lift_left)))),
         ("ff", "1" if c.swing_leg_model else "0"), ("model", arr(model)),
         ("gravity", _g(c.gravity)), ("ref_accel_max", _g(c.ref_accel_max)),
+        ("velocity_filter", _g(c.velocity_filter)),
         ("kp_hip", _g(c.kp_hip)),
         ("kd_hip", _g(c.kd_hip)), ("kp_knee", _g(c.kp_knee)), ("kd_knee", _g(c.kd_knee)),
         ("grf_threshold", _g(c.grf_threshold)),

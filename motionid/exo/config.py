@@ -93,6 +93,13 @@ class ExoConfig:
     target_rate_max : float
         The landing target moves at most this fast during a swing [m/s] (4; in walking it
         moves up to about 2.5 m/s near heel strike).
+    velocity_filter : float
+        Time constant of the first-order low-pass of the pelvis velocity estimate, started at
+        each swing's first tick [s] (default 0: none, the source's; ``motionid exo
+        personalise`` sets 0.1 and fits P1, P2 to the filtered velocity). The estimate from the
+        stance leg's joint rates wobbles at about 6 Hz in early stance (the foot rolling, the
+        pelvis tilting), and eq. 7.1 amplifies it up to ``exp(omega0 T)`` early in swing
+        (BENCHMARKS.md, "Exoskeleton foot-placement controller on real walking").
     reach_fraction : float
         The swing-ankle target is pulled towards the hip to less than this fraction of
         ``thigh + shank`` (0.999, a knee of about 5 degrees), so the IK is asked only reachable
@@ -149,6 +156,7 @@ class ExoConfig:
     reach_fraction: float = 0.999
     reach_soft_fraction: float = 0.98
     target_rate_max: float = 4.0
+    velocity_filter: float = 0.0
     ik_max_iter: int = 8
     ik_tol: float = 1e-10
     meta: dict[str, Any] = field(default_factory=dict, compare=False)
@@ -201,7 +209,8 @@ class ExoConfig:
                 object.__setattr__(self, f.name, float(v))
             else:
                 if not _finite(v) or v < 0 or (v == 0 and not f.name.startswith("k")
-                                               and f.name != "grf_hysteresis"):
+                                               and f.name not in ("grf_hysteresis",
+                                                                  "velocity_filter")):
                     raise MotionIdError(f"exo setting {f.name} must be a positive number, got {v!r}")
                 object.__setattr__(self, f.name, float(v))
         if self.leg_length < max(self.thigh, self.shank):

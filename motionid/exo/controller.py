@@ -8,7 +8,8 @@ Per tick (:meth:`ExoController.step`):
 2. **Phases**: each leg's :class:`~motionid.exo.state_machine.PhaseDetector` on its vertical
    force; a phase longer than ``max_stance`` / ``max_swing`` is a fault.
 3. **Estimator** (source eq. 7.1): pelvis position and velocity relative to the stance ankle by
-   forward kinematics of the stance leg (:mod:`motionid.exo.kinematics`);
+   forward kinematics of the stance leg (:mod:`motionid.exo.kinematics`), the velocity
+   low-passed from the swing's first tick on (``velocity_filter``);
    ``x_ifl = P1 x_p + P2 x_p' / omega0`` projected to the end of the planned swing,
    ``x_fp = x_ifl exp(omega0 (T - t))`` (``t`` time since toe off, ``T - t >= 0``), clamped to
    ``step_range`` and moving at most ``target_rate_max`` (one bad sample of the stance leg
@@ -55,7 +56,7 @@ from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, Phas
 class _Leg:
     __slots__ = ("detector", "fault", "clean_stance", "swing_ok", "swing_start", "sta_x", "sta_y",
                  "hip_ref", "knee_ref", "ref_time", "target", "bits", "event", "fresh",
-                 "hip_rate_ref", "knee_rate_ref", "rates")
+                 "hip_rate_ref", "knee_rate_ref", "rates", "vel")
 
     def __init__(self, cfg: ExoConfig) -> None:
         self.detector = PhaseDetector(cfg.grf_threshold, cfg.grf_hysteresis, cfg.min_stance,
@@ -76,6 +77,7 @@ class _Leg:
         self.hip_rate_ref = 0.0
         self.knee_rate_ref = 0.0
         self.rates = 0
+        self.vel = 0.0
 
 
 def _shape(coef: tuple[float, ...], s: float) -> float:
@@ -208,12 +210,18 @@ class ExoController:
             leg.sta_x, leg.sta_y = sx - ax, sy - ay
             leg.hip_ref, leg.knee_ref = hip, knee
             leg.rates = 0
+            leg.vel = avx
+        elif c.velocity_filter > 0.0:  # first-order low-pass, exact for a held input
+            leg.vel = leg.vel + (1.0 - math.exp(-(t - leg.ref_time) / c.velocity_filter)) * (
+                avx - leg.vel)
+        else:
+            leg.vel = avx
         tau = t - leg.swing_start
         rem = big_t - tau
         if rem < 0.0:
             rem = 0.0
         w0 = self._omega0
-        x_fp = S.clamp((p1 * -ax + p2 * -avx / w0) * math.exp(w0 * rem), *c.step_range)
+        x_fp = S.clamp((p1 * -ax + p2 * -leg.vel / w0) * math.exp(w0 * rem), *c.step_range)
         if not fresh:  # the target moves at most target_rate_max
             dmax = c.target_rate_max * (t - leg.ref_time)
             x_fp = S.clamp(x_fp, leg.target - dmax, leg.target + dmax)

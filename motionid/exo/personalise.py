@@ -29,6 +29,8 @@ From the recorded stance/swing timing (the file's gait events) and the hip and k
   sample of each swing enters (the target the foot reaches); earlier samples ask the target
   to stay constant through the swing, which walking pelvis motion does not do (on the bundled
   real walk the whole-swing fit misses the landings by 27 cm RMS, the heel-strike fit by 3 cm).
+  The velocity ``x_p'`` is the one the controller uses: low-passed from toe off with the
+  ``velocity_filter`` time constant (:func:`filtered_velocity`).
 - **Peer regression** (for comparison): foot placement on the state at mid-swing with an
   intercept, ``x_land = b0 + b1 x + b2 x'`` per swing (Wang & Srinivasan 2014), with the
   centre of mass from markers when the file has ``com_x`` and ``*_foot_x`` columns, else the
@@ -38,7 +40,7 @@ From the recorded stance/swing timing (the file's gait events) and the hip and k
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -107,6 +109,21 @@ def regular_swings(swings: list[SwingData], duration_band: tuple[float, float] =
         mad = 1.4826 * np.median(np.abs(v - med))
         ok &= np.abs(v - med) <= mads * max(mad, 1e-3)
     return [s for s, k in zip(swings, ok, strict=True) if k]
+
+
+def filtered_velocity(tau: np.ndarray, velocity: np.ndarray, time_constant: float) -> np.ndarray:
+    """``velocity`` [m/s] through the controller's first-order low-pass of time constant
+    ``time_constant`` [s] started at the first sample (0: unchanged); ``tau`` the samples' times
+    [s]."""
+    v = np.asarray(velocity, dtype=float)
+    if time_constant <= 0 or v.size == 0:
+        return v.copy()
+    out = np.empty_like(v)
+    out[0] = v[0]
+    for k in range(1, v.size):
+        out[k] = out[k - 1] + (1.0 - np.exp(-(tau[k] - tau[k - 1]) / time_constant)) * (
+            v[k] - out[k - 1])
+    return out
 
 
 def fit_gains(swings: list[SwingData], omega0: float, duration: float, window: float = 0.0,
@@ -194,6 +211,7 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
                 markers: dict[str, np.ndarray] | None = None,
                 lowpass_hz: float | None = 10.0, window: float = 0.0,
                 tied: bool = False, lift_order: int | None = 4,
+                velocity_filter: float = 0.1,
                 body: GaitParameters | None = None,
                 device: DeviceInertia | None = None) -> ExoConfig:
     """Fit P1, P2, the swing paths, the swing duration and the landing heights to a walk.
@@ -214,6 +232,11 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         Order of each leg's vertical lift (default 4, BENCHMARKS.md "Exoskeleton foot-placement
         controller on real walking"); None: the source's span-scaled vertical path and one
         landing height.
+    velocity_filter : float
+        Time constant [s] of the controller's low-pass of the pelvis velocity
+        (:attr:`~motionid.exo.config.ExoConfig.velocity_filter`, started at each toe off); the
+        gains are fitted to the velocity filtered the same way (default 0.1; 0: none, the
+        source's law; BENCHMARKS.md "Exoskeleton foot-placement controller on real walking").
     body : GaitParameters, optional
         The wearer's segment masses and inertias: the controller then adds the swing leg's
         inverse dynamics to its PD (``swing_leg_model``).
@@ -264,6 +287,11 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
     if body is not None:
         vertical["swing_leg_model"] = list(LegInertia.from_parameters(body, thigh, shank,
                                                                       device).model())
+    if not (np.isfinite(velocity_filter) and velocity_filter >= 0):
+        raise MotionIdError(f"velocity_filter must be a time constant of 0 s or more, got "
+                            f"{velocity_filter!r}")
+    vertical["velocity_filter"] = float(velocity_filter)
+    swings = [replace(s, xd_p=filtered_velocity(s.tau, s.xd_p, velocity_filter)) for s in swings]
     p1, p2, rms_fit = fit_gains(swings, w0, duration, window, tied)
     pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0)
                      * np.exp(w0 * max(duration - s.tau[-1], 0.0)) for s in swings])

@@ -206,12 +206,17 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
         L->sta_x = sx - ax; L->sta_y = sy - ay;
         L->hip_ref = hip; L->knee_ref = knee;
         L->rates = 0;
+        L->vel = avx;
+    } else if (c->velocity_filter > 0.0) { /* first-order low-pass, exact for a held input */
+        L->vel = L->vel + (1.0 - exp(-(t - L->ref_time) / c->velocity_filter)) * (avx - L->vel);
+    } else {
+        L->vel = avx;
     }
     double tau = t - L->swing_start;
     double rem = big_t - tau;
     if (rem < 0.0) rem = 0.0;
     double w0 = c->omega0;
-    double x_fp = clamp((c->p1 * -ax + c->p2 * -avx / w0) * exp(w0 * rem), c->step_lo, c->step_hi);
+    double x_fp = clamp((c->p1 * -ax + c->p2 * -L->vel / w0) * exp(w0 * rem), c->step_lo, c->step_hi);
     if (!fresh) {
         double dmax = c->target_rate_max * (t - L->ref_time);
         x_fp = clamp(x_fp, L->target - dmax, L->target + dmax);

@@ -23,6 +23,7 @@ typedef struct {
     int ff;                         /* 1: swing-leg inverse dynamics added to the PD */
     double model[8];                /* motionid.exo.feedforward.MODEL_FIELDS */
     double gravity, ref_accel_max;
+    double velocity_filter;         /* [s]; 0: none */
     double kp_hip, kd_hip, kp_knee, kd_knee;
     double grf_threshold, grf_on_level, min_stance, min_swing, max_stance, max_swing;
     double stale_after;
@@ -39,7 +40,7 @@ typedef struct {
     double since;
     int fault, clean_stance, swing_ok, fresh, bits, event;
     double swing_start, sta_x, sta_y, hip_ref, knee_ref, ref_time, target;
-    double hip_rate_ref, knee_rate_ref;
+    double hip_rate_ref, knee_rate_ref, vel;
     int rates;
 } exo_leg;
 
