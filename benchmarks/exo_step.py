@@ -269,6 +269,24 @@ def _held_out(rec, gp, markers) -> dict:
     return out
 
 
+def _perturbed_fit() -> list[dict]:
+    """The law's heel-strike fit per velocity filter on the bundled synthetic walk with random
+    belt-speed perturbations (tests/data/synthetic_walking_0.8.csv, 10 s, the walking family's
+    generator), where a filter's delay costs placement."""
+    walk = read_walking_csv(DATA / "synthetic_walking_0.8.csv")
+    gp = GaitParameters.default()
+    rows = []
+    for tc in VELOCITY_FILTERS:
+        cfg = personalise(walk, gp["lb"], gp["lc"], gp.leg_length, velocity_filter=tc)
+        m = cfg.meta["personalisation"]
+        rows.append({"velocity_filter_s": tc, "p1": cfg.p1, "p2": cfg.p2, "swings": m["swings"],
+                     "placement_r2": m["placement_r2_heel_strike"], "rms_m": m["gain_fit_rms_m"]})
+    print("perturbed synthetic walk, heel-strike placement R^2 per velocity filter: " + ", ".join(
+        f"{r['velocity_filter_s']:g} s: {r['placement_r2']:.2f}" for r in rows)
+          + f" ({rows[0]['swings']} swings)")
+    return rows
+
+
 def _print_strides(rows: list[dict]) -> None:
     print("leg heel-strike swing/T [s]  error short [cm]  sat hip/knee  track -50/-25/-10/-5 ms [cm]"
           "  target [m/s] [cm]  knee min")
@@ -352,6 +370,7 @@ def main() -> None:
     out["cross"] = [c for other in args.personalise_on for c in _cross(rec, gp, other)]
     if not args.no_held_out:
         out["held_out"] = _held_out(rec, gp, markers)
+        out["perturbed_synthetic_fit"] = _perturbed_fit()
     Path(args.output).write_text(json.dumps(out, indent=1))
     e = sim.landing_error
     print(f"ticks {out['ticks']}; Python step median {out['python_step_s_median'] * 1e6:.1f} us "
