@@ -85,6 +85,10 @@ def test_emg_compare_marks_the_changed_muscle_only(tmp_path, capsys):
      "exo controller file nope.json does not exist"),
     (["exo", "personalise", str(MOORE), "--mass", "70", "--output", "x.json"],
      "give both --mass KG and --height M"),
+    (["exo", "personalise", str(MOORE), "--velocity-filter", "-1", "--output", "x.json"],
+     "velocity_filter must be a time constant of 0 s or more, got -1.0"),
+    (["exo", "personalise", str(MOORE), "--lift-order", "1", "--output", "x.json"],
+     "lift-path order must be an integer from 2 to 10, got 1"),
 ])
 def test_exo_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, needle):
     code, _, err = run(args, capsys)
