@@ -196,10 +196,13 @@ def _faulty_sensors() -> np.ndarray:
 
 
 @pytest.mark.skipif(find_compiler() is None, reason="no C compiler (cc or gcc) on PATH")
-@pytest.mark.parametrize("stream", ["recorded", "faults"])
+@pytest.mark.parametrize("stream", ["recorded", "faults", "source form"])
 def test_c_step_equals_the_python_step_over_the_replay(tmp_path, stream):
     cfg = moore_config()
-    sens = moore_sensors() if stream == "recorded" else _faulty_sensors()
+    if stream == "source form":  # span-scaled vertical path, one landing height, PD, raw velocity
+        cfg = cfg.replace(vertical_path="span", swing_leg_model=[], velocity_filter=0.0,
+                          landing_height=0.06)
+    sens = _faulty_sensors() if stream == "faults" else moore_sensors()
     files = write_c(cfg, tmp_path)
     assert {f.name for f in files} == {"exo_step.c", "exo_step.h", "exo_config.c"}
     c = CStep(compile_shared(tmp_path)).run(sens)
