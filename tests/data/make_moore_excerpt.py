@@ -1,7 +1,8 @@
-"""Write tests/data/moore2013_s15_walking.csv from the shared Moore et al. (2015) excerpt.
+"""Write tests/data/moore2013_s15_walking.csv from the Moore et al. (2015) excerpt.
 
-Run once by hand (it reads /work/shared, which the tests never do):
-``python tests/data/make_moore_excerpt.py /work/shared/data/walking/moore2013_subject15``.
+Run once by hand (the tests never do), from the copy of the data set's files in
+``benchmarks/data/moore2013_subject15`` (or another folder holding them):
+``python tests/data/make_moore_excerpt.py benchmarks/data/moore2013_subject15``.
 The output is in the walking-CSV layout of :mod:`motionid.walking_recording` (model
 convention: hip flexion positive, knee extension positive, so knee = -flexion; no trunk
 sensor, trunk = 0), with stance from the file's own gait events and the vertical GRF, plus the
@@ -58,4 +59,5 @@ def main(folder: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "/work/shared/data/walking/moore2013_subject15")
+    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2]
+                                                   / "benchmarks" / "data" / "moore2013_subject15"))
