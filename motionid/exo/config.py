@@ -97,9 +97,10 @@ class ExoConfig:
         Time constant of the first-order low-pass of the pelvis velocity estimate, started at
         each swing's first tick [s] (default 0: none, the source's; ``motionid exo
         personalise`` sets 0.1 and fits P1, P2 to the filtered velocity). The estimate from the
-        stance leg's joint rates wobbles at about 6 Hz in early stance (the foot rolling, the
-        pelvis tilting), and eq. 7.1 amplifies it up to ``exp(omega0 T)`` early in swing
-        (BENCHMARKS.md, "Exoskeleton foot-placement controller on real walking").
+        stance leg's joint rates (which takes the stance foot flat and the pelvis upright)
+        wobbles in early stance, at about 6 Hz in the strides inspected, and eq. 7.1 amplifies
+        it up to ``exp(omega0 T)`` early in swing (BENCHMARKS.md, "Exoskeleton foot-placement
+        controller on real walking").
     reach_fraction : float
         The swing-ankle target is pulled towards the hip to less than this fraction of
         ``thigh + shank`` (0.999, a knee of about 5 degrees), so the IK is asked only reachable
