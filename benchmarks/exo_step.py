@@ -75,17 +75,30 @@ def _cross(rec, gp, other: str) -> list[dict]:
                       "excerpt_placement_r2": orep.placement["r2"],
                       "excerpt_bias_m": orep.placement["bias_m"],
                       "excerpt_rms_m": orep.placement["rms_m"],
-                      "landing_median_m": float(np.median(osim.landing_error)),
-                      "landing_max_m": float(osim.landing_error.max()),
-                      "within_2cm": int((osim.landing_error <= 0.02).sum())})
+                      **{f"landing_{k}" if k.endswith("_m") else k: v
+                         for k, v in _landing(osim.landing_error).items()}})
         c = cross[-1]
         print(f"personalised on {Path(other).name} ({'tied' if tied else 'free'}): P1 {c['p1']:.3f} "
               f"P2 {c['p2']:.3f}, {c['swings']} swings (+{c['swings_left_out']} left out), "
               f"in-sample R^2 {c['in_sample_placement_r2']:.3f}; on the excerpt R^2 "
               f"{c['excerpt_placement_r2']:.3f}, bias {c['excerpt_bias_m'] * 100:+.1f} cm, RMS "
               f"{c['excerpt_rms_m'] * 100:.1f} cm, landing median {c['landing_median_m'] * 100:.2f}"
-              f" cm, {c['within_2cm']}/{osim.landing_error.size} within 2 cm")
+              f" cm, {c['within_2cm']}/{c['strides']} within 2 cm")
     return cross
+
+
+def _landing(errors: np.ndarray) -> dict:
+    """Landing errors [m] of a swing-leg simulation: strides, within 2 cm, median, max."""
+    e = np.asarray(errors)
+    return {"strides": int(e.size), "within_2cm": int((e <= 0.02).sum()),
+            "median_m": float(np.median(e)), "max_m": float(e.max())}
+
+
+def _on_walk(cfg, walk, events, gp) -> dict:
+    """One controller replayed on one walk: its landing (:func:`_landing`) and placement."""
+    rep = replay(walk, cfg, events)
+    return {**_landing(simulate_swings(rep.sensors, cfg, gp).landing_error),
+            "placement_r2": rep.placement["r2"], "placement_bias_m": rep.placement["bias_m"]}
 
 
 def _torque_limit(sens, cfg, gp, lim: float) -> dict:
@@ -93,9 +106,7 @@ def _torque_limit(sens, cfg, gp, lim: float) -> dict:
     sm = simulate_swings(sens, cfg.replace(hip_torque_max=lim, knee_torque_max=lim), gp)
     act = sm.commands[:, 3] == 1
     sat = float(np.mean(np.abs(sm.commands[act, 1]) >= lim * (1 - 1e-9)))
-    row = {"torque_max": lim, "median_m": float(np.median(sm.landing_error)),
-           "max_m": float(sm.landing_error.max()), "within_2cm": int((sm.landing_error <= 0.02).sum()),
-           "strides": int(sm.landing_error.size), "knee_saturated_fraction": sat}
+    row = {"torque_max": lim, **_landing(sm.landing_error), "knee_saturated_fraction": sat}
     print(f"torque limit {lim:g} N m: landing median {row['median_m'] * 100:.2f} cm, max "
           f"{row['max_m'] * 100:.2f} cm, {row['within_2cm']}/{row['strides']} within 2 cm, knee "
           f"saturated {sat:.0%} of driven ticks")
@@ -107,9 +118,8 @@ def _target_rate(rec, sens, cfg, gp, rate: float) -> dict:
     c = cfg.replace(target_rate_max=rate)
     sm = simulate_swings(sens, c, gp)
     p = replay(rec, c, read_gait_events(EVENTS)).placement
-    row = {"target_rate_max": rate, "median_m": float(np.median(sm.landing_error)),
-           "max_m": float(sm.landing_error.max()), "within_2cm": int((sm.landing_error <= 0.02).sum()),
-           "strides": int(sm.landing_error.size), "placement_r2": p["r2"], "placement_bias_m": p["bias_m"]}
+    row = {"target_rate_max": rate, **_landing(sm.landing_error), "placement_r2": p["r2"],
+           "placement_bias_m": p["bias_m"]}
     print(f"target rate limit {rate:g} m/s: landing median {row['median_m'] * 100:.2f} cm, max "
           f"{row['max_m'] * 100:.2f} cm, {row['within_2cm']}/{row['strides']} within 2 cm; placement "
           f"R^2 {row['placement_r2']:.2f}, bias {row['placement_bias_m'] * 100:+.1f} cm")
@@ -217,13 +227,7 @@ def _held_out(rec, gp, markers) -> dict:
     full = variants[DEFAULT]
     for vname, cfg in variants.items():
         for wname, w, ev in walks:
-            rep = replay(w, cfg, ev)
-            sim = simulate_swings(rep.sensors, cfg, gp)
-            e = sim.landing_error
-            row = {"variant": vname, "walk": wname, "strides": int(e.size),
-                   "within_2cm": int((e <= 0.02).sum()), "median_m": float(np.median(e)),
-                   "max_m": float(e.max()), "placement_r2": rep.placement["r2"],
-                   "placement_bias_m": rep.placement["bias_m"]}
+            row = {"variant": vname, "walk": wname, **_on_walk(cfg, w, ev, gp)}
             out["rows"].append(row)
             print(f"{vname:58s} {wname:28s} landing median {row['median_m'] * 100:.2f} cm, max "
                   f"{row['max_m'] * 100:.2f} cm, {row['within_2cm']}/{row['strides']} within 2 cm; "
@@ -234,12 +238,7 @@ def _held_out(rec, gp, markers) -> dict:
         cfg = personalise(*args, markers=markers, body=gp, velocity_filter=tc)
         row = {"velocity_filter_s": tc, "p1": cfg.p1, "p2": cfg.p2, "walks": []}
         for wname, w, ev in walks:
-            rep = replay(w, cfg, ev)
-            e = simulate_swings(rep.sensors, cfg, gp).landing_error
-            row["walks"].append({"walk": wname, "within_2cm": int((e <= 0.02).sum()),
-                                 "strides": int(e.size), "max_m": float(e.max()),
-                                 "placement_r2": rep.placement["r2"],
-                                 "placement_bias_m": rep.placement["bias_m"]})
+            row["walks"].append({"walk": wname, **_on_walk(cfg, w, ev, gp)})
         out.setdefault("velocity_filter_sweep", []).append(row)
         print(f"velocity filter {tc:g} s (P1 {cfg.p1:.3f}, P2 {cfg.p2:.3f}): " + "; ".join(
             f"{r['walk']}: {r['within_2cm']}/{r['strides']} within 2 cm, max {r['max_m'] * 100:.1f} cm,"
@@ -358,10 +357,7 @@ def main() -> None:
     out["torque_limit_sweep"] = [_torque_limit(sens, cfg, gp, v) for v in args.torque_limits]
     out["target_rate_sweep"] = [_target_rate(rec, sens, cfg, gp, v) for v in args.target_rate_limits]
     filled = simulate_swings(sensor_matrix(rec, cfg.rate_hz, 10.0, None), cfg, gp).landing_error
-    out["holes_interpolated"] = {"median_m": float(np.median(filled)),
-                                 "max_m": float(filled.max()), "strides": int(filled.size),
-                                 "within_2cm": int((filled <= 0.02).sum()),
-                                 "landing_error_m": filled.tolist()}
+    out["holes_interpolated"] = {**_landing(filled), "landing_error_m": filled.tolist()}
     print(f"the recording's holes interpolated (no lost data): {filled.size} driven strides, "
           f"landing median {np.median(filled) * 100:.2f} cm, max {filled.max() * 100:.2f} cm, "
           f"{int((filled <= 0.02).sum())}/{filled.size} within 2 cm")

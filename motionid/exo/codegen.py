@@ -40,7 +40,7 @@ def config_source(config: ExoConfig) -> str:
     def arr(a: tuple[float, ...]) -> str:
         return "{" + ", ".join(_g(v) for v in a) + "}"
 
-    lifts = ((0.0, *c.lift_right), (0.0, *c.lift_left))
+    lifts = c.lift_horner
     model = c.swing_leg_model or (0.0,) * 8
 
     fields = [
@@ -49,9 +49,9 @@ def config_source(config: ExoConfig) -> str:
         ("shank", _g(c.shank)), ("omega0", _g(c.omega0)), ("swing_duration", _g(c.swing_duration)),
         ("landing_height", arr(c.landing_height)),
         ("lift_mode", "1" if c.vertical_path == "lift" else "0"),
-        ("nl", "{" + ", ".join(str(len(v)) for v in lifts) + "}"),
-        ("lift", "{" + ", ".join(arr(v) for v in lifts) + "}"),
-        ("lift_sum", arr((sum(c.lift_right), sum(c.lift_left)))),
+        ("nl", "{" + ", ".join(str(len(coef)) for coef, _ in lifts) + "}"),
+        ("lift", "{" + ", ".join(arr(coef) for coef, _ in lifts) + "}"),
+        ("lift_sum", arr(tuple(total for _, total in lifts))),
         ("ff", "1" if c.swing_leg_model else "0"), ("model", arr(model)),
         ("gravity", _g(c.gravity)), ("ref_accel_max", _g(c.ref_accel_max)),
         ("velocity_filter", _g(c.velocity_filter)),

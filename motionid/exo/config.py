@@ -235,6 +235,13 @@ class ExoConfig:
         return math.sqrt(self.gravity / self.leg_length)
 
     @property
+    def lift_horner(self) -> tuple[tuple[tuple[float, ...], float], ...]:
+        """Per leg (right, left), the lift as the step evaluates it: the coefficients
+        ``(0, B_2, ..., B_N)`` for Horner's rule in ``s`` and ``B_2 + ... + B_N``
+        (:func:`motionid.exo.lift_path.lift`); the C settings hold the same numbers."""
+        return tuple(((0.0, *b), sum(b)) for b in (self.lift_right, self.lift_left))
+
+    @property
     def period(self) -> float:
         """Control period ``1 / rate_hz`` [s]."""
         return 1.0 / self.rate_hz

@@ -56,7 +56,7 @@ from motionid.exo.state_machine import HEEL_STRIKE, STANCE, SWING, TOE_OFF, Phas
 class _Leg:
     __slots__ = ("detector", "fault", "clean_stance", "swing_ok", "swing_start", "sta_x", "sta_y",
                  "hip_ref", "knee_ref", "ref_time", "target", "bits", "event", "fresh",
-                 "hip_rate_ref", "knee_rate_ref", "rates", "vel")
+                 "hip_rate_ref", "knee_rate_ref", "rate_history", "vel")
 
     def __init__(self, cfg: ExoConfig) -> None:
         self.detector = PhaseDetector(cfg.grf_threshold, cfg.grf_hysteresis, cfg.min_stance,
@@ -76,7 +76,7 @@ class _Leg:
         self.fresh = False
         self.hip_rate_ref = 0.0
         self.knee_rate_ref = 0.0
-        self.rates = 0
+        self.rate_history = False
         self.vel = 0.0
 
 
@@ -112,11 +112,9 @@ class ExoController:
         self._reach = c.reach_fraction * (c.thigh + c.shank)
         self._soft = c.reach_soft_fraction * (c.thigh + c.shank)
         self._lift = c.vertical_path == "lift"
-        self._lifts = ((0.0, *c.lift_right), (0.0, *c.lift_left))
-        self._lift_sums = (sum(c.lift_right), sum(c.lift_left))
+        self._lifts = c.lift_horner
         self._model = c.swing_leg_model
         self.reset()
-        self._c = (c.thigh, c.shank, c.p1, c.p2, c.swing_duration)
 
     def reset(self) -> None:
         """Back to the state before the first tick (no phase known, no fault)."""
@@ -195,44 +193,76 @@ class ExoController:
         c = self.config
         leg = self.legs[i]
         out, o = self.out, L.C_LEG[i]
-        thigh, shank, p1, p2, big_t = self._c
-        land_y = c.landing_height[i]
+        thigh, shank = c.thigh, c.shank
         so, wo = L.S_LEG[1 - i], L.S_LEG[i]
-        trunk, trunk_rate = s[L.S_TRUNK], s[L.S_TRUNK_RATE]
+        trunk = s[L.S_TRUNK]
         ax, ay = ankle_from_hip(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], thigh, shank)
-        avx, _ = ankle_velocity(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], trunk_rate,
-                                  s[so + L.S_HIP_RATE], s[so + L.S_KNEE_RATE], thigh, shank)
-        hip, knee = s[wo + L.S_HIP], s[wo + L.S_KNEE]
+        avx, _ = ankle_velocity(trunk, s[so + L.S_HIP], s[so + L.S_KNEE], s[L.S_TRUNK_RATE],
+                                s[so + L.S_HIP_RATE], s[so + L.S_KNEE_RATE], thigh, shank)
         fresh = leg.fresh
         if fresh:  # first driven tick of this swing: path start and IK guess
             leg.fresh = False
+            hip, knee = s[wo + L.S_HIP], s[wo + L.S_KNEE]
             sx, sy = ankle_from_hip(trunk, hip, knee, thigh, shank)
             leg.sta_x, leg.sta_y = sx - ax, sy - ay
             leg.hip_ref, leg.knee_ref = hip, knee
-            leg.rates = 0
-            leg.vel = avx
-        elif c.velocity_filter > 0.0:  # first-order low-pass, exact for a held input
-            leg.vel = leg.vel + (1.0 - math.exp(-(t - leg.ref_time) / c.velocity_filter)) * (
-                avx - leg.vel)
-        else:
+            leg.rate_history = False
             leg.vel = avx
         tau = t - leg.swing_start
-        rem = big_t - tau
+        x_fp = self._landing_target(leg, t, tau, fresh, ax, avx)
+        tx, ty = self._path_point(i, leg, x_fp, tau, ax, ay)
+        h, k, ok, iters = newton_ik(tx, ty, trunk, leg.hip_ref, leg.knee_ref, thigh, shank,
+                                    c.ik_max_iter, c.ik_tol)
+        if not ok:
+            self._set_fault(i, t, S.IK_FAILED)
+            return False
+        h_cmd = S.clamp(h, *c.hip_ref_range)
+        k_cmd = S.clamp(k, *c.knee_ref_range)
+        tau_h, tau_k = self._torques(leg, t, s, wo, fresh, h, k, h_cmd, k_cmd)
+        out[o + L.C_HIP_TORQUE] = S.clamp(tau_h, -c.hip_torque_max, c.hip_torque_max)
+        out[o + L.C_KNEE_TORQUE] = S.clamp(tau_k, -c.knee_torque_max, c.knee_torque_max)
+        out[o + L.C_HIP_REF] = h_cmd
+        out[o + L.C_KNEE_REF] = k_cmd
+        out[o + L.C_TARGET_X] = x_fp
+        out[o + L.C_TARGET_Y] = c.landing_height[i]
+        out[o + L.C_IK_ITER] = iters
+        return True
+
+    def _landing_target(self, leg: _Leg, t: float, tau: float, fresh: bool, ax: float,
+                        avx: float) -> float:
+        """Step 3: the pelvis velocity filtered, the estimator's target projected to the planned
+        swing end, clamped and rate limited [m]; ``ax``, ``avx``: the stance ankle's x and x rate
+        relative to the hip."""
+        c = self.config
+        if not fresh:
+            if c.velocity_filter > 0.0:  # first-order low-pass, exact for a held input
+                leg.vel = leg.vel + (1.0 - math.exp(-(t - leg.ref_time) / c.velocity_filter)) * (
+                    avx - leg.vel)
+            else:
+                leg.vel = avx
+        rem = c.swing_duration - tau
         if rem < 0.0:
             rem = 0.0
         w0 = self._omega0
-        x_fp = S.clamp((p1 * -ax + p2 * -leg.vel / w0) * math.exp(w0 * rem), *c.step_range)
+        x_fp = S.clamp((c.p1 * -ax + c.p2 * -leg.vel / w0) * math.exp(w0 * rem), *c.step_range)
         if not fresh:  # the target moves at most target_rate_max
             dmax = c.target_rate_max * (t - leg.ref_time)
             x_fp = S.clamp(x_fp, leg.target - dmax, leg.target + dmax)
         leg.target = x_fp
-        sn = tau / big_t
+        return x_fp
+
+    def _path_point(self, i: int, leg: _Leg, x_fp: float, tau: float, ax: float, ay: float
+                    ) -> tuple[float, float]:
+        """Steps 4-5: the swing ankle's point on the path relative to the hip [m], pulled
+        smoothly inside the leg's reach."""
+        sn = tau / self.config.swing_duration
         if sn > 1.0:
             sn = 1.0
-        dx, dy = x_fp - leg.sta_x, land_y - leg.sta_y
+        dx, dy = x_fp - leg.sta_x, self.config.landing_height[i] - leg.sta_y
         tx = leg.sta_x + dx * _shape(self._px, sn) + ax
         if self._lift:
-            ty = leg.sta_y + dy * sn + (_shape(self._lifts[i], sn) - sn * self._lift_sums[i]) + ay
+            coef, total = self._lifts[i]
+            ty = leg.sta_y + dy * sn + (_shape(coef, sn) - sn * total) + ay
         else:
             ty = leg.sta_y + dy * _shape(self._py, sn) + ay
         dist = math.sqrt(tx * tx + ty * ty)
@@ -241,11 +271,13 @@ class ExoController:
             pulled = self._soft + span * math.tanh((dist - self._soft) / span)
             tx *= pulled / dist
             ty *= pulled / dist
-        h, k, ok, iters = newton_ik(tx, ty, trunk, leg.hip_ref, leg.knee_ref, thigh, shank,
-                                    c.ik_max_iter, c.ik_tol)
-        if not ok:
-            self._set_fault(i, t, S.IK_FAILED)
-            return False
+        return tx, ty
+
+    def _torques(self, leg: _Leg, t: float, s: Sequence[float], wo: int, fresh: bool, h: float,
+                 k: float, h_cmd: float, k_cmd: float) -> tuple[float, float]:
+        """Step 6 before the torque limits: reference rates, PD and the feedforward [N m]; the
+        leg's reference history moves on to this tick."""
+        c = self.config
         rm = c.ref_rate_max
         if fresh:  # no reference history yet: follow the measured rates
             hd_ref = S.clamp(s[wo + L.S_HIP_RATE], -rm, rm)
@@ -254,34 +286,26 @@ class ExoController:
             dt = t - leg.ref_time
             hd_ref = S.clamp((h - leg.hip_ref) / dt, -rm, rm)
             kd_ref = S.clamp((k - leg.knee_ref) / dt, -rm, rm)
-        h_cmd = S.clamp(h, *c.hip_ref_range)
-        k_cmd = S.clamp(k, *c.knee_ref_range)
-        tau_h = c.kp_hip * (h_cmd - hip) + c.kd_hip * (hd_ref - s[wo + L.S_HIP_RATE])
-        tau_k = c.kp_knee * (k_cmd - knee) + c.kd_knee * (kd_ref - s[wo + L.S_KNEE_RATE])
+        tau_h = c.kp_hip * (h_cmd - s[wo + L.S_HIP]) + c.kd_hip * (hd_ref - s[wo + L.S_HIP_RATE])
+        tau_k = c.kp_knee * (k_cmd - s[wo + L.S_KNEE]) + c.kd_knee * (
+            kd_ref - s[wo + L.S_KNEE_RATE])
         if self._model:
             hdd = kdd = 0.0
-            if leg.rates >= 1:  # backward difference of the reference rates
+            if leg.rate_history:  # backward difference of the reference rates
                 am = c.ref_accel_max
                 dt = t - leg.ref_time
                 hdd = S.clamp((hd_ref - leg.hip_rate_ref) / dt, -am, am)
                 kdd = S.clamp((kd_ref - leg.knee_rate_ref) / dt, -am, am)
-            w1 = trunk_rate + hd_ref
-            ff_h, ff_k = swing_leg_torques(self._model, thigh, c.gravity, trunk + h_cmd,
+            trunk = s[L.S_TRUNK]
+            w1 = s[L.S_TRUNK_RATE] + hd_ref
+            ff_h, ff_k = swing_leg_torques(self._model, c.thigh, c.gravity, trunk + h_cmd,
                                            trunk + h_cmd - k_cmd, w1, w1 - kd_ref, hdd, hdd - kdd)
             tau_h += ff_h
             tau_k += ff_k
-        if not fresh:
-            leg.rates += 1
+        leg.rate_history = not fresh
         leg.hip_rate_ref, leg.knee_rate_ref = hd_ref, kd_ref
         leg.hip_ref, leg.knee_ref, leg.ref_time = h, k, t
-        out[o + L.C_HIP_TORQUE] = S.clamp(tau_h, -c.hip_torque_max, c.hip_torque_max)
-        out[o + L.C_KNEE_TORQUE] = S.clamp(tau_k, -c.knee_torque_max, c.knee_torque_max)
-        out[o + L.C_HIP_REF] = h_cmd
-        out[o + L.C_KNEE_REF] = k_cmd
-        out[o + L.C_TARGET_X] = x_fp
-        out[o + L.C_TARGET_Y] = land_y
-        out[o + L.C_IK_ITER] = iters
-        return True
+        return tau_h, tau_k
 
     def step(self, sensors: Sequence[float]) -> np.ndarray:
         """One control tick.

@@ -259,6 +259,9 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
         With ``meta["personalisation"]``: the fit's R^2, swings used, path RMS, the peer
         regression and the placement R^2 of the fitted law at heel strike.
     """
+    if not (np.isfinite(velocity_filter) and velocity_filter >= 0):
+        raise MotionIdError(f"velocity_filter must be a time constant of 0 s or more, got "
+                            f"{velocity_filter!r}")
     base = base or ExoConfig()
     cfg = base.replace(thigh=thigh, shank=shank, leg_length=leg_length)
     sens, found = swing_data(recording, thigh, shank, lowpass_hz)
@@ -268,35 +271,12 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
                             f"walking (duration and landing near the median); need at least 3")
     w0 = cfg.omega0
     duration = float(np.min([s.tau[-1] for s in swings]))
-    land_y = float(np.median([s.y[-1] for s in swings]))
-    fits = []
-    for axis, order in (("x", orders[0]), ("y", orders[1])):
-        paths = [(s.tau, getattr(s, axis)) for s in swings]
-        fits.append(fit_swing_path(paths, order=order) if order is not None
-                    else fit_swing_path(paths, folds=min(5, len(paths))))
-    legs = [[s for s in swings if s.segment.leg == leg] for leg in (0, 1)]
-    vertical: dict[str, Any] = {}
-    if lift_order is not None:
-        if any(len(g) < 2 for g in legs):
-            raise MotionIdError(f"{recording.label()}: per-leg vertical paths need at least 2 "
-                                f"steady swings of each leg, got {[len(g) for g in legs]}")
-        lifts = [fit_lift_path([(s.tau, s.y) for s in g], lift_order) for g in legs]
-        vertical = {"vertical_path": "lift", "lift_right": list(lifts[0][0]),
-                    "lift_left": list(lifts[1][0]),
-                    "landing_height": [float(np.median([s.y[-1] for s in g])) for g in legs]}
-    if body is not None:
-        vertical["swing_leg_model"] = list(LegInertia.from_parameters(body, thigh, shank,
-                                                                      device).model())
-    if not (np.isfinite(velocity_filter) and velocity_filter >= 0):
-        raise MotionIdError(f"velocity_filter must be a time constant of 0 s or more, got "
-                            f"{velocity_filter!r}")
-    vertical["velocity_filter"] = float(velocity_filter)
-    swings = [replace(s, xd_p=filtered_velocity(s.tau, s.xd_p, velocity_filter)) for s in swings]
-    p1, p2, rms_fit = fit_gains(swings, w0, duration, window, tied)
-    pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / w0)
-                     * np.exp(w0 * max(duration - s.tau[-1], 0.0)) for s in swings])
-    meas = np.array([s.x[-1] for s in swings])
-    r2_hs = 1.0 - float(((meas - pred) ** 2).sum()) / float(((meas - meas.mean()) ** 2).sum())
+    fits = [_axis_path([(s.tau, getattr(s, axis)) for s in swings], order)
+            for axis, order in (("x", orders[0]), ("y", orders[1]))]
+    vertical, lift_rms = _vertical_path(swings, lift_order, recording.label())
+    # the gains are fitted to the pelvis velocity as the controller filters it
+    seen = [replace(s, xd_p=filtered_velocity(s.tau, s.xd_p, velocity_filter)) for s in swings]
+    p1, p2, rms_fit = fit_gains(seen, w0, duration, window, tied)
     if markers is not None:
         markers = {k: np.asarray(v)[:sens.shape[0]] for k, v in markers.items()}
     peer = peer_regression(swings, w0, duration, markers, recording.time[:sens.shape[0]]
@@ -304,11 +284,48 @@ def personalise(recording: WalkingRecording, thigh: float, shank: float, leg_len
     meta = {"personalisation": {
         "source": recording.label(), "swings": len(swings), "swings_left_out": len(found) - len(swings),
         "gain_fit_rms_m": rms_fit, "gain_window": window, "gains_tied": tied,
-        "placement_r2_heel_strike": r2_hs, "path_orders": [fits[0].order, fits[1].order],
+        "placement_r2_heel_strike": _heel_strike_r2(seen, p1, p2, w0, duration),
+        "path_orders": [fits[0].order, fits[1].order],
         "path_rms_m": [fits[0].rms[fits[0].order], fits[1].rms[fits[1].order]],
-        "lift_order": lift_order,
-        "lift_rms_m": [lifts[0][1], lifts[1][1]] if lift_order is not None else None,
+        "lift_order": lift_order, "lift_rms_m": lift_rms,
         "swing_durations_s": [float(s.tau[-1]) for s in swings], "peer_regression": peer}}
+    model = (list(LegInertia.from_parameters(body, thigh, shank, device).model())
+             if body is not None else [])
     return cfg.replace(p1=p1, p2=p2, path_x=list(fits[0].path.coefficients),
                        path_y=list(fits[1].path.coefficients), swing_duration=duration,
-                       **{"landing_height": land_y, "meta": meta, **vertical})
+                       velocity_filter=float(velocity_filter), swing_leg_model=model, meta=meta,
+                       **vertical)
+
+
+def _axis_path(paths: list[tuple[np.ndarray, np.ndarray]], order: int | None):
+    """One axis's normalized swing path: the given order, or chosen by cross-validation."""
+    if order is not None:
+        return fit_swing_path(paths, order=order)
+    return fit_swing_path(paths, folds=min(5, len(paths)))
+
+
+def _vertical_path(swings: list[SwingData], lift_order: int | None, label: str
+                   ) -> tuple[dict[str, Any], list[float] | None]:
+    """The vertical-path settings and the lifts' fit RMS [m]: with ``lift_order``, per leg a
+    lift and the leg's median landing height; without, one landing height for both legs (the
+    span-scaled path of ``path_y``)."""
+    if lift_order is None:
+        return {"landing_height": float(np.median([s.y[-1] for s in swings]))}, None
+    legs = [[s for s in swings if s.segment.leg == leg] for leg in (0, 1)]
+    if any(len(g) < 2 for g in legs):
+        raise MotionIdError(f"{label}: per-leg vertical paths need at least 2 steady swings of "
+                            f"each leg, got {[len(g) for g in legs]}")
+    lifts = [fit_lift_path([(s.tau, s.y) for s in g], lift_order) for g in legs]
+    return ({"vertical_path": "lift", "lift_right": list(lifts[0][0]),
+             "lift_left": list(lifts[1][0]),
+             "landing_height": [float(np.median([s.y[-1] for s in g])) for g in legs]},
+            [lifts[0][1], lifts[1][1]])
+
+
+def _heel_strike_r2(swings: list[SwingData], p1: float, p2: float, omega0: float,
+                    duration: float) -> float:
+    """R^2 of the law's projected target at each heel strike against the landing."""
+    pred = np.array([(p1 * s.x_p[-1] + p2 * s.xd_p[-1] / omega0)
+                     * np.exp(omega0 * max(duration - s.tau[-1], 0.0)) for s in swings])
+    meas = np.array([s.x[-1] for s in swings])
+    return 1.0 - float(((meas - pred) ** 2).sum()) / float(((meas - meas.mean()) ** 2).sum())

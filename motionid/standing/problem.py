@@ -156,15 +156,15 @@ class IdentificationProblem:
         (:func:`~motionid.standing.stability.fitted_modes`); nothing without a best start."""
         if best is None:
             return {}
-        modes = fitted_modes(self.plant, self.controller, best.parameters, best.states[0],
-                             float(np.mean(np.diff(self.time))))
         try:
             ev = upright_eigenvalues(self.plant, self.controller, best.parameters)
+            listed = [[float(z.real), float(z.imag)] for z in ev]
+            out = {"upright_eigenvalues": listed, "upright_verdict": eigenvalue_verdict(listed)}
         except (MotionIdError, np.linalg.LinAlgError):
-            return {"upright_eigenvalues": None, "upright_verdict": None, "fitted_modes": modes}
-        listed = [[float(z.real), float(z.imag)] for z in ev]
-        return {"upright_eigenvalues": listed, "upright_verdict": eigenvalue_verdict(listed),
-                "fitted_modes": modes}
+            out = {"upright_eigenvalues": None, "upright_verdict": None}
+        out["fitted_modes"] = fitted_modes(self.plant, self.controller, best.parameters,
+                                           best.states[0], float(np.mean(np.diff(self.time))))
+        return out
 
     @classmethod
     def from_recording(

@@ -205,7 +205,7 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
         ankle_from_hip(trunk, hip, knee, lt, ls, &sx, &sy);
         L->sta_x = sx - ax; L->sta_y = sy - ay;
         L->hip_ref = hip; L->knee_ref = knee;
-        L->rates = 0;
+        L->rate_history = 0;
         L->vel = avx;
     } else if (c->velocity_filter > 0.0) { /* first-order low-pass, exact for a held input */
         L->vel = L->vel + (1.0 - exp(-(t - L->ref_time) / c->velocity_filter)) * (avx - L->vel);
@@ -260,7 +260,7 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
     double tau_k = c->kp_knee * (k_cmd - knee) + c->kd_knee * (kd_ref - s[wo + S_KNEE_RATE]);
     if (c->ff) {
         double hdd = 0.0, kdd = 0.0, ff_h, ff_k;
-        if (L->rates >= 1) { /* backward difference of the reference rates */
+        if (L->rate_history) { /* backward difference of the reference rates */
             double am = c->ref_accel_max, dt = t - L->ref_time;
             hdd = clamp((hd_ref - L->hip_rate_ref) / dt, -am, am);
             kdd = clamp((kd_ref - L->knee_rate_ref) / dt, -am, am);
@@ -271,7 +271,7 @@ static int drive(exo_state *st, const exo_config *c, int i, double t, const doub
         tau_h += ff_h;
         tau_k += ff_k;
     }
-    if (!fresh) L->rates += 1;
+    L->rate_history = !fresh;
     L->hip_rate_ref = hd_ref; L->knee_rate_ref = kd_ref;
     L->hip_ref = h; L->knee_ref = k; L->ref_time = t;
     out[o + C_HIP_TORQUE] = clamp(tau_h, -c->hip_torque_max, c->hip_torque_max);

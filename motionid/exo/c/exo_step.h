@@ -41,7 +41,7 @@ typedef struct {
     int fault, clean_stance, swing_ok, fresh, bits, event;
     double swing_start, sta_x, sta_y, hip_ref, knee_ref, ref_time, target;
     double hip_rate_ref, knee_rate_ref, vel;
-    int rates;
+    int rate_history;             /* a differenced reference rate exists */
 } exo_leg;
 
 typedef struct {
